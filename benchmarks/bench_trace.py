@@ -12,6 +12,7 @@ figure on a shared machine.
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import tempfile
 import time
@@ -25,6 +26,7 @@ from motesim.trace import Recorder
 
 def run_once(motes: int, limit: float, trace: Path | None, omit_noise: bool = False) -> dict[str, Any]:
     """One flood; returns wall and CPU seconds (building the network included) and the trace's figures."""
+    gc.collect()  # the previous run's garbage is not this run's cost
     wall0, cpu0 = time.perf_counter(), time.process_time()
     topology = make_topology("grid", motes, 10.0, seed=1)
     sim = build_flood(topology, lambda: FloodAppC(), seed=1)

@@ -109,12 +109,14 @@ def test_every_batch_validates_against_its_stored_schema(tmp_path: Path) -> None
     trace = open_trace(tmp_path / "t.mcap")
     validators = {cid: jsonschema.Draft202012Validator(ch.schema) for cid, ch in trace.channels.items()
                   if ch.batched}
-    checked = 0
+    checked, runs = 0, 0
     for channel, message in trace.messages():
         if channel.batched:
-            validators[channel.id].validate(json.loads(message.data))
+            batch = json.loads(message.data)
+            validators[channel.id].validate(batch)
             checked += 1
-    assert checked > 100
+            runs += bool(batch["runs"])
+    assert checked > 20 and runs > 5  # the receptions' shared fields (time, sender) are stored as runs
 
 
 class Colour(enum.Enum):

@@ -105,8 +105,9 @@ def rewrite(trace: Trace, out: Path, change: int) -> None:
             ids[channel.id] = writer.register_channel(channel.topic, "json", sid, channel.metadata)
         for index, message in enumerate(trace.raw):
             data = message.data
-            if index == change:
-                data = data.replace(b'"mote":', b'"mote":1', 1)
+            if index == change:  # a digit put in front of the first mote id, in a shared value or a column
+                data = data.replace(b'"mote":[', b'"mote":[1', 1) if b'"mote":[' in data else \
+                    data.replace(b'"mote":', b'"mote":1', 1)
             writer.add_message(ids[message.channel_id], message.log_time, data, message.publish_time, message.sequence)
         writer.finish()
 

@@ -3,7 +3,7 @@
 Nothing in here knows about motes or radios; everything else in motesim is scheduled through a :class:`Kernel`.
 """
 
-from motesim.kernel.bus import EventBus, Topic
+from motesim.kernel.bus import Columns, EventBus, Topic
 from motesim.kernel.clock import (
     TICKS_PER_MILLI,
     TICKS_PER_SECOND,
@@ -18,6 +18,7 @@ from motesim.kernel.rng import RandomStreams
 __all__ = [
     "TICKS_PER_MILLI",
     "TICKS_PER_SECOND",
+    "Columns",
     "Event",
     "EventBus",
     "Kernel",

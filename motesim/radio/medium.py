@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from motesim.events import PacketReception, PacketSent
+from motesim.kernel.bus import Columns
 from motesim.kernel.core import Kernel, Priority
 from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.profiles import RadioProfile
@@ -30,6 +31,7 @@ if TYPE_CHECKING:
 _RADIO = Priority.RADIO  # looked up once: an enum attribute costs a dictionary walk per access
 PENDING, OK, CRC, NOISE, COLLISION, TRANSMITTING, OFF, SYNC = range(8)
 OUTCOMES = ("pending", "ok", "crc", "noise", "collision", "transmitting", "off", "sync")
+_STABLE = frozenset({"mote", "ber"})  # the receptions' columns taken from a sender's links, unchanged per frame
 
 
 class Transmission:
@@ -80,13 +82,21 @@ class _SenderLinks:
     :meth:`ChannelModel.audible` returns the same array objects (a model that changes links returns new arrays).
     """
 
-    __slots__ = ("receivers", "ber", "receiver_list", "ber_list")
+    __slots__ = ("receivers", "ber", "receiver_list", "ber_list", "_mote_ids")
 
     def __init__(self, receivers: np.ndarray, ber: np.ndarray) -> None:
         self.receivers = receivers
         self.ber = ber
         self.receiver_list: list[int] = receivers.tolist()
         self.ber_list: list[float] = ber.tolist()
+        self._mote_ids: list[int] | None = None
+
+    def mote_ids(self, radios: list["Radio"]) -> list[int]:
+        """The receivers' mote ids (made on first use: only a traced run needs them)."""
+        ids = self._mote_ids
+        if ids is None:
+            ids = self._mote_ids = [radios[r].mote.id for r in self.receiver_list]
+        return ids
 
 
 class Medium:
@@ -240,17 +250,39 @@ class Medium:
             self._publish_receptions(tx, deliveries)
 
     def _publish_receptions(self, tx: Transmission, deliveries: list[tuple[int, bytes, int]]) -> None:
-        errors_at = {i: e for i, _, e in deliveries}
-        radios = self.radios
-        src_id = radios[tx.sender].mote.id
-        now, am_type, seq = self.kernel.now, tx.am_type, tx.seq
-        ber = tx.ber.tolist()
-        records = [
-            PacketReception(now, radios[receiver].mote.id, src_id, am_type, OUTCOMES[code], ber[i], seq,
-                            errors_at.get(i, 0), None, radios[receiver].last_aoa if code == OK else None)
-            for i, (receiver, code) in enumerate(zip(tx.receivers.tolist(), tx.codes))
-        ]
-        self._rx_topic.publish_many(records)
+        """The frame's fate at every receiver, as one :class:`Columns` of ``PacketReception`` (no record objects)."""
+        links = tx._links
+        assert links is not None
+        codes = tx.codes
+        n = len(codes)
+        radios, receivers = self.radios, links.receiver_list
+        same = {"time": self.kernel.now, "src": radios[tx.sender].mote.id, "am_type": tx.am_type, "seq": tx.seq,
+                "rssi": None}
+        each = {"mote": links.mote_ids(radios), "outcome": list(map(OUTCOMES.__getitem__, codes)),
+                "ber": links.ber_list}
+        # bit errors and angles of arrival are per-record columns only when some record has one
+        bit_errors: list[int] | None = None
+        aoa: list[float | None] | None = None
+        for i, _, errors in deliveries:
+            if errors:
+                if bit_errors is None:
+                    bit_errors = [0] * n
+                bit_errors[i] = errors
+            if codes[i] == OK:
+                angle = radios[receivers[i]].last_aoa
+                if angle is not None:
+                    if aoa is None:
+                        aoa = [None] * n
+                    aoa[i] = angle
+        if bit_errors is None:
+            same["bit_errors"] = 0
+        else:
+            each["bit_errors"] = bit_errors
+        if aoa is None:
+            same["aoa"] = None
+        else:
+            each["aoa"] = aoa
+        self._rx_topic.publish_many(Columns(PacketReception, n, same, each, _STABLE))
 
     # -- bookkeeping ---------------------------------------------------------------------------------------
     def set_radio_on(self, index: int, on: bool) -> None:

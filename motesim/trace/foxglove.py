@@ -15,6 +15,8 @@ from functools import lru_cache
 from importlib import resources
 from typing import Any, Iterable, Sequence
 
+from motesim.trace.schema import FLOAT_TEXT
+
 FRAME = "field"
 SCENE_TOPIC = "/field"
 LOG_TOPIC = "/log"
@@ -141,21 +143,22 @@ def mote_entity_json(ticks: int, mote: int, x: float, y: float, hopcount: Any = 
     rgb = (0.85, 0.1, 0.1) if moving else hop_color(hopcount)
     alpha = 1.0 if on else 0.35
     ns = max(0, int(ticks)) // 10
-    x, y, d = float(x), float(y), float(diameter)
+    f = FLOAT_TEXT  # the texts of repr(float(v)), memoised: positions and colours repeat at every redraw
+    x_, y_, d = f[float(x)], f[float(y)], f[float(diameter)]
     shown = "" if not isinstance(hopcount, int) or hopcount >= INFINITY else f":{hopcount}"
     if parent_xy is not None:
         lines = (f'{{"type":0,"pose":{{"position":{{"x":0.0,"y":0.0,"z":0.0}},"orientation":{_Q0}}},'
-                 f'"thickness":0.25,"scale_invariant":false,"points":[{{"x":{x!r},"y":{y!r},"z":-0.1}},'
-                 f'{{"x":{float(parent_xy[0])!r},"y":{float(parent_xy[1])!r},"z":-0.1}}],"color":{_LINE_COLOR},'
+                 f'"thickness":0.25,"scale_invariant":false,"points":[{{"x":{x_},"y":{y_},"z":-0.1}},'
+                 f'{{"x":{f[float(parent_xy[0])]},"y":{f[float(parent_xy[1])]},"z":-0.1}}],"color":{_LINE_COLOR},'
                  f'"colors":[],"indices":[]}}')
     else:
         lines = ""
     return (f'{{"timestamp":{{"sec":{ns // 1_000_000_000},"nsec":{ns % 1_000_000_000}}},"frame_id":"{FRAME}",'
             f'"id":"mote/{mote}","lifetime":{{"sec":0,"nsec":0}},"frame_locked":false,"metadata":[],"arrows":[],'
-            f'"cubes":[],"spheres":[{{"pose":{{"position":{{"x":{x!r},"y":{y!r},"z":0.0}},"orientation":{_Q0}}},'
-            f'"size":{{"x":{d!r},"y":{d!r},"z":{d!r}}},"color":{{"r":{float(rgb[0])!r},"g":{float(rgb[1])!r},'
-            f'"b":{float(rgb[2])!r},"a":{alpha!r}}}}}],"cylinders":[],"lines":[{lines}],"triangles":[],'
-            f'"texts":[{{"pose":{{"position":{{"x":{x!r},"y":{y!r},"z":1.5}},"orientation":{_Q0}}},"billboard":true,'
+            f'"cubes":[],"spheres":[{{"pose":{{"position":{{"x":{x_},"y":{y_},"z":0.0}},"orientation":{_Q0}}},'
+            f'"size":{{"x":{d},"y":{d},"z":{d}}},"color":{{"r":{f[float(rgb[0])]},"g":{f[float(rgb[1])]},'
+            f'"b":{f[float(rgb[2])]},"a":{f[alpha]}}}}}],"cylinders":[],"lines":[{lines}],"triangles":[],'
+            f'"texts":[{{"pose":{{"position":{{"x":{x_},"y":{y_},"z":1.5}},"orientation":{_Q0}}},"billboard":true,'
             f'"font_size":2.0,"scale_invariant":false,"color":{_TEXT_COLOR},"text":"{mote}{shown}"}}],"models":[]}}')
 
 

@@ -13,6 +13,7 @@ raise :class:`TraceError` (its subclasses name the case), with a message fit for
 from __future__ import annotations
 
 import fnmatch
+import heapq
 import io
 import json
 import os
@@ -30,7 +31,7 @@ from mcap.records import Attachment, Channel, Chunk, DataEnd, Footer, Header, Me
 from mcap.stream_reader import breakup_chunk
 
 from motesim.events import TOPICS
-from motesim.trace.schema import LAYOUT_COLUMNS, batch_rows, rebuild, schema_field_kinds
+from motesim.trace.schema import LAYOUT_COLUMNS, batch_positions, batch_rows, rebuild, schema_field_kinds
 
 MAGIC = b"\x89MCAP0\r\n"
 PROFILE = "motesim"
@@ -195,7 +196,7 @@ class Trace:
         if self.complete:
             return None
         records = sum(self.record_count(ch) for ch in self.raw)
-        last = max((m.log_time for m in self.raw), default=0) / 1e9
+        last = self.span[1] if self.raw else 0.0  # type: ignore[index]
         lost = self.file_size - self.bytes_read
         return (f"{self.path}: {self.problem}; recovered {records} records in {len(self.raw)} messages up to "
                 f"t = {last:.3f} s simulated ({self.bytes_read} of {self.file_size} bytes read, {lost} lost)")
@@ -217,39 +218,84 @@ class Trace:
 
     def messages(self, topics: Iterable[str] | None = None, start: float | None = None,
                  end: float | None = None) -> Iterator[tuple[TraceChannel, Message]]:
-        """Raw MCAP messages (with their channel) in file order, filtered by topic (names or globs) and
-        simulated time in seconds (``start <= t <= end``)."""
+        """Raw MCAP messages (with their channel) in file order, filtered by topic (names or globs) and simulated
+        time in seconds: a message is kept if it may hold a record with ``start <= t <= end`` (a batch spans
+        its log time, its first record's, to its publish time, its last record's)."""
         wanted = _topic_filter(topics)
-        lo = None if start is None else round(start * 1e9)
-        hi = None if end is None else round(end * 1e9)
+        lo, hi = _bounds(start, end)
         for message in self.raw:
-            if lo is not None and message.log_time < lo or hi is not None and message.log_time > hi:
+            if message.log_time > hi or max(message.publish_time, message.log_time) < lo:
                 continue
             channel = self.channel_of(message)
             if wanted is not None and not wanted(channel.topic):
+                continue
+            if not channel.batched and message.log_time < lo:
                 continue
             yield channel, message
 
     def events(self, topics: Iterable[str] | None = None, start: float | None = None,
                end: float | None = None) -> Iterator[TraceEvent]:
-        """Decoded events in publication order; a bus batch yields one event per record."""
+        """Decoded events in publication order, each at its own time; a bus batch yields one event per record.
+
+        The batches of different topics are merged back by the records' positions in the run's sequence of bus
+        records; a Foxglove (or field) message comes after the bus records of its instant."""
+        lo, hi = _bounds(start, end)
+        pending: list[tuple[int, int, int, int, TraceEvent]] = []
+        counter = [0]
         for channel, message in self.messages(topics, start, end):
-            for data in self.decode(channel, message):
-                yield TraceEvent(channel.topic, message.log_time, data, channel.schema_name)
+            while pending and pending[0][0] < message.log_time:
+                yield heapq.heappop(pending)[-1]
+            for item in self._keyed_events(channel, message, lo, hi, counter):
+                heapq.heappush(pending, item)
+        while pending:
+            yield heapq.heappop(pending)[-1]
+
+    def _keyed_events(self, channel: TraceChannel, message: Message, lo: int, hi: int,
+                      counter: list[int]) -> list[tuple[int, int, int, int, TraceEvent]]:
+        """The message's events in ``[lo, hi]`` ns with their merge keys (time, 0 for bus records / 1 for visual
+        messages, position, serial); ``counter`` numbers the events read so far."""
+        topic, schema, log_time = channel.topic, channel.schema_name, message.log_time
+        serial = counter[0]
+        if not channel.batched:
+            counter[0] = serial + 1
+            return [(log_time, 1, serial, serial, TraceEvent(topic, log_time, self.decode(channel, message)[0], schema))]
+        rows, positions = self.decode_batch(channel, message)
+        if positions is None:  # a batch without positions: its records follow the ones read before it
+            positions = range(serial, serial + len(rows))
+        out = []
+        for row, position in zip(rows, positions):
+            t = row.get("time")
+            ns = t // 10 if type(t) is int else log_time
+            if lo <= ns <= hi:
+                out.append((ns, 0, position, serial, TraceEvent(topic, ns, row, schema)))
+            serial += 1
+        counter[0] = serial
+        return out
+
+    def message_events(self, channel: TraceChannel, message: Message, start: float | None = None,
+                       end: float | None = None) -> list[TraceEvent]:
+        """The events one message holds, each at its own time, those in ``start <= t <= end`` (seconds) only."""
+        return [item[-1] for item in self._keyed_events(channel, message, *_bounds(start, end), [0])]
 
     def decode(self, channel: TraceChannel, message: Message) -> list[dict[str, Any]]:
         """The records (or the single object) a message holds."""
+        return self.decode_batch(channel, message)[0]
+
+    def decode_batch(self, channel: TraceChannel, message: Message) -> tuple[list[dict[str, Any]], list[int] | None]:
+        """The records (or the single object) a message holds, and for a batch the records' positions in the run's
+        sequence of bus records (None when the batch does not give them)."""
         try:
             value = json.loads(message.data)
             if channel.batched:
                 order, bytes_fields, float_fields = channel.kinds
-                return batch_rows(value, order, bytes_fields, float_fields)
+                rows = batch_rows(value, order, bytes_fields, float_fields)
+                return rows, batch_positions(value)
         except (ValueError, TypeError, UnicodeDecodeError) as exc:
             raise CorruptTrace(f"{self.path}: message {message.sequence} on {channel.topic} at "
                                f"t = {message.log_time / 1e9:.9f} s is not valid: {exc}") from None
         if not isinstance(value, dict):
             raise CorruptTrace(f"{self.path}: message on {channel.topic} is not a JSON object")
-        return [value]
+        return [value], None
 
     def record_count(self, message: Message) -> int:
         """How many records a message holds (1 for visual topics)."""
@@ -266,11 +312,12 @@ class Trace:
 
     @property
     def span(self) -> tuple[float, float] | None:
-        """(first, last) log time in seconds, None for a trace without messages."""
+        """(first, last) simulated time in seconds of the messages' records, None for a trace without messages."""
         if not self.raw:
             return None
-        times = [m.log_time for m in self.raw]
-        return min(times) / 1e9, max(times) / 1e9
+        first = min(m.log_time for m in self.raw)
+        last = max(max(m.log_time, m.publish_time) for m in self.raw)
+        return first / 1e9, last / 1e9
 
     def __repr__(self) -> str:
         state = "complete" if self.complete else "incomplete"
@@ -282,6 +329,13 @@ def _loads(text: str) -> Any:
         return json.loads(text)
     except ValueError:
         return text
+
+
+def _bounds(start: float | None, end: float | None) -> tuple[int, int]:
+    """A time range in seconds as inclusive nanosecond bounds (open ends as the widest)."""
+    lo = -2**63 if start is None else round(start * 1e9)
+    hi = 2**63 if end is None else round(end * 1e9)
+    return lo, hi
 
 
 def _topic_filter(topics: Iterable[str] | None) -> Any:

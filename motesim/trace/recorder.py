@@ -4,16 +4,22 @@
     sim.run(30.0)
     recorder.close(metrics={"coverage": 1.0})
 
-* **Every topic.** The recorder subscribes to the whole bus (``EventBus.subscribe_all``) and gives each topic a
+* **Every topic.** The recorder subscribes to the whole bus (``EventBus.subscribe_each``) and gives each topic a
   channel whose JSON schema is generated from the record type declared in :data:`motesim.events.TOPICS` (or, for a
   topic nobody registered, from the type of its first record). A new source of events that calls
   ``register_topic`` is recorded with no change here.
-* **Batches.** Records of one topic published at one simulated instant are written as one MCAP message, column-wise
-  (see :mod:`motesim.trace.schema`); the reader gives them back one by one.
-* **Time.** Log and publish times are simulated nanoseconds (``ticks // 10``); nothing from the wall clock is
-  written, so one seed and one command line give the same file, byte for byte.
-* **Crash safety.** Chunks are small (256 KiB before compression) and the file is flushed every simulated second,
-  so a run killed with SIGKILL leaves a readable prefix (read back with :func:`motesim.trace.open_trace`).
+* **Batches.** The records of one topic published during one *window* of simulated time (``window``, a quarter of a
+  second by default) are written as one MCAP message, column-wise, with their positions in the run's single
+  sequence of bus records (see :mod:`motesim.trace.schema`); the columns a publisher hands over with
+  ``Topic.publish_many`` (one frame's receptions) are stored as they are, without a record object per reception.
+  The reader merges the topics back into publication order and gives the records back one by one.
+* **Time.** A batch's log time is its first record's simulated time in nanoseconds (``ticks // 10``), its publish
+  time its last record's; every record keeps its own time. The messages of a window are written in log-time order
+  (a topic's batch before the Foxglove messages of the same instant). Nothing from the wall clock is written, so one
+  seed and one command line give the same file, byte for byte.
+* **Crash safety.** Chunks are small (256 KiB before compression) and the file is flushed every simulated second
+  (``flush_every``), so a run killed with SIGKILL leaves a file readable up to about the last simulated second
+  (read back with :func:`motesim.trace.open_trace`).
 * **Self-contained.** The seed, the command line, the motesim version, extra metadata (the scenario, ...) and the
   bytes of every input file are stored as MCAP metadata and attachments; ``close(metrics)`` adds the run's metrics.
 """
@@ -33,6 +39,7 @@ from mcap.writer import CompressionType, IndexType, Writer
 
 from motesim import __version__
 from motesim.events import TOPICS
+from motesim.kernel.bus import Columns
 from motesim.trace import foxglove as fx
 from motesim.trace.schema import (
     LAYOUT_COLUMNS,
@@ -48,7 +55,7 @@ PROFILE = "motesim"
 FORMAT = "motesim-trace/1"
 FIELD_TOPIC = "motesim.field"
 HOPCOUNT_NAMES = ("hopcount", "hop_count")
-MAX_BATCH = 8192
+MAX_BATCH = 32768
 MAX_PATH_POSES = 1000
 DEFAULT_CHUNK_SIZE = 256 * 1024
 TICKS_PER_NS = 10
@@ -100,15 +107,122 @@ class _Channel:
     sequence: int = 0
 
 
+class _Pending:
+    """One channel's records in the current window: parts (lists of records, or encoded columns), their positions
+    in the run's sequence of bus records, the first and last record's time."""
+
+    __slots__ = ("tap", "type", "channel", "parts", "n", "at", "first", "last", "timed")
+
+    def __init__(self, tap: "_Tap", record_type: type, channel: _Channel, t: int, timed: bool) -> None:
+        self.tap = tap
+        self.type = record_type
+        self.channel = channel
+        self.parts: list[Any] = []
+        self.n = 0
+        self.at: list[list[int]] = []
+        self.first = t
+        self.last = t
+        self.timed = timed
+
+
+class _Tap:
+    """The recorder's listener on one topic (``record`` for single records, ``columns`` for ``publish_many``)."""
+
+    __slots__ = ("recorder", "kernel", "name", "visual", "pending", "omit_noise")
+
+    def __init__(self, recorder: "Recorder", name: str) -> None:
+        self.recorder = recorder
+        self.kernel = recorder._kernel
+        self.name = name
+        self.visual: Callable[[Any], None] | None = recorder._visual.get(name)
+        self.pending: _Pending | None = None
+        self.omit_noise = recorder.omit_noise and name == "radio.rx"
+
+    def record(self, record: Any) -> None:
+        recorder = self.recorder
+        now = self.kernel.now
+        if now >= recorder._window_end:
+            recorder._next_window(now)
+        if recorder._closed:
+            return
+        if self.omit_noise and getattr(record, "outcome", None) == "noise":
+            recorder.omitted["radio.rx noise"] = recorder.omitted.get("radio.rx noise", 0) + 1
+            return
+        try:
+            t = record.time
+            timed = type(t) is int
+        except AttributeError:
+            timed = False
+        if not timed:
+            t = now
+        pending = self.pending
+        if pending is None or pending.type is not type(record) or (not timed and t != pending.first):
+            pending = recorder._open(self, type(record), t, timed)
+        index = recorder._index
+        recorder._index = index + 1
+        at = pending.at
+        if at and at[-1][0] + at[-1][1] == index:
+            at[-1][1] += 1
+        else:
+            at.append([index, 1])
+        parts = pending.parts
+        if parts and type(parts[-1]) is list:
+            parts[-1].append(record)
+        else:
+            parts.append([record])
+        pending.n += 1
+        pending.last = t
+        if pending.n >= MAX_BATCH:
+            recorder._finish(pending)
+        if self.visual is not None:
+            self.visual(record)
+
+    def columns(self, columns: Columns) -> None:
+        """The records of one ``Topic.publish_many``: kept encoded column-wise, positions taken as one run."""
+        if not isinstance(columns, Columns) or self.visual is not None:
+            for record in columns:
+                self.record(record)
+            return
+        recorder = self.recorder
+        if self.omit_noise:
+            columns = recorder._drop_noise(columns)
+        n = columns.n
+        if not n:
+            return
+        now = self.kernel.now
+        if now >= recorder._window_end:
+            recorder._next_window(now)
+        if recorder._closed:
+            return
+        same, each = columns.same, columns.each
+        t = same.get("time", now)
+        timed = type(t) is int and "time" in same
+        if not timed:
+            times = each.get("time")
+            timed = times is not None and all(type(v) is int for v in times)
+            t = times[0] if timed else now  # type: ignore[index]
+        pending = self.pending
+        if pending is None or pending.type is not columns.record_type or (not timed and t != pending.first) \
+                or pending.n + n > MAX_BATCH:
+            pending = recorder._open(self, columns.record_type, t, timed)
+        pending.at.append([recorder._index, n])
+        recorder._index += n
+        pending.parts.append(pending.channel.codec.prepare(columns))  # type: ignore[union-attr]
+        pending.n += n
+        pending.last = t if "time" not in each else each["time"][-1]
+
+
 class Recorder:
     """Records one simulation into one MCAP file. See the module docstring; use :meth:`close` (or ``with``)."""
 
     def __init__(self, sim: Any, path: str | os.PathLike[str], *, argv: Sequence[str] | None = None,
                  inputs: Iterable[str | os.PathLike[str]] = (), metadata: Mapping[str, Any] | None = None,
-                 world: Any = None, omit_noise: bool = False, flush_every: float = 1.0,
+                 world: Any = None, omit_noise: bool = False, flush_every: float = 1.0, window: float = 0.25,
                  chunk_size: int = DEFAULT_CHUNK_SIZE, compression: str | None = None) -> None:
         if flush_every <= 0:
             raise ValueError(f"flush_every must be positive, got {flush_every!r}")
+        if window <= 0:
+            raise ValueError(f"window must be positive, got {window!r}")
         self.sim = sim
         self.path = Path(path)
         self._kernel = sim.kernel
@@ -120,6 +234,8 @@ class Recorder:
             raise ValueError(f"compression must be zstd, lz4 or none, got {self.compression!r}")
         self._flush_period = max(1, round(flush_every * 10**10))
         self._next_flush = self._flush_period
+        self._window = min(max(1, round(window * 10**10)), self._flush_period)
+        self._window_end = self._window
         self._file: IO[bytes] = open(self.path, "wb")
         self._writer = Writer(self._file, chunk_size=chunk_size, compression=kinds[self.compression],
                               index_types=IndexType.ALL, use_chunking=True)
@@ -131,13 +247,14 @@ class Recorder:
         self.records = 0
         self.messages = 0
         self.omitted: dict[str, int] = {}
-        # the batch being gathered
-        self._bname: str | None = None
-        self._btime: int | None = None
-        self._btype: type | None = None
-        self._batch: list[Any] = []
-        self._bvisual: Callable[[Any], None] | None = None
-        self._visual_out: list[tuple[int, int, bytes]] = []
+        # the window being gathered: open batches by (topic, record type), and finished messages waiting to be
+        # written in time order as (log ns, 0 for a batch / 1 for a visual message, order, channel, data, publish ns)
+        self._index = 0
+        self._pending: dict[int, _Pending] = {}  # the open batches, by id
+        self._ready: list[tuple[int, int, int, int, Any, int]] = []
+        self._visual_order = 0
+        self._scene_time = -1
+        self._scene_entities: dict[int, str] = {}
         # what the visual topics need to know
         self._world = describe_world(world if world is not None else getattr(sim, "world", None))
         self._field_written = False
@@ -161,8 +278,7 @@ class Recorder:
         self._fx_channel(FIELD_TOPIC, "motesim.Field", dumps(FIELD_SCHEMA))
         self._fx_channel(fx.SCENE_TOPIC, "foxglove.SceneUpdate")
         self._fx_channel(fx.LOG_TOPIC, "foxglove.Log")
-        listener = self._on_record_filtered if self.omit_noise else self._on_record
-        self._unsubscribe = sim.bus.subscribe_all(listener, self._on_records)
+        self._unsubscribe = sim.bus.subscribe_each(self._tap)
         atexit.register(self._flush_at_exit)
 
     # -- header --------------------------------------------------------------------------------------------
@@ -181,6 +297,7 @@ class Recorder:
             "omit_noise": json.dumps(self.omit_noise),
             "flush_every_ticks": str(self._flush_period),
         }
+        run["window_ticks"] = str(self._window)
         self._writer.add_metadata("motesim.run", run)
         if extra:
             self._writer.add_metadata("motesim.extra", {str(k): dumps(v).decode() for k, v in extra.items()})
@@ -236,96 +353,82 @@ class Recorder:
         return cid
 
     # -- recording -----------------------------------------------------------------------------------------
-    def _on_record(self, name: str, record: Any) -> None:
-        try:
-            t = record.time
-        except AttributeError:
-            t = self._kernel.now
-        if name is self._bname and t == self._btime and type(record) is self._btype:
-            batch = self._batch
-            batch.append(record)
-            if len(batch) >= MAX_BATCH:
-                self._write_batch()
-            visual = self._bvisual
+    def _tap(self, topic: Any) -> tuple[Callable[[Any], None], Callable[[Columns], None]]:
+        tap = _Tap(self, topic.name)
+        return tap.record, tap.columns
+
+    def _drop_noise(self, columns: Columns) -> Columns:
+        """``columns`` without its receptions of outcome noise (counted in :attr:`omitted`)."""
+        outcome = columns.each.get("outcome")
+        if outcome is None:
+            keep: list[int] = [] if columns.same.get("outcome") == "noise" else list(range(columns.n))
         else:
-            self._start_batch(name, t, record)
-            visual = self._bvisual = self._visual.get(name)
-        if visual is not None:
-            visual(record)
+            keep = [i for i, value in enumerate(outcome) if value != "noise"]
+        if len(keep) == columns.n:
+            return columns
+        self.omitted["radio.rx noise"] = self.omitted.get("radio.rx noise", 0) + columns.n - len(keep)
+        return columns.select(keep)
 
-    def _on_records(self, name: str, records: list[Any]) -> None:
-        """Several records of one topic at one instant (``Topic.publish_many``): one batch, no per-record calls."""
-        if self.omit_noise and name == "radio.rx":
-            kept = [r for r in records if getattr(r, "outcome", None) != "noise"]
-            if len(kept) < len(records):
-                self.omitted["radio.rx noise"] = self.omitted.get("radio.rx noise", 0) + len(records) - len(kept)
-            records = kept
-        if not records:
-            return
-        if self._visual.get(name) is not None:
-            for record in records:
-                self._on_record(name, record)
-            return
-        first = records[0]
-        t = getattr(first, "time", self._kernel.now)
-        if not (name is self._bname and t == self._btime and type(first) is self._btype):
-            self._start_batch(name, t, first)
-            self._bvisual = None
-            records = records[1:]
-        if self._closed:
-            return
-        self._batch.extend(records)
-        if len(self._batch) >= MAX_BATCH:
-            self._write_batch()
-
-    def _on_record_filtered(self, name: str, record: Any) -> None:
-        if name == "radio.rx" and getattr(record, "outcome", None) == "noise":
-            self.omitted["radio.rx noise"] = self.omitted.get("radio.rx noise", 0) + 1
-            return
-        self._on_record(name, record)
-
-    def _start_batch(self, name: str, t: Any, record: Any) -> None:
-        if self._closed:
-            return
-        if self._batch:
-            self._write_batch()
-        if not isinstance(t, int) or isinstance(t, bool):
-            t = int(t) if isinstance(t, (int, float)) else self._kernel.now
-        if t >= self._next_flush:
-            self._writer.flush()
-            self._next_flush = (t // self._flush_period + 1) * self._flush_period
+    def _open(self, tap: _Tap, record_type: type, t: int, timed: bool) -> _Pending:
+        """A new batch for the tap's topic and ``record_type`` (the tap's open one, if any, is finished first)."""
+        if tap.pending is not None:
+            self._finish(tap.pending)
         if not self._field_written:
             self._write_field(t)
-        self._bname, self._btime, self._btype = name, t, type(record)
-        self._batch = [record]
-
-    def _write_batch(self) -> None:
-        batch = self._batch
-        if not batch:
-            return
-        self._batch = []
-        channel = self._channels.get((self._bname, self._btype))  # type: ignore[arg-type]
+        channel = self._channels.get((tap.name, record_type))
         if channel is None:
-            channel = self._channel(self._bname, self._btype)  # type: ignore[arg-type]
-        ns = max(0, self._btime) // TICKS_PER_NS  # type: ignore[operator]
-        self._writer.add_message(channel.id, ns, channel.codec.encode(batch), ns, channel.sequence)  # type: ignore[union-attr]
-        channel.sequence += 1
-        self.records += len(batch)
-        self.messages += 1
-        if self._visual_out:
-            self._write_visuals()
+            channel = self._channel(tap.name, record_type)
+        pending = tap.pending = _Pending(tap, record_type, channel, t, timed)
+        self._pending[id(pending)] = pending
+        return pending
 
-    def _write_visuals(self) -> None:
-        out, self._visual_out = self._visual_out, []
-        for cid, ticks, data in out:
-            ns = max(0, ticks) // TICKS_PER_NS
-            seq = self._fx_sequence[cid]
-            self._fx_sequence[cid] = seq + 1
-            self._writer.add_message(cid, ns, data, ns, seq)
-            self.messages += 1
+    def _finish(self, pending: _Pending) -> None:
+        """Encode an open batch into the window's finished messages."""
+        del self._pending[id(pending)]
+        if pending.tap.pending is pending:
+            pending.tap.pending = None
+        channel = pending.channel
+        data = channel.codec.encode_parts(pending.parts, pending.n, pending.at)  # type: ignore[union-attr]
+        first = max(0, pending.first) // TICKS_PER_NS
+        last = max(first, max(0, pending.last) // TICKS_PER_NS)
+        self._ready.append((first, 0, pending.at[0][0], channel.id, data, last))
+        self.records += pending.n
 
-    def _emit(self, topic: str, schema: str, ticks: int, message: dict[str, Any]) -> None:
-        self._visual_out.append((self._fx_channel(topic, schema), ticks, dumps(message)))
+    def _next_window(self, now: int) -> None:
+        """The window ended: write it; flush the file when a flush period ended too."""
+        self._write_window()
+        if now >= self._next_flush:
+            self._writer.flush()
+            self._next_flush = (now // self._flush_period + 1) * self._flush_period
+        self._window_end = (now // self._window + 1) * self._window
+
+    def _write_window(self) -> None:
+        """Finish every open batch and write the window's messages in (log time, batch before visual) order."""
+        self._flush_scene()
+        for pending in list(self._pending.values()):
+            self._finish(pending)
+        ready, self._ready = self._ready, []
+        ready.sort(key=lambda item: item[:3])
+        writer = self._writer
+        sequence = self._fx_sequence
+        channels = {channel.id: channel for channel in self._channels.values()}
+        for log_ns, _, _, cid, data, publish_ns in ready:
+            channel = channels.get(cid)
+            if channel is not None:
+                seq = channel.sequence
+                channel.sequence = seq + 1
+            else:
+                seq = sequence[cid]
+                sequence[cid] = seq + 1
+            writer.add_message(cid, log_ns, data, publish_ns, seq)
+        self.messages += len(ready)
+
+    def _emit(self, topic: str, schema: str, ticks: int, message: dict[str, Any] | bytes) -> None:
+        """Queue one Foxglove (or field) message for the window, after the bus records of its instant."""
+        ns = max(0, ticks) // TICKS_PER_NS
+        data = message if isinstance(message, bytes) else dumps(message)
+        self._ready.append((ns, 1, self._visual_order, self._fx_channel(topic, schema), data, ns))
+        self._visual_order += 1
 
     # -- visual topics -------------------------------------------------------------------------------------
     def set_world(self, world: Any) -> None:
@@ -348,6 +451,7 @@ class Recorder:
         return out
 
     def _write_field(self, t: int) -> None:
+        self._flush_scene()
         first = not self._field_written
         self._field_written = True
         if first:
@@ -359,14 +463,11 @@ class Recorder:
             tags.append(json.loads(dumps(dict(getattr(mote, "tags", {}) or {}))))
         field = {"time": t, "ids": ids, "x": [self._xy[i][0] for i in ids], "y": [self._xy[i][1] for i in ids],
                  "tags": tags, "world": self._world}
-        cid = self._fx_channels[FIELD_TOPIC]
-        self._visual_out.append((cid, t, dumps(field)))
+        self._emit(FIELD_TOPIC, "motesim.Field", t, field)
         entities = [dumps(e).decode("ascii") for e in fx.world_entities(t, self._world)]
         if first:
-            entities = [self._mote_json(t, i) for i in ids] + entities
-        self._visual_out.append((self._fx_channels[fx.SCENE_TOPIC], t, fx.scene_update_json(entities)))
-        if not self._batch:
-            self._write_visuals()
+            entities = [self._mote_json(t, i) for i in ids] + entities  # type: ignore[misc]
+        self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", t, fx.scene_update_json(entities))
 
     def _mote_json(self, t: int, mote: int, force: bool = True) -> str | None:
         """The mote's scene entity, or None when it would look as it did last time (and ``force`` is False)."""
@@ -384,11 +485,24 @@ class Recorder:
         return fx.mote_entity_json(t, mote, x, y, hop, parent_xy, on, moving)
 
     def _scene(self, t: int, motes: Iterable[int]) -> None:
+        """Redraw ``motes`` at ``t``: the changes of one instant go out as one SceneUpdate (latest look wins)."""
         if not self._field_written:
             return
-        entities = [e for e in (self._mote_json(t, m, force=False) for m in motes) if e is not None]
-        if entities:
-            self._visual_out.append((self._fx_channels[fx.SCENE_TOPIC], t, fx.scene_update_json(entities)))
+        if t != self._scene_time:
+            self._flush_scene()
+            self._scene_time = t
+        changed = self._scene_entities
+        for mote in motes:
+            entity = self._mote_json(t, mote, force=False)
+            if entity is not None:
+                changed[mote] = entity
+
+    def _flush_scene(self) -> None:
+        """Emit the SceneUpdate of the instant gathered by :meth:`_scene`, if any."""
+        if self._scene_entities:
+            entities, self._scene_entities = self._scene_entities, {}
+            self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", self._scene_time,
+                       fx.scene_update_json(entities.values()))
 
     def _on_state(self, record: Any) -> None:
         if getattr(record, "name", None) not in HOPCOUNT_NAMES:
@@ -431,8 +545,7 @@ class Recorder:
         """Write out everything gathered so far and flush the file (a chunk boundary)."""
         if self._closed:
             return
-        self._write_batch()
-        self._write_visuals()
+        self._write_window()
         self._writer.flush()
 
     def _flush_at_exit(self) -> None:
@@ -446,10 +559,9 @@ class Recorder:
         if self._closed:
             return
         self._unsubscribe()
-        self._write_batch()
         if not self._field_written:
             self._write_field(self._kernel.now)
-        self._write_visuals()
+        self._write_window()
         self._closed = True
         atexit.unregister(self._flush_at_exit)
         self._writer.flush()  # the last chunk before the closing metadata, so the file reads in time order

@@ -38,20 +38,21 @@ def summarize(trace: Trace, topics: Iterable[str] | None = None, start: float | 
     messages = 0
     first = last = None
     for channel, message in trace.messages(topics, start, end):
-        messages += 1
-        first = message.log_time if first is None else min(first, message.log_time)
-        last = message.log_time if last is None else max(last, message.log_time)
-        if not channel.batched:
-            per_topic[channel.topic] += 1
+        events = trace.message_events(channel, message, start, end)
+        if not events:
             continue
-        rows = trace.decode(channel, message)
-        per_topic[channel.topic] += len(rows)
-        for row in rows:
-            mote = row.get("mote")
+        messages += 1
+        first = min(events[0].log_time, first if first is not None else events[0].log_time)
+        last = max(events[-1].log_time, last if last is not None else events[-1].log_time)
+        per_topic[channel.topic] += len(events)
+        if not channel.batched:
+            continue
+        for event in events:
+            mote = event.data.get("mote")
             if isinstance(mote, int):
                 motes.add(mote)
         if channel.topic == "radio.rx":
-            outcomes.update(str(row.get("outcome")) for row in rows)
+            outcomes.update(str(event.data.get("outcome")) for event in events)
     for topic in trace.topics:
         if topics is None:
             per_topic.setdefault(topic, 0)

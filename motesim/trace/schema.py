@@ -1,16 +1,21 @@
 """JSON schemas and encoders for bus records, generated from the record dataclasses.
 
 A motesim channel in a trace carries *batches*: one MCAP message holds the ``n`` records of one topic published
-one after the other at one simulated instant, stored column-wise::
+during one window of simulated time (a quarter of a second by default), stored column-wise::
 
-    {"n": 2, "same": {"time": 51200000000, "src": 0, "am_type": 33, "seq": 7},
-     "each": {"mote": [3, 7], "outcome": ["ok", "noise"], "ber": [0.0012, 0.5], ...}}
+    {"n": 5, "at": [[120, 2], [131, 3]],
+     "same": {"src": 0, "am_type": 33, "rssi": null},
+     "runs": {"time": [[51200000000, 2], [51213000000, 3]], "seq": [[7, 2], [8, 3]]},
+     "each": {"mote": [3, 7, 1, 2, 9], "outcome": ["ok", "noise", "ok", "ok", "crc"], "ber": [...], ...}}
 
-Every field of the record type is in exactly one of ``same`` (one value shared by all ``n`` records) or ``each``
-(an array of ``n`` values, in publication order). A flood's radio publishes the fate of one frame at every receiver
-that could hear it at the same instant, so batching turns a hundred small messages into one and keeps tracing
-cheap; any other topic gets the same treatment without asking (a lone record is ``{"n": 1, "same": {...},
-"each": {}}``).
+Every field of the record type is in exactly one of ``same`` (one value shared by all ``n`` records), ``runs``
+(``[value, count]`` pairs whose counts add up to ``n``: the fields a publisher shared by a group of records, such
+as one frame's time and sender among all its receptions) or ``each`` (an array of ``n`` values, in publication
+order). ``at`` gives the records' positions in the recorder's single sequence of bus records, as ``[first,
+count]`` runs: a reader merges the batches of all topics back into publication order with it. A flood's radio
+publishes the fate of one frame at every receiver that could hear it in one call, so batching turns a hundred
+thousand records into a few dozen messages and keeps tracing cheap; any other topic gets the same treatment
+without asking (a lone record is ``{"n": 1, "at": [[i, 1]], "same": {...}, "runs": {}, "each": {}}``).
 
 Types map to JSON as follows: ``int`` -> integer, ``float`` -> number (non-finite values as the strings ``"NaN"``,
 ``"Infinity"``, ``"-Infinity"``), ``str``, ``bool``, ``bytes`` -> lower-case hex string (``contentEncoding:
@@ -23,21 +28,28 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import itertools
 import json
 import math
 import operator
 import re
 import types
 import typing
+from json.encoder import encode_basestring_ascii
 from pathlib import PurePath
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
+from motesim.kernel.bus import Columns
+
 SCHEMA_ENCODING = "jsonschema"
 MESSAGE_ENCODING = "json"
 LAYOUT_COLUMNS = "columns"
 NONFINITE = ("NaN", "Infinity", "-Infinity")
+MAX_STABLE = 65536  # stable lists whose JSON a codec keeps
+MAX_MEMO = 1 << 17  # scalar texts kept per type
+_NOTHING = object()
 _ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
 
 
@@ -105,10 +117,15 @@ def _encode(value: Any) -> str:
 
 def dumps(value: Any) -> bytes:
     """Compact, deterministic JSON bytes for ``value`` (ASCII only; insertion order of dictionaries kept)."""
+    return dumps_text(value).encode("ascii")
+
+
+def dumps_text(value: Any) -> str:
+    """:func:`dumps` as text."""
     try:
-        return _encode(value).encode("ascii")
+        return _encode(value)
     except (ValueError, TypeError, RecursionError):
-        return _FAST.encode(sanitize(value)).encode("ascii")
+        return _FAST.encode(sanitize(value))
 
 
 # -- schemas -------------------------------------------------------------------------------------------------
@@ -208,25 +225,140 @@ def batch_schema(record_type: type, topic: str = "", description: str = "") -> d
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": schema_name(record_type),
         "description": (f"{topic}: " if topic else "") + (text + " " if text else "")
-        + "A batch of n records published at one simulated instant: each field is either in 'same' (one value "
-          "shared by every record) or in 'each' (an array of n values, in publication order).",
+        + "A batch of n records published during one window of simulated time: each field is in 'same' (one value "
+          "shared by every record), in 'runs' ([value, count] pairs adding up to n) or in 'each' (an array of n "
+          "values, in publication order); 'at' holds the records' positions in the run's sequence of bus records "
+          "as [first, count] pairs.",
         "type": "object",
         "properties": {
             "n": {"type": "integer", "minimum": 1},
+            "at": {"type": "array", "items": _pair({"type": "integer", "minimum": 0})},
             "same": {"type": "object", "properties": {name: type_schema(ann, seen) for name, ann in fields},
+                     "additionalProperties": False},
+            "runs": {"type": "object",
+                     "properties": {name: {"type": "array", "items": _pair(type_schema(ann, seen))}
+                                    for name, ann in fields},
                      "additionalProperties": False},
             "each": {"type": "object",
                      "properties": {name: {"type": "array", "items": type_schema(ann, seen)} for name, ann in fields},
                      "additionalProperties": False},
         },
-        "required": ["n", "same", "each"],
+        "required": ["n", "at", "same", "runs", "each"],
         "additionalProperties": False,
     }
 
 
+def _pair(value: dict[str, Any]) -> dict[str, Any]:
+    """The schema of a ``[value, count]`` run."""
+    return {"type": "array", "prefixItems": [value, {"type": "integer", "minimum": 1}], "minItems": 2, "maxItems": 2}
+
+
 # -- codecs --------------------------------------------------------------------------------------------------
+def _identical(a: Any, b: Any) -> bool:
+    """Same value, same type, same sign of zero: what a run may merge without changing a decoded record."""
+    return type(a) is type(b) and a == b and (type(a) is not float or math.copysign(1.0, a) == math.copysign(1.0, b))
+
+
+class EncodedColumns:
+    """A part of a batch: ``n`` records' shared fields (``same``) and, for each per-record column, its JSON text
+    without brackets, whether all its values are one value, and the first value (see :meth:`BatchCodec.prepare`)."""
+
+    __slots__ = ("n", "same", "texts")
+
+    def __init__(self, n: int, same: Any, texts: dict[str, tuple[str, bool, Any]]) -> None:
+        self.n = n
+        self.same = same
+        self.texts = texts
+
+
+def _fragment(values: Sequence[Any]) -> tuple[str, bool, Any]:
+    """(JSON of a non-empty column without its brackets, whether all its values are one value, the first).
+
+    A column of plain ints, floats or strings is joined from memoised texts (the same bytes :func:`dumps` gives):
+    simulation columns repeat a few values (mote ids, outcomes, link bit-error rates) over and over."""
+    first = values[0]
+    if type(first) is str:
+        try:
+            joined = '","'.join(values)  # all strings, or TypeError
+        except TypeError:
+            joined = None
+        if joined is not None:
+            distinct = set(values)
+            if all(map(_PLAIN.__getitem__, distinct)):  # no value needs escaping: the joined text is the JSON
+                return '"' + joined + '"', len(distinct) == 1, first
+    types = set(map(type, values))
+    if len(types) == 1:
+        memo = _MEMOS.get(types.pop())
+        if memo is not None:
+            return ",".join(map(memo.__getitem__, values)), _uniform(values), first
+    return dumps_text(values)[1:-1], _uniform(values), first
+
+
+class _TextMemo(dict):  # type: ignore[type-arg]
+    """JSON texts of scalars of one type, made on first use and kept (up to ``MAX_MEMO`` of them) when ``keep``
+    says the text is the value's only one (not for zeros, whose sign a float key forgets, nor NaN)."""
+
+    def __init__(self, encode: Callable[[Any], str], keep: Callable[[Any], bool]) -> None:
+        super().__init__()
+        self._encode = encode
+        self._keep = keep
+
+    def __missing__(self, value: Any) -> str:
+        text = self._encode(value)
+        if len(self) < MAX_MEMO and self._keep(value):
+            self[value] = text
+        return text
+
+
+def _float_json(value: float) -> str:
+    if math.isfinite(value):
+        return repr(value)
+    return '"NaN"' if value != value else ('"Infinity"' if value > 0 else '"-Infinity"')
+
+
+class _PlainMemo(dict):  # type: ignore[type-arg]
+    """Whether a string is its own JSON text between quotes (nothing to escape), memoised for short strings."""
+
+    def __missing__(self, value: str) -> bool:
+        plain = len(encode_basestring_ascii(value)) == len(value) + 2
+        if len(self) < MAX_MEMO and len(value) <= 64:
+            self[value] = plain
+        return plain
+
+
+_PLAIN = _PlainMemo()
+FLOAT_TEXT = _TextMemo(_float_json, lambda v: v != 0.0 and math.isfinite(v))
+"""JSON text of a float (``FLOAT_TEXT[0.25] == "0.25"``), memoised: float formatting is costly."""
+_MEMOS: dict[type, _TextMemo] = {
+    int: _TextMemo(int.__repr__, lambda v: True),
+    float: FLOAT_TEXT,
+    str: _TextMemo(encode_basestring_ascii, lambda v: len(v) <= 64),
+}
+
+
+def _uniform(column: Sequence[Any]) -> bool:
+    """True when every value of a non-empty column is the same value (same type, same sign of zero)."""
+    first = column[0]
+    return column.count(first) == len(column) and (first is None or type(first) is str or len(set(map(type, column))) == 1) \
+        and not (first == 0.0 and type(first) is float and len({math.copysign(1.0, v) for v in column}) > 1)
+
+
+def _runs(parts: Sequence[Any], name: str) -> list[list[Any]]:
+    """``[value, count]`` runs of a field every part shares, adjacent equal values merged."""
+    pairs: list[list[Any]] = []
+    last: list[Any] = [_NOTHING, 0]
+    for part in parts:
+        value = part.same[name]
+        if value is last[0] or (value == last[0] and _identical(last[0], value)):
+            last[1] += part.n
+        else:
+            last = [value, part.n]
+            pairs.append(last)
+    return pairs
+
+
 class BatchCodec:
-    """Encodes a list of records of one type as a column-wise batch, and decodes batches back into rows."""
+    """Encodes records of one type as a column-wise batch, and decodes batches back into rows."""
 
     def __init__(self, record_type: type) -> None:
         self.record_type = record_type
@@ -234,6 +366,7 @@ class BatchCodec:
         self.names: tuple[str, ...] = tuple(name for name, _ in fields)
         self.bytes_fields = frozenset(name for name, ann in fields if _is_bytes(ann))
         self.float_fields = frozenset(name for name, ann in fields if _is_float(ann))
+        self._stable: dict[int, tuple[list[Any], tuple[str, bool, Any]]] = {}
         if self.names == ("value",) and not _has_value_field(record_type):
             self._get: Callable[[Any], Any] = lambda record: (record,)
             self._columns: list[tuple[str, Callable[[Any], Any]]] = [("value", lambda record: record)]
@@ -242,22 +375,73 @@ class BatchCodec:
                 lambda record, _g=operator.attrgetter(self.names[0]): (_g(record),))
             self._columns = [(name, operator.attrgetter(name)) for name in self.names]
 
-    def encode(self, records: Sequence[Any]) -> bytes:
-        """JSON bytes of the batch."""
-        n = len(records)
-        if n == 1:
-            return dumps({"n": 1, "same": dict(zip(self.names, self._get(records[0]))), "each": {}})
+    def encode(self, records: Sequence[Any], at: Sequence[Sequence[int]] | None = None) -> bytes:
+        """JSON bytes of a batch of ``records`` (at positions ``0 .. n-1`` unless ``at`` says otherwise)."""
+        return self.encode_parts([records], len(records), at)
+
+    def prepare(self, columns: Columns) -> "EncodedColumns":
+        """``columns`` with its per-record columns already encoded (done as they arrive, while their lists are
+        fresh in the cache; stable lists are encoded once per list object)."""
+        texts = {}
+        for name, values in columns.each.items():
+            texts[name] = self._stable_text(values) if name in columns.stable else _fragment(values)
+        if len(texts) + len(columns.same) != len(self.names):
+            missing = [name for name in self.names if name not in texts and name not in columns.same]
+            raise ValueError(f"columns of {self.record_type.__name__} without the fields {missing}" if missing else
+                             f"columns of {self.record_type.__name__} with fields it does not have")
+        return EncodedColumns(columns.n, columns.same, texts)
+
+    def encode_parts(self, parts: Sequence[Any], n: int, at: Sequence[Sequence[int]] | None = None) -> bytes:
+        """JSON bytes of one batch of ``n`` records given as ``parts``, in order: lists of records,
+        :class:`~motesim.kernel.bus.Columns` or :class:`EncodedColumns`. A field that every part of columns shares
+        becomes runs (``same`` when there is one run), never a per-record array."""
+        at = [[0, n]] if at is None else at
+        if n == 1 and type(parts[0]) is not Columns and type(parts[0]) is not EncodedColumns:
+            return dumps({"n": 1, "at": at, "same": dict(zip(self.names, self._get(parts[0][0]))), "runs": {},
+                          "each": {}})
+        parts = [self.prepare(part) if type(part) is Columns else part for part in parts]
+        columnar = all(type(part) is EncodedColumns for part in parts)
         same: dict[str, Any] = {}
-        each: dict[str, Any] = {}
-        for name, get in self._columns:  # one list per field: few allocations, little work for the GC
-            column = list(map(get, records))
-            first = column[0]
-            if column.count(first) == n and (first is None or type(first) is str or len(set(map(type, column))) == 1) \
-                    and not (first == 0.0 and type(first) is float and len({math.copysign(1.0, v) for v in column}) > 1):
+        runs: dict[str, Any] = {}
+        each: list[str] = []
+        for name, get in self._columns:
+            if columnar and all(name in part.same for part in parts):
+                pairs = _runs(parts, name)
+                if len(pairs) == 1:
+                    same[name] = pairs[0][0]
+                else:
+                    runs[name] = pairs
+                continue
+            fragments = [self._part_fragment(part, name, get) for part in parts]
+            first = fragments[0][2]
+            if all(f[1] and _identical(f[2], first) for f in fragments):
                 same[name] = first
             else:
-                each[name] = column
-        return dumps({"n": n, "same": same, "each": each})
+                each.append(f'"{name}":[' + ",".join(f[0] for f in fragments) + "]")
+        head = dumps_text({"n": n, "at": at, "same": same, "runs": runs})
+        return "".join((head[:-1], ',"each":{', ",".join(each), "}}")).encode("ascii")
+
+    @staticmethod
+    def _part_fragment(part: Any, name: str, get: Callable[[Any], Any]) -> tuple[str, bool, Any]:
+        """(JSON of the part's values of ``name`` without brackets, whether they are all one value, the first)."""
+        if type(part) is EncodedColumns:
+            text = part.texts.get(name)
+            if text is not None:
+                return text
+            value = part.same[name]
+            return ",".join([dumps_text(value)] * part.n), True, value
+        return _fragment(list(map(get, part)))
+
+    def _stable_text(self, values: list[Any]) -> tuple[str, bool, Any]:
+        """:func:`_fragment` of a stable list, made once per list object."""
+        key = id(values)
+        known = self._stable.get(key)
+        if known is None or known[0] is not values:
+            if len(self._stable) >= MAX_STABLE:
+                self._stable.clear()
+            known = (values, _fragment(values))
+            self._stable[key] = known  # the list is kept with its text, so its id cannot be reused meanwhile
+        return known[1]
 
     def rows(self, data: bytes | dict[str, Any]) -> list[dict[str, Any]]:
         """Decode a batch into one dictionary per record (bytes fields back to ``bytes``)."""
@@ -271,15 +455,21 @@ def batch_rows(batch: Any, order: Sequence[str] = (), bytes_fields: Iterable[str
     if not isinstance(batch, dict):
         raise ValueError("a batch must be a JSON object")
     n, same, each = batch.get("n"), batch.get("same"), batch.get("each")
-    if not isinstance(n, int) or isinstance(n, bool) or n < 1 or not isinstance(same, dict) or not isinstance(each, dict):
-        raise ValueError("a batch needs 'n' (a positive integer), 'same' and 'each' (objects)")
+    runs = batch.get("runs", {})
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1 or not isinstance(same, dict) or not isinstance(each, dict) \
+            or not isinstance(runs, dict):
+        raise ValueError("a batch needs 'n' (a positive integer), 'same', 'runs' and 'each' (objects)")
     if not all(isinstance(c, list) and len(c) == n for c in each.values()):
         raise ValueError(f"every array of 'each' must hold n = {n} values")
-    names = [k for k in order if k in same or k in each] + [k for k in list(same) + list(each) if k not in order]
+    expanded = {name: _expand(pairs, n, f"'runs' of {name!r}") for name, pairs in runs.items()}
+    given = list(same) + list(expanded) + list(each)
+    names = [k for k in order if k in same or k in each or k in expanded] + [k for k in given if k not in order]
     columns = []
     for name in names:
         if name in each:
             column = each[name]
+        elif name in expanded:
+            column = expanded[name]
         else:
             column = [same[name]] * n
         if name in bytes_fields:
@@ -290,9 +480,35 @@ def batch_rows(batch: Any, order: Sequence[str] = (), bytes_fields: Iterable[str
     return [dict(zip(names, row)) for row in zip(*columns)]
 
 
+def batch_positions(batch: dict[str, Any]) -> list[int] | None:
+    """The records' positions in the run's sequence of bus records (from ``at``), None for a batch without them."""
+    pairs = batch.get("at")
+    if pairs is None:
+        return None
+    n = batch.get("n")
+    if not isinstance(n, int) or not isinstance(pairs, list) or not all(
+            isinstance(p, list) and len(p) == 2 and all(isinstance(v, int) and not isinstance(v, bool) for v in p)
+            and p[0] >= 0 and p[1] >= 1 for p in pairs):
+        raise ValueError("'at' must be a list of [first, count] pairs of integers (first >= 0, count >= 1)")
+    return _expand([[range(first, first + count), count] for first, count in pairs], n, "'at'", ranges=True)
+
+
+def _expand(pairs: Any, n: int, what: str, ranges: bool = False) -> list[Any]:
+    """The ``n`` values of ``[value, count]`` runs (``ranges``: the values are ranges to concatenate)."""
+    if not isinstance(pairs, list) or not all(
+            isinstance(p, list) and len(p) == 2 and isinstance(p[1], int) and not isinstance(p[1], bool) and p[1] >= 1
+            for p in pairs):
+        raise ValueError(f"{what} must be a list of [value, count] pairs with positive counts")
+    if sum(p[1] for p in pairs) != n:
+        raise ValueError(f"the counts of {what} must add up to n = {n}")
+    if ranges:
+        return list(itertools.chain.from_iterable(value for value, _ in pairs))
+    return list(itertools.chain.from_iterable(itertools.repeat(value, count) for value, count in pairs))
+
+
 def schema_field_kinds(schema: dict[str, Any]) -> tuple[tuple[str, ...], frozenset[str], frozenset[str]]:
     """(field order, bytes fields, float fields) of a batch schema, read from the schema itself."""
-    props = (schema.get("properties") or {}).get("each", {}).get("properties") or {}
+    props = (schema.get("properties") or {}).get("each", {}).get("properties") or {}  # every field, in order
     bytes_fields: set[str] = set()
     float_fields: set[str] = set()
     for name, column in props.items():

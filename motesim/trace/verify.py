@@ -161,7 +161,9 @@ def _difference(original: Trace, rerun: Trace, index: int, ca: TraceChannel, ma:
     for row, (ra, rb) in enumerate(zip(rows_a, rows_b)):
         if ra != rb:
             diff = _dict_diff(ra, rb)
-            label = f"record {row} of the batch" if ca.batched else "the message"
+            t = ra.get("time")
+            when = f", t = {t / 1e10:.9f} s" if ca.batched and type(t) is int else ""
+            label = f"record {row} of the batch{when}" if ca.batched else "the message"
             return f"{where}: {label}: {diff}"
     if len(rows_a) != len(rows_b):
         return f"{where}: the trace's batch holds {len(rows_a)} records, the re-run's {len(rows_b)}"
