@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import pytest
 
-from motesim.kernel import Kernel, Priority, RandomStreams, SimulationError, format_time, seconds_to_ticks
+from motesim.kernel import Columns, Kernel, Priority, RandomStreams, SimulationError, format_time, seconds_to_ticks
 
 
 def test_events_run_in_time_then_priority_then_insertion_order() -> None:
@@ -116,15 +118,40 @@ def test_bus_costs_nothing_without_listeners_and_unsubscribes() -> None:
     assert got == [1] and everything == [("later", 3)]
 
 
-def test_publish_many_hands_lists_to_list_listeners_and_records_to_the_others() -> None:
-    """publish_many gives a list-taking listener one call and every other listener the records in order."""
+@dataclass(slots=True)
+class Reading:
+    """A record type for the Columns tests."""
+
+    time: int
+    mote: int
+    value: float
+
+
+def test_publish_many_hands_columns_to_column_listeners_and_records_to_the_others() -> None:
+    """publish_many gives a column-taking listener the Columns in one call and every other listener the records."""
     k = Kernel()
-    singles: list[int] = []
-    lists: list[list[int]] = []
+    singles: list[Reading] = []
+    columns: list[Columns] = []
     named: list[tuple[str, object]] = []
     k.bus.subscribe("rx", singles.append)
-    k.bus.subscribe("rx", lambda r: None, many=lists.append)
-    k.bus.subscribe_all(lambda n, r: named.append((n, r)), lambda n, rs: named.append((n, tuple(rs))))
-    k.bus.topic("rx").publish_many([1, 2, 3])
-    k.bus.topic("rx").publish(4)
-    assert singles == [1, 2, 3, 4] and lists == [[1, 2, 3]] and named == [("rx", (1, 2, 3)), ("rx", 4)]
+    k.bus.subscribe("rx", lambda r: None, many=columns.append)
+    k.bus.subscribe_all(lambda n, r: named.append((n, r)), lambda n, c: named.append((n, c.n)))
+    batch = Columns(Reading, 3, {"time": 5}, {"mote": [1, 2, 3], "value": [0.5, 1.5, 2.5]})
+    k.bus.topic("rx").publish_many(batch)
+    k.bus.topic("rx").publish(Reading(6, 4, 0.0))
+    assert singles == [Reading(5, 1, 0.5), Reading(5, 2, 1.5), Reading(5, 3, 2.5), Reading(6, 4, 0.0)]
+    assert columns == [batch] and named == [("rx", 3), ("rx", Reading(6, 4, 0.0))]
+
+
+def test_columns_index_select_and_refuse_ragged_input() -> None:
+    """Columns build records on indexing, select keeps chosen rows column-wise, and ragged columns are refused."""
+    batch = Columns(Reading, 3, {"time": 5}, {"mote": [1, 2, 3], "value": [0.5, 1.5, 2.5]})
+    assert batch[-1] == Reading(5, 3, 2.5) and batch[0:2] == [Reading(5, 1, 0.5), Reading(5, 2, 1.5)]
+    picked = batch.select([2, 0])
+    assert list(picked) == [Reading(5, 3, 2.5), Reading(5, 1, 0.5)] and picked.same == {"time": 5}
+    with pytest.raises(IndexError):
+        batch[3]
+    with pytest.raises(ValueError, match="column 'value' holds 2 values for 3 records"):
+        Columns(Reading, 3, {"time": 5}, {"mote": [1, 2, 3], "value": [0.5, 1.5]})
+    with pytest.raises(ValueError, match="Negative record count -1"):
+        Columns(Reading, -1, {}, {})

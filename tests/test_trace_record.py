@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import jsonschema
+import pytest
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -229,3 +230,56 @@ def test_batches_round_trip_exactly(records: list[Sample]) -> None:
         expected = dataclasses.asdict(record)
         assert row == expected
         assert [repr(v) for v in row.values()] == [repr(v) for v in expected.values()]
+
+
+def test_background_and_inline_writers_give_the_same_file(tmp_path: Path) -> None:
+    """The writer process and the in-process writer carry out the same jobs: the files are identical."""
+    record_flood(tmp_path / "background.mcap", background=True)
+    record_flood(tmp_path / "inline.mcap", background=False)
+    assert (tmp_path / "background.mcap").read_bytes() == (tmp_path / "inline.mcap").read_bytes()
+
+
+def test_time_range_reads_records_inside_a_batch_that_starts_earlier(tmp_path: Path) -> None:
+    """A batch spans a window; events(start, end) gives exactly the records whose own time is in the range."""
+    _, seen = record_flood(tmp_path / "t.mcap")
+    trace = open_trace(tmp_path / "t.mcap")
+    lo, hi = 0.9, 1.1  # inside one 0.25 s window's batch of radio.rx, which starts at or before 0.75 s
+    got = [(e.topic, e.data) for e in trace.events(["radio.*"], start=lo, end=hi)]
+    want = [(name, dataclasses.asdict(r)) for name, r in seen
+            if name.startswith("radio.") and lo * 1e9 <= r.time // 10 <= hi * 1e9]
+    assert got == want and len(got) > 50
+    assert any(m.log_time < lo * 1e9 <= m.publish_time for _, m in trace.messages(["radio.rx"], lo, hi))
+
+
+def test_columns_of_a_new_topic_are_recorded_as_records(tmp_path: Path) -> None:
+    """Columns published on a topic nobody registered come back as one record each, with shared fields as runs."""
+    from motesim.kernel import Columns
+
+    sim = flood_sim(side=2)
+    recorder = Recorder(sim, tmp_path / "t.mcap", argv=["test"])
+    topic = sim.bus.topic("test.columns", Gadget)
+    sim.call_at(0.1, lambda: topic.publish_many(Columns(Gadget, 2, {"time": sim.kernel.now, "tags": ()},
+                                                        {"mote": [1, 2], "reading": [0.5, -0.0]})))
+    sim.call_at(0.2, lambda: topic.publish_many(Columns(Gadget, 1, {"time": sim.kernel.now, "mote": 3,
+                                                                    "reading": 7.0, "tags": ("x",)}, {})))
+    sim.run(0.5)
+    recorder.close()
+    trace = open_trace(tmp_path / "t.mcap")
+    rows = [e.data for e in trace.events(["test.columns"])]
+    assert rows == [{"time": 1_000_000_000, "mote": 1, "reading": 0.5, "tags": []},
+                    {"time": 1_000_000_000, "mote": 2, "reading": -0.0, "tags": []},
+                    {"time": 2_000_000_000, "mote": 3, "reading": 7.0, "tags": ["x"]}]
+    assert math.copysign(1.0, rows[1]["reading"]) == -1.0
+    (message,) = [m for _, m in trace.messages(["test.columns"])]
+    assert set(json.loads(message.data)["runs"]) == {"time", "tags"}
+
+
+def test_a_failing_writer_is_reported(tmp_path: Path) -> None:
+    """When the writer process fails (a window for a channel it never heard of), close raises with its traceback."""
+    from motesim.trace.writer import TraceWriteError
+
+    sim = flood_sim(side=2)
+    recorder = Recorder(sim, tmp_path / "t.mcap", argv=["test"], background=True)
+    recorder._link.send(("window", 0, [(12345, 0, 0, [[0, 1]], [["r", [(1,)]]])]))
+    with pytest.raises(TraceWriteError, match="(?s)the trace writer failed.*KeyError: 12345"):
+        recorder.close()

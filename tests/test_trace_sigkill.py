@@ -33,9 +33,23 @@ CHILD = textwrap.dedent("""
 """)
 
 
+def wait_until_written(path: Path, quiet: float = 1.0, limit: float = 30.0) -> None:
+    """Wait until the trace writer (a child of the killed run, which outlives it) has stopped writing the file."""
+    deadline = time.monotonic() + limit
+    size, since = -1, time.monotonic()
+    while time.monotonic() < deadline:
+        now = path.stat().st_size if path.exists() else -1
+        if now != size:
+            size, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            return
+        time.sleep(0.05)
+
+
 @pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs SIGKILL")
 def test_sigkill_leaves_a_readable_prefix(tmp_path: Path) -> None:
-    """Kill -9 a recording run after 3 simulated seconds: the trace reads back to at least 2 s, with a warning."""
+    """Kill -9 a recording run after 3 simulated seconds: once its writer process has written what it was sent, the
+    trace reads back to at least 2 s, with a warning."""
     path = tmp_path / "killed.mcap"
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     child = subprocess.Popen([sys.executable, "-c", CHILD, str(path)], cwd=ROOT, env=env, stdout=subprocess.PIPE,
@@ -51,6 +65,7 @@ def test_sigkill_leaves_a_readable_prefix(tmp_path: Path) -> None:
         child.send_signal(signal.SIGKILL)
         child.wait(10)
     assert child.returncode == -signal.SIGKILL
+    wait_until_written(path)
     trace = open_trace(path)
     assert not trace.complete
     span = trace.span

@@ -28,16 +28,11 @@ class Columns(Sequence[Any]):
     """``n`` records of one type, column-wise: ``same`` maps a field to the value every record shares, ``each`` a
     field to a list of ``n`` values. Every field of ``record_type`` is in exactly one of the two. Indexing or
     iterating builds the records (``record_type(**fields)``); listeners that take columns read them directly and
-    must not modify them.
+    must not modify them (a publisher may hand the same list over again, in later publications)."""
 
-    ``stable`` names the columns whose list objects the publisher hands over again and again, never changed (a
-    sender's receivers and their links' bit-error rates, the same for every frame it sends): a listener may keep
-    whatever it derives from such a list, keyed by the list object, for as long as it holds the list."""
+    __slots__ = ("record_type", "n", "same", "each")
 
-    __slots__ = ("record_type", "n", "same", "each", "stable")
-
-    def __init__(self, record_type: type, n: int, same: Mapping[str, Any], each: Mapping[str, Sequence[Any]],
-                 stable: frozenset[str] = frozenset()) -> None:
+    def __init__(self, record_type: type, n: int, same: Mapping[str, Any], each: Mapping[str, Sequence[Any]]) -> None:
         if n < 0:
             raise ValueError(f"Negative record count {n}")
         for name, column in each.items():
@@ -47,7 +42,6 @@ class Columns(Sequence[Any]):
         self.n = n
         self.same = same
         self.each = each
-        self.stable = stable
 
     def __len__(self) -> int:
         return self.n

@@ -31,7 +31,6 @@ if TYPE_CHECKING:
 _RADIO = Priority.RADIO  # looked up once: an enum attribute costs a dictionary walk per access
 PENDING, OK, CRC, NOISE, COLLISION, TRANSMITTING, OFF, SYNC = range(8)
 OUTCOMES = ("pending", "ok", "crc", "noise", "collision", "transmitting", "off", "sync")
-_STABLE = frozenset({"mote", "ber"})  # the receptions' columns taken from a sender's links, unchanged per frame
 
 
 class Transmission:
@@ -282,7 +281,7 @@ class Medium:
             same["aoa"] = None
         else:
             each["aoa"] = aoa
-        self._rx_topic.publish_many(Columns(PacketReception, n, same, each, _STABLE))
+        self._rx_topic.publish_many(Columns(PacketReception, n, same, each))
 
     # -- bookkeeping ---------------------------------------------------------------------------------------
     def set_radio_on(self, index: int, on: bool) -> None:

@@ -11,15 +11,18 @@
 * **Batches.** The records of one topic published during one *window* of simulated time (``window``, a quarter of a
   second by default) are written as one MCAP message, column-wise, with their positions in the run's single
   sequence of bus records (see :mod:`motesim.trace.schema`); the columns a publisher hands over with
-  ``Topic.publish_many`` (one frame's receptions) are stored as they are, without a record object per reception.
+  ``Topic.publish_many`` (one frame's receptions) are kept as they are, without a record object per reception.
   The reader merges the topics back into publication order and gives the records back one by one.
+* **A writer of its own.** The recorder only gathers; the :mod:`motesim.trace.writer` encodes, derives the
+  Foxglove topics, compresses and writes, by default in a child process (``background=True``), so a second core
+  takes most of the cost of tracing. The file does not depend on where the writer ran.
 * **Time.** A batch's log time is its first record's simulated time in nanoseconds (``ticks // 10``), its publish
   time its last record's; every record keeps its own time. The messages of a window are written in log-time order
   (a topic's batch before the Foxglove messages of the same instant). Nothing from the wall clock is written, so one
   seed and one command line give the same file, byte for byte.
 * **Crash safety.** Chunks are small (256 KiB before compression) and the file is flushed every simulated second
-  (``flush_every``), so a run killed with SIGKILL leaves a file readable up to about the last simulated second
-  (read back with :func:`motesim.trace.open_trace`).
+  (``flush_every``); if the simulation is killed (SIGKILL) the writer process sees its pipe close and leaves what it
+  was sent on disk, so the file reads back to about the last simulated second (with :func:`motesim.trace.open_trace`).
 * **Self-contained.** The seed, the command line, the motesim version, extra metadata (the scenario, ...) and the
   bytes of every input file are stored as MCAP metadata and attachments; ``close(metrics)`` adds the run's metrics.
 """
@@ -27,38 +30,27 @@
 from __future__ import annotations
 
 import atexit
-import dataclasses
 import hashlib
 import json
+import marshal
 import os
 import platform
 from pathlib import Path
-from typing import IO, Any, Callable, Iterable, Mapping, Sequence
-
-from mcap.writer import CompressionType, IndexType, Writer
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from motesim import __version__
 from motesim.events import TOPICS
 from motesim.kernel.bus import Columns
 from motesim.trace import foxglove as fx
-from motesim.trace.schema import (
-    LAYOUT_COLUMNS,
-    MESSAGE_ENCODING,
-    SCHEMA_ENCODING,
-    BatchCodec,
-    batch_schema,
-    dumps,
-    schema_name,
-)
+from motesim.trace.schema import BatchCodec, batch_schema, dumps, schema_name
+from motesim.trace.writer import COMPRESSION, FIELD_TOPIC, BackgroundLink, InlineLink, TraceWriteError
+
+__all__ = ["FIELD_TOPIC", "Recorder", "TraceWriteError", "compression_available", "describe_world"]
 
 PROFILE = "motesim"
 FORMAT = "motesim-trace/1"
-FIELD_TOPIC = "motesim.field"
-HOPCOUNT_NAMES = ("hopcount", "hop_count")
 MAX_BATCH = 32768
-MAX_PATH_POSES = 1000
 DEFAULT_CHUNK_SIZE = 256 * 1024
-TICKS_PER_NS = 10
 
 FIELD_SCHEMA: dict[str, Any] = {
     "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -100,23 +92,27 @@ def describe_world(world: Any) -> dict[str, Any] | None:
     raise TypeError(f"cannot describe a world of type {type(world).__name__}")
 
 
-@dataclasses.dataclass
 class _Channel:
-    id: int
-    codec: BatchCodec | None
-    sequence: int = 0
+    """A bus channel as the recorder knows it: the key the writer knows it by, and how to take records apart."""
+
+    __slots__ = ("key", "codec")
+
+    def __init__(self, key: int, codec: BatchCodec) -> None:
+        self.key = key
+        self.codec = codec
 
 
 class _Pending:
-    """One channel's records in the current window: parts (lists of records, or encoded columns), their positions
-    in the run's sequence of bus records, the first and last record's time."""
+    """One channel's records in the current window: parts (``["r", rows]`` or ``("c", n, same, each)``), their
+    positions in the run's sequence of bus records, the first and last record's time."""
 
-    __slots__ = ("tap", "type", "channel", "parts", "n", "at", "first", "last", "timed")
+    __slots__ = ("tap", "type", "channel", "get", "parts", "n", "at", "first", "last", "timed")
 
     def __init__(self, tap: "_Tap", record_type: type, channel: _Channel, t: int, timed: bool) -> None:
         self.tap = tap
         self.type = record_type
         self.channel = channel
+        self.get = channel.codec.row
         self.parts: list[Any] = []
         self.n = 0
         self.at: list[list[int]] = []
@@ -128,13 +124,12 @@ class _Pending:
 class _Tap:
     """The recorder's listener on one topic (``record`` for single records, ``columns`` for ``publish_many``)."""
 
-    __slots__ = ("recorder", "kernel", "name", "visual", "pending", "omit_noise")
+    __slots__ = ("recorder", "kernel", "name", "pending", "omit_noise")
 
     def __init__(self, recorder: "Recorder", name: str) -> None:
         self.recorder = recorder
         self.kernel = recorder._kernel
         self.name = name
-        self.visual: Callable[[Any], None] | None = recorder._visual.get(name)
         self.pending: _Pending | None = None
         self.omit_noise = recorder.omit_noise and name == "radio.rx"
 
@@ -166,20 +161,18 @@ class _Tap:
         else:
             at.append([index, 1])
         parts = pending.parts
-        if parts and type(parts[-1]) is list:
-            parts[-1].append(record)
+        if parts and parts[-1][0] == "r":
+            parts[-1][1].append(pending.get(record))
         else:
-            parts.append([record])
+            parts.append(["r", [pending.get(record)]])
         pending.n += 1
         pending.last = t
         if pending.n >= MAX_BATCH:
             recorder._finish(pending)
-        if self.visual is not None:
-            self.visual(record)
 
     def columns(self, columns: Columns) -> None:
-        """The records of one ``Topic.publish_many``: kept encoded column-wise, positions taken as one run."""
-        if not isinstance(columns, Columns) or self.visual is not None:
+        """The records of one ``Topic.publish_many``: kept column-wise, positions taken as one run."""
+        if not isinstance(columns, Columns):
             for record in columns:
                 self.record(record)
             return
@@ -207,18 +200,22 @@ class _Tap:
             pending = recorder._open(self, columns.record_type, t, timed)
         pending.at.append([recorder._index, n])
         recorder._index += n
-        pending.parts.append(pending.channel.codec.prepare(columns))  # type: ignore[union-attr]
+        pending.parts.append(("c", n, same, each))
         pending.n += n
         pending.last = t if "time" not in each else each["time"][-1]
 
 
 class Recorder:
-    """Records one simulation into one MCAP file. See the module docstring; use :meth:`close` (or ``with``)."""
+    """Records one simulation into one MCAP file. See the module docstring; use :meth:`close` (or ``with``).
+
+    ``background`` runs the writer in a forked child process (the default where processes fork), else in this one.
+    """
 
     def __init__(self, sim: Any, path: str | os.PathLike[str], *, argv: Sequence[str] | None = None,
                  inputs: Iterable[str | os.PathLike[str]] = (), metadata: Mapping[str, Any] | None = None,
                  world: Any = None, omit_noise: bool = False, flush_every: float = 1.0, window: float = 0.25,
-                 chunk_size: int = DEFAULT_CHUNK_SIZE, compression: str | None = None) -> None:
+                 chunk_size: int = DEFAULT_CHUNK_SIZE, compression: str | None = None,
+                 background: bool | None = None) -> None:
         if flush_every <= 0:
             raise ValueError(f"flush_every must be positive, got {flush_every!r}")
         if window <= 0:
@@ -229,60 +226,40 @@ class Recorder:
         self.argv = [str(a) for a in (argv or ())]
         self.omit_noise = bool(omit_noise)
         self.compression = compression or compression_available()
-        kinds = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
-        if self.compression not in kinds:
+        if self.compression not in COMPRESSION:
             raise ValueError(f"compression must be zstd, lz4 or none, got {self.compression!r}")
         self._flush_period = max(1, round(flush_every * 10**10))
-        self._next_flush = self._flush_period
         self._window = min(max(1, round(window * 10**10)), self._flush_period)
         self._window_end = self._window
-        self._file: IO[bytes] = open(self.path, "wb")
-        self._writer = Writer(self._file, chunk_size=chunk_size, compression=kinds[self.compression],
-                              index_types=IndexType.ALL, use_chunking=True)
+        header = self._header(metadata or {}, [Path(p) for p in inputs])  # reads the inputs before any file is made
+        if background is None:
+            background = _can_fork()
+        link = BackgroundLink if background else InlineLink
+        self.background = bool(background)
+        open(self.path, "wb").close()  # a path that cannot be written fails here, in the caller's process
+        self._link: BackgroundLink | InlineLink = link(str(self.path), self.compression, chunk_size,
+                                                       self._flush_period)
         self._closed = False
         self._channels: dict[tuple[str, type], _Channel] = {}
-        self._schemas: dict[str, int] = {}
-        self._fx_channels: dict[str, int] = {}
-        self._fx_sequence: dict[int, int] = {}
         self.records = 0
         self.messages = 0
         self.omitted: dict[str, int] = {}
-        # the window being gathered: open batches by (topic, record type), and finished messages waiting to be
-        # written in time order as (log ns, 0 for a batch / 1 for a visual message, order, channel, data, publish ns)
         self._index = 0
-        self._pending: dict[int, _Pending] = {}  # the open batches, by id
-        self._ready: list[tuple[int, int, int, int, Any, int]] = []
-        self._visual_order = 0
-        self._scene_time = -1
-        self._scene_entities: dict[int, str] = {}
-        # what the visual topics need to know
+        self._pending: dict[int, _Pending] = {}  # the open batches of the window, by id
+        self._batches: list[tuple[Any, ...]] = []  # the window's finished batches
         self._world = describe_world(world if world is not None else getattr(sim, "world", None))
         self._field_written = False
-        self._xy: dict[int, tuple[float, float]] = {}
-        self._hop: dict[int, Any] = {}
-        self._parent: dict[int, int | None] = {}
-        self._children: dict[int, set[int]] = {}
-        self._on: dict[int, bool] = {}
-        self._look: dict[int, tuple[Any, ...]] = {}
-        self._moving: set[int] = set()
-        self._paths: dict[int, list[tuple[float, float, float]]] = {}
-        self._visual: dict[str, Callable[[Any], None]] = {
-            "mote.state": self._on_state, "mote.power": self._on_power, "mote.moved": self._on_moved,
-            "mote.dbg": self._on_dbg,
-        }
-
-        self._writer.start(profile=PROFILE, library=f"motesim {__version__}")
-        self._write_header(metadata or {}, [Path(p) for p in inputs])
+        fx_channels = [(FIELD_TOPIC, "motesim.Field", dumps(FIELD_SCHEMA)), (fx.SCENE_TOPIC, "foxglove.SceneUpdate",
+                       None), (fx.LOG_TOPIC, "foxglove.Log", None)]
+        self._link.send(("start", PROFILE, f"motesim {__version__}", header[0], header[1], fx_channels))
         for name, info in TOPICS.items():
             self._channel(name, info.record_type)
-        self._fx_channel(FIELD_TOPIC, "motesim.Field", dumps(FIELD_SCHEMA))
-        self._fx_channel(fx.SCENE_TOPIC, "foxglove.SceneUpdate")
-        self._fx_channel(fx.LOG_TOPIC, "foxglove.Log")
         self._unsubscribe = sim.bus.subscribe_each(self._tap)
         atexit.register(self._flush_at_exit)
 
     # -- header --------------------------------------------------------------------------------------------
-    def _write_header(self, extra: Mapping[str, Any], inputs: list[Path]) -> None:
+    def _header(self, extra: Mapping[str, Any], inputs: list[Path]) -> tuple[list[Any], list[Any]]:
+        """The metadata records and attachments that open the file."""
         sim = self.sim
         profile = getattr(getattr(sim, "profile", None), "name", "")
         run = {
@@ -296,11 +273,12 @@ class Recorder:
             "channel_model": type(getattr(sim, "channel", None)).__name__,
             "omit_noise": json.dumps(self.omit_noise),
             "flush_every_ticks": str(self._flush_period),
+            "window_ticks": str(self._window),
         }
-        run["window_ticks"] = str(self._window)
-        self._writer.add_metadata("motesim.run", run)
+        metadata: list[Any] = [("motesim.run", run)]
         if extra:
-            self._writer.add_metadata("motesim.extra", {str(k): dumps(v).decode() for k, v in extra.items()})
+            metadata.append(("motesim.extra", {str(k): dumps(v).decode() for k, v in extra.items()}))
+        attachments = []
         files = []
         names = _attachment_names(inputs)
         for given, rel in zip(inputs, names):
@@ -311,19 +289,13 @@ class Recorder:
                 media = "text/plain"
             except UnicodeDecodeError:
                 media = "application/octet-stream"
-            self._writer.add_attachment(create_time=0, log_time=0, name=name, media_type=media, data=data)
+            attachments.append((name, media, data))
             files.append({"name": name, "given": str(given), "argv_index": _argv_positions(self.argv, given),
                           "sha256": hashlib.sha256(data).hexdigest(), "size": len(data)})
-        self._writer.add_metadata("motesim.inputs", {"files": json.dumps(files)})
+        metadata.append(("motesim.inputs", {"files": json.dumps(files)}))
+        return metadata, attachments
 
     # -- channels ------------------------------------------------------------------------------------------
-    def _schema_id(self, name: str, data: bytes) -> int:
-        sid = self._schemas.get(name)
-        if sid is None:
-            sid = self._writer.register_schema(name=name, encoding=SCHEMA_ENCODING, data=data)
-            self._schemas[name] = sid
-        return sid
-
     def _channel(self, topic: str, record_type: type | None) -> _Channel:
         key = (topic, record_type)
         channel = self._channels.get(key)  # type: ignore[arg-type]
@@ -334,23 +306,12 @@ class Recorder:
         info = TOPICS.get(topic)
         description = info.description if info is not None and info.record_type is record_type else ""
         schema = batch_schema(record_type, topic, description)
-        sid = self._schema_id(schema_name(record_type), dumps(schema))
-        cid = self._writer.register_channel(topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=sid,
-                                            metadata={"layout": LAYOUT_COLUMNS, "record_type": schema_name(record_type),
-                                                      "description": description})
-        channel = _Channel(cid, BatchCodec(record_type))
+        codec = BatchCodec(record_type)
+        channel = _Channel(len(self._channels), codec)
+        self._link.send(("channel", channel.key, topic, schema_name(record_type), dumps(schema), description,
+                         codec.names))
         self._channels[key] = channel  # type: ignore[index]
         return channel
-
-    def _fx_channel(self, topic: str, schema: str, data: bytes | None = None) -> int:
-        cid = self._fx_channels.get(topic)
-        if cid is None:
-            sid = self._schema_id(schema, data if data is not None else fx.schema_text(schema))
-            cid = self._writer.register_channel(topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=sid,
-                                                metadata={})
-            self._fx_channels[topic] = cid
-            self._fx_sequence[cid] = 0
-        return cid
 
     # -- recording -----------------------------------------------------------------------------------------
     def _tap(self, topic: Any) -> tuple[Callable[[Any], None], Callable[[Columns], None]]:
@@ -383,59 +344,39 @@ class Recorder:
         return pending
 
     def _finish(self, pending: _Pending) -> None:
-        """Encode an open batch into the window's finished messages."""
+        """Close an open batch: it goes to the writer with the window."""
         del self._pending[id(pending)]
         if pending.tap.pending is pending:
             pending.tap.pending = None
-        channel = pending.channel
-        data = channel.codec.encode_parts(pending.parts, pending.n, pending.at)  # type: ignore[union-attr]
-        first = max(0, pending.first) // TICKS_PER_NS
-        last = max(first, max(0, pending.last) // TICKS_PER_NS)
-        self._ready.append((first, 0, pending.at[0][0], channel.id, data, last))
+        self._batches.append((pending.channel.key, pending.first, pending.last, pending.at, pending.parts))
         self.records += pending.n
 
     def _next_window(self, now: int) -> None:
-        """The window ended: write it; flush the file when a flush period ended too."""
-        self._write_window()
-        if now >= self._next_flush:
-            self._writer.flush()
-            self._next_flush = (now // self._flush_period + 1) * self._flush_period
+        """The window ended: hand it to the writer."""
+        self._send_window(now)
         self._window_end = (now // self._window + 1) * self._window
 
-    def _write_window(self) -> None:
-        """Finish every open batch and write the window's messages in (log time, batch before visual) order."""
-        self._flush_scene()
+    def _send_window(self, now: int) -> None:
         for pending in list(self._pending.values()):
             self._finish(pending)
-        ready, self._ready = self._ready, []
-        ready.sort(key=lambda item: item[:3])
-        writer = self._writer
-        sequence = self._fx_sequence
-        channels = {channel.id: channel for channel in self._channels.values()}
-        for log_ns, _, _, cid, data, publish_ns in ready:
-            channel = channels.get(cid)
-            if channel is not None:
-                seq = channel.sequence
-                channel.sequence = seq + 1
-            else:
-                seq = sequence[cid]
-                sequence[cid] = seq + 1
-            writer.add_message(cid, log_ns, data, publish_ns, seq)
-        self.messages += len(ready)
+        batches, self._batches = self._batches, []
+        if not batches:
+            return
+        job = ("window", now, batches)
+        try:
+            data = marshal.dumps(job)
+        except ValueError:  # a value marshal cannot carry (numpy scalars, enums, ...): as the JSON it will become
+            job = ("window", now, [_plain_batch(batch) for batch in batches])
+            data = marshal.dumps(job)
+        self._link.send(job, data)
 
-    def _emit(self, topic: str, schema: str, ticks: int, message: dict[str, Any] | bytes) -> None:
-        """Queue one Foxglove (or field) message for the window, after the bus records of its instant."""
-        ns = max(0, ticks) // TICKS_PER_NS
-        data = message if isinstance(message, bytes) else dumps(message)
-        self._ready.append((ns, 1, self._visual_order, self._fx_channel(topic, schema), data, ns))
-        self._visual_order += 1
-
-    # -- visual topics -------------------------------------------------------------------------------------
+    # -- the field -----------------------------------------------------------------------------------------
     def set_world(self, world: Any) -> None:
         """Obstacles, fires and walls to draw (a :class:`motesim.world.World` or its ``describe()`` dictionary)."""
         self._world = describe_world(world)
-        if self._field_written:
-            self._write_field(self._kernel.now)
+        if self._field_written and not self._closed:
+            self._send_window(self._kernel.now)
+            self._link.send(("world", self._kernel.now, self._world))
 
     def _positions(self) -> dict[int, tuple[float, float]]:
         sim = self.sim
@@ -451,102 +392,23 @@ class Recorder:
         return out
 
     def _write_field(self, t: int) -> None:
-        self._flush_scene()
-        first = not self._field_written
+        """Send the motes' start positions, tags and the world (before the first record)."""
         self._field_written = True
-        if first:
-            self._xy = self._positions()
-        ids = sorted(self._xy)
+        xy = self._positions()
+        ids = sorted(xy)
         tags = []
         for node in ids:
             mote = self.sim.motes.get(node) if hasattr(self.sim, "motes") else None
             tags.append(json.loads(dumps(dict(getattr(mote, "tags", {}) or {}))))
-        field = {"time": t, "ids": ids, "x": [self._xy[i][0] for i in ids], "y": [self._xy[i][1] for i in ids],
-                 "tags": tags, "world": self._world}
-        self._emit(FIELD_TOPIC, "motesim.Field", t, field)
-        entities = [dumps(e).decode("ascii") for e in fx.world_entities(t, self._world)]
-        if first:
-            entities = [self._mote_json(t, i) for i in ids] + entities  # type: ignore[misc]
-        self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", t, fx.scene_update_json(entities))
-
-    def _mote_json(self, t: int, mote: int, force: bool = True) -> str | None:
-        """The mote's scene entity, or None when it would look as it did last time (and ``force`` is False)."""
-        x, y = self._xy.get(mote, (0.0, 0.0))
-        parent = self._parent.get(mote)
-        parent_xy = self._xy.get(parent) if parent is not None else None
-        hop = self._hop.get(mote)
-        on = self._on.get(mote, True)
-        moving = mote in self._moving
-        label = hop if isinstance(hop, int) and not isinstance(hop, bool) and 0 <= hop < fx.INFINITY else None
-        look = (x, y, label, parent_xy, on, moving)
-        if not force and self._look.get(mote) == look:
-            return None
-        self._look[mote] = look
-        return fx.mote_entity_json(t, mote, x, y, hop, parent_xy, on, moving)
-
-    def _scene(self, t: int, motes: Iterable[int]) -> None:
-        """Redraw ``motes`` at ``t``: the changes of one instant go out as one SceneUpdate (latest look wins)."""
-        if not self._field_written:
-            return
-        if t != self._scene_time:
-            self._flush_scene()
-            self._scene_time = t
-        changed = self._scene_entities
-        for mote in motes:
-            entity = self._mote_json(t, mote, force=False)
-            if entity is not None:
-                changed[mote] = entity
-
-    def _flush_scene(self) -> None:
-        """Emit the SceneUpdate of the instant gathered by :meth:`_scene`, if any."""
-        if self._scene_entities:
-            entities, self._scene_entities = self._scene_entities, {}
-            self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", self._scene_time,
-                       fx.scene_update_json(entities.values()))
-
-    def _on_state(self, record: Any) -> None:
-        if getattr(record, "name", None) not in HOPCOUNT_NAMES:
-            return
-        mote = record.mote
-        old = self._parent.get(mote)
-        if old is not None:
-            self._children.get(old, set()).discard(mote)
-        parent = record.parent if record.parent != mote else None
-        self._hop[mote] = record.value
-        self._parent[mote] = parent
-        if parent is not None:
-            self._children.setdefault(parent, set()).add(mote)
-        self._scene(record.time, [mote])
-
-    def _on_power(self, record: Any) -> None:
-        self._on[record.mote] = bool(record.on)
-        self._scene(record.time, [record.mote])
-
-    def _on_moved(self, record: Any) -> None:
-        mote = record.mote
-        self._moving.add(mote)
-        self._xy[mote] = (float(record.x), float(record.y))
-        heading = float(getattr(record, "heading", 0.0) or 0.0)
-        self._scene(record.time, [mote] + sorted(self._children.get(mote, ())))
-        self._emit(fx.pose_topic(mote), "foxglove.PoseInFrame", record.time,
-                   fx.pose_in_frame(record.time, record.x, record.y, heading))
-        path = self._paths.setdefault(mote, [])
-        path.append((float(record.x), float(record.y), heading))
-        if len(path) > MAX_PATH_POSES:
-            del path[0]
-        self._emit(fx.path_topic(mote), "foxglove.PosesInFrame", record.time, fx.poses_in_frame(record.time, path))
-
-    def _on_dbg(self, record: Any) -> None:
-        self._emit(fx.LOG_TOPIC, "foxglove.Log", record.time, fx.log(record.time, record.mote, record.channel,
-                                                                      record.text))
+        self._link.send(("field", t, ids, [xy[i][0] for i in ids], [xy[i][1] for i in ids], tags, self._world))
 
     # -- ending --------------------------------------------------------------------------------------------
     def flush(self) -> None:
         """Write out everything gathered so far and flush the file (a chunk boundary)."""
         if self._closed:
             return
-        self._write_window()
-        self._writer.flush()
+        self._send_window(self._kernel.now)
+        self._link.send(("flush",))
 
     def _flush_at_exit(self) -> None:
         try:
@@ -561,20 +423,19 @@ class Recorder:
         self._unsubscribe()
         if not self._field_written:
             self._write_field(self._kernel.now)
-        self._write_window()
+        self._send_window(self._kernel.now)
         self._closed = True
         atexit.unregister(self._flush_at_exit)
-        self._writer.flush()  # the last chunk before the closing metadata, so the file reads in time order
+        metadata: list[Any] = []
         if metrics is not None:
-            self._writer.add_metadata("motesim.metrics", {str(k): dumps(v).decode() for k, v in metrics.items()})
-        end = {"time": str(self._kernel.now), "records": str(self.records), "messages": str(self.messages),
+            metadata.append(("motesim.metrics", {str(k): dumps(v).decode() for k, v in metrics.items()}))
+        end = {"time": str(self._kernel.now), "records": str(self.records), "messages": "",
                "omitted": json.dumps(self.omitted)}
         sim_meta = getattr(self.sim, "metadata", None)
         if sim_meta:
             end["sim_metadata"] = dumps(sim_meta).decode()
-        self._writer.add_metadata("motesim.end", end)
-        self._writer.finish()
-        self._file.close()
+        metadata.append(("motesim.end", end))
+        self.messages = self._link.close(("close", metadata))
 
     def __enter__(self) -> "Recorder":
         return self
@@ -585,6 +446,31 @@ class Recorder:
     def __repr__(self) -> str:
         state = "closed" if self._closed else "recording"
         return f"Recorder({str(self.path)!r}, {self.records} records, {state})"
+
+
+def _can_fork() -> bool:
+    """Whether the writer can run in a forked child (POSIX; not on Windows)."""
+    import multiprocessing
+
+    return "fork" in multiprocessing.get_all_start_methods()
+
+
+def _plain_batch(batch: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A batch whose values are what their JSON decodes to (the same JSON again), so marshal can carry it."""
+    key, first, last, at, parts = batch
+    try:
+        marshal.dumps(parts)
+        return batch
+    except ValueError:
+        pass
+    plain = []
+    for part in parts:
+        if part[0] == "r":
+            plain.append(["r", [tuple(json.loads(dumps(list(row)))) for row in part[1]]])
+        else:
+            _, n, same, each = part
+            plain.append(("c", n, json.loads(dumps(dict(same))), json.loads(dumps(dict(each)))))
+    return key, first, last, at, plain
 
 
 def _attachment_names(inputs: Sequence[Path]) -> list[str]:

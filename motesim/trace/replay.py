@@ -16,7 +16,7 @@ from typing import Any, Callable, Iterable, Iterator
 
 from motesim.plot import FieldFigure, routing_path
 from motesim.trace.reader import Trace, TraceEvent
-from motesim.trace.recorder import FIELD_TOPIC, HOPCOUNT_NAMES
+from motesim.trace.writer import FIELD_TOPIC, HOPCOUNT_NAMES
 
 INFINITY = 0x7FFF
 BROADCAST = 0xFFFF

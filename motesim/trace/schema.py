@@ -41,13 +41,11 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from motesim.kernel.bus import Columns
 
 SCHEMA_ENCODING = "jsonschema"
 MESSAGE_ENCODING = "json"
 LAYOUT_COLUMNS = "columns"
 NONFINITE = ("NaN", "Infinity", "-Infinity")
-MAX_STABLE = 65536  # stable lists whose JSON a codec keeps
 MAX_MEMO = 1 << 17  # scalar texts kept per type
 _NOTHING = object()
 _ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
@@ -259,16 +257,20 @@ def _identical(a: Any, b: Any) -> bool:
     return type(a) is type(b) and a == b and (type(a) is not float or math.copysign(1.0, a) == math.copysign(1.0, b))
 
 
-class EncodedColumns:
-    """A part of a batch: ``n`` records' shared fields (``same``) and, for each per-record column, its JSON text
-    without brackets, whether all its values are one value, and the first value (see :meth:`BatchCodec.prepare`)."""
-
-    __slots__ = ("n", "same", "texts")
-
-    def __init__(self, n: int, same: Any, texts: dict[str, tuple[str, bool, Any]]) -> None:
-        self.n = n
-        self.same = same
-        self.texts = texts
+def _part_fragment(part: tuple[Any, ...], index: int, name: str,
+                   shared: dict[int, tuple[str, bool, Any]]) -> tuple[str, bool, Any]:
+    """(JSON of a part's values of field ``name`` without brackets, whether they are all one value, the first)."""
+    if part[0] == "r":
+        return _fragment([row[index] for row in part[1]])
+    _, n, same, each = part
+    values = each.get(name)
+    if values is None:
+        value = same[name]
+        return ",".join([dumps_text(value)] * n), True, value
+    known = shared.get(id(values))
+    if known is None:
+        known = shared[id(values)] = _fragment(values)
+    return known
 
 
 def _fragment(values: Sequence[Any]) -> tuple[str, bool, Any]:
@@ -348,11 +350,11 @@ def _runs(parts: Sequence[Any], name: str) -> list[list[Any]]:
     pairs: list[list[Any]] = []
     last: list[Any] = [_NOTHING, 0]
     for part in parts:
-        value = part.same[name]
+        value = part[2][name]
         if value is last[0] or (value == last[0] and _identical(last[0], value)):
-            last[1] += part.n
+            last[1] += part[1]
         else:
-            last = [value, part.n]
+            last = [value, part[1]]
             pairs.append(last)
     return pairs
 
@@ -366,7 +368,6 @@ class BatchCodec:
         self.names: tuple[str, ...] = tuple(name for name, _ in fields)
         self.bytes_fields = frozenset(name for name, ann in fields if _is_bytes(ann))
         self.float_fields = frozenset(name for name, ann in fields if _is_float(ann))
-        self._stable: dict[int, tuple[list[Any], tuple[str, bool, Any]]] = {}
         if self.names == ("value",) and not _has_value_field(record_type):
             self._get: Callable[[Any], Any] = lambda record: (record,)
             self._columns: list[tuple[str, Callable[[Any], Any]]] = [("value", lambda record: record)]
@@ -375,44 +376,45 @@ class BatchCodec:
                 lambda record, _g=operator.attrgetter(self.names[0]): (_g(record),))
             self._columns = [(name, operator.attrgetter(name)) for name in self.names]
 
+    @classmethod
+    def for_rows(cls, names: Sequence[str]) -> "BatchCodec":
+        """An encoder for records given as tuples of field values in the order ``names`` (the trace writer's)."""
+        codec = cls.__new__(cls)
+        codec.record_type = tuple
+        codec.names = tuple(names)
+        codec.bytes_fields = codec.float_fields = frozenset()
+        codec._get = tuple
+        return codec
+
+    def row(self, record: Any) -> tuple[Any, ...]:
+        """The record's field values, in field order."""
+        return self._get(record)  # type: ignore[no-any-return]
+
     def encode(self, records: Sequence[Any], at: Sequence[Sequence[int]] | None = None) -> bytes:
         """JSON bytes of a batch of ``records`` (at positions ``0 .. n-1`` unless ``at`` says otherwise)."""
-        return self.encode_parts([records], len(records), at)
+        return self.encode_parts([("r", [self._get(record) for record in records])], len(records), at)
 
-    def prepare(self, columns: Columns) -> "EncodedColumns":
-        """``columns`` with its per-record columns already encoded (done as they arrive, while their lists are
-        fresh in the cache; stable lists are encoded once per list object)."""
-        texts = {}
-        for name, values in columns.each.items():
-            texts[name] = self._stable_text(values) if name in columns.stable else _fragment(values)
-        if len(texts) + len(columns.same) != len(self.names):
-            missing = [name for name in self.names if name not in texts and name not in columns.same]
-            raise ValueError(f"columns of {self.record_type.__name__} without the fields {missing}" if missing else
-                             f"columns of {self.record_type.__name__} with fields it does not have")
-        return EncodedColumns(columns.n, columns.same, texts)
-
-    def encode_parts(self, parts: Sequence[Any], n: int, at: Sequence[Sequence[int]] | None = None) -> bytes:
-        """JSON bytes of one batch of ``n`` records given as ``parts``, in order: lists of records,
-        :class:`~motesim.kernel.bus.Columns` or :class:`EncodedColumns`. A field that every part of columns shares
-        becomes runs (``same`` when there is one run), never a per-record array."""
+    def encode_parts(self, parts: Sequence[tuple[Any, ...]], n: int, at: Sequence[Sequence[int]] | None = None) -> bytes:
+        """JSON bytes of one batch of ``n`` records given as ``parts``, in order: ``("r", rows)`` (tuples of field
+        values) or ``("c", n, same, each)`` (a :class:`~motesim.kernel.bus.Columns`' counts and mappings). A field
+        that every part of columns shares becomes runs (``same`` when there is one run), never a per-record array."""
         at = [[0, n]] if at is None else at
-        if n == 1 and type(parts[0]) is not Columns and type(parts[0]) is not EncodedColumns:
-            return dumps({"n": 1, "at": at, "same": dict(zip(self.names, self._get(parts[0][0]))), "runs": {},
-                          "each": {}})
-        parts = [self.prepare(part) if type(part) is Columns else part for part in parts]
-        columnar = all(type(part) is EncodedColumns for part in parts)
+        if n == 1 and parts[0][0] == "r":
+            return dumps({"n": 1, "at": at, "same": dict(zip(self.names, parts[0][1][0])), "runs": {}, "each": {}})
+        columnar = all(part[0] == "c" for part in parts)
         same: dict[str, Any] = {}
         runs: dict[str, Any] = {}
         each: list[str] = []
-        for name, get in self._columns:
-            if columnar and all(name in part.same for part in parts):
+        shared: dict[int, tuple[str, bool, Any]] = {}  # fragments of the column lists parts share, by list
+        for index, name in enumerate(self.names):
+            if columnar and all(name in part[2] for part in parts):
                 pairs = _runs(parts, name)
                 if len(pairs) == 1:
                     same[name] = pairs[0][0]
                 else:
                     runs[name] = pairs
                 continue
-            fragments = [self._part_fragment(part, name, get) for part in parts]
+            fragments = [_part_fragment(part, index, name, shared) for part in parts]
             first = fragments[0][2]
             if all(f[1] and _identical(f[2], first) for f in fragments):
                 same[name] = first
@@ -420,28 +422,6 @@ class BatchCodec:
                 each.append(f'"{name}":[' + ",".join(f[0] for f in fragments) + "]")
         head = dumps_text({"n": n, "at": at, "same": same, "runs": runs})
         return "".join((head[:-1], ',"each":{', ",".join(each), "}}")).encode("ascii")
-
-    @staticmethod
-    def _part_fragment(part: Any, name: str, get: Callable[[Any], Any]) -> tuple[str, bool, Any]:
-        """(JSON of the part's values of ``name`` without brackets, whether they are all one value, the first)."""
-        if type(part) is EncodedColumns:
-            text = part.texts.get(name)
-            if text is not None:
-                return text
-            value = part.same[name]
-            return ",".join([dumps_text(value)] * part.n), True, value
-        return _fragment(list(map(get, part)))
-
-    def _stable_text(self, values: list[Any]) -> tuple[str, bool, Any]:
-        """:func:`_fragment` of a stable list, made once per list object."""
-        key = id(values)
-        known = self._stable.get(key)
-        if known is None or known[0] is not values:
-            if len(self._stable) >= MAX_STABLE:
-                self._stable.clear()
-            known = (values, _fragment(values))
-            self._stable[key] = known  # the list is kept with its text, so its id cannot be reused meanwhile
-        return known[1]
 
     def rows(self, data: bytes | dict[str, Any]) -> list[dict[str, Any]]:
         """Decode a batch into one dictionary per record (bytes fields back to ``bytes``)."""

@@ -1,0 +1,407 @@
+"""The trace writer: turns the recorder's windows of bus records into an MCAP file, in a process of its own.
+
+The :class:`~motesim.trace.recorder.Recorder` sits on the event bus and only gathers: per topic and window of
+simulated time, the records (as tuples of field values) or the columns a publisher handed over, and their positions.
+Everything costly happens here: JSON encoding (:class:`~motesim.trace.schema.BatchCodec`), the Foxglove topics
+derived from the records (the field's :class:`foxglove.SceneUpdate`, poses, paths, logs), ordering, compression
+and writing. By default the writer runs in a child process (:class:`BackgroundLink`), so on a machine with a second
+core tracing costs the simulation little more than the gathering; :class:`InlineLink` runs it in the caller's
+process instead. Either way the writer sees the same jobs, so the file is the same, byte for byte.
+
+Jobs are tuples of plain values (``("window", now, batches)``, ...) passed through :mod:`marshal`: the recorder's
+own data, between two processes of the same program, and never anything read from a file.
+"""
+
+from __future__ import annotations
+
+import gc
+import marshal
+import multiprocessing
+import os
+import traceback
+import types
+from dataclasses import dataclass
+from typing import IO, Any, Callable, Iterable
+
+from mcap.writer import CompressionType, IndexType, Writer
+
+from motesim.trace import foxglove as fx
+from motesim.trace.schema import LAYOUT_COLUMNS, MESSAGE_ENCODING, SCHEMA_ENCODING, BatchCodec, dumps
+
+FIELD_TOPIC = "motesim.field"
+HOPCOUNT_NAMES = ("hopcount", "hop_count")
+MAX_PATH_POSES = 1000
+TICKS_PER_NS = 10
+COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+
+
+class TraceWriteError(RuntimeError):
+    """The trace writer failed (its message says why, with the writer's traceback when it ran in a child)."""
+
+
+@dataclass
+class _Channel:
+    id: int
+    topic: str
+    codec: BatchCodec
+    names: tuple[str, ...]
+    sequence: int = 0
+
+
+class TraceWriter:
+    """Carries out the recorder's jobs (see the module docstring) on one MCAP file."""
+
+    def __init__(self, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
+        self._file: IO[bytes] = open(path, "wb")
+        self._writer = Writer(self._file, chunk_size=chunk_size, compression=COMPRESSION[compression],
+                              index_types=IndexType.ALL, use_chunking=True)
+        self._flush_period = flush_period
+        self._next_flush = flush_period
+        self._channels: dict[int, _Channel] = {}
+        self._schemas: dict[str, int] = {}
+        self._fx_channels: dict[str, int] = {}
+        self._fx_sequence: dict[int, int] = {}
+        self.messages = 0
+        # the messages of the window being written: (log ns, 0 for a batch / 1 for a visual message, order,
+        # channel id, data, publish ns)
+        self._ready: list[tuple[int, int, int, int, bytes, int]] = []
+        self._visual_order = 0
+        self._scene_time = -1
+        self._scene_entities: dict[int, str] = {}
+        # what the visual topics need to know
+        self._world: Any = None
+        self._field_written = False
+        self._xy: dict[int, tuple[float, float]] = {}
+        self._hop: dict[int, Any] = {}
+        self._parent: dict[int, int | None] = {}
+        self._children: dict[int, set[int]] = {}
+        self._on: dict[int, bool] = {}
+        self._look: dict[int, tuple[Any, ...]] = {}
+        self._moving: set[int] = set()
+        self._paths: dict[int, list[tuple[float, float, float]]] = {}
+        self._visual: dict[str, Callable[[Any], None]] = {
+            "mote.state": self._on_state, "mote.power": self._on_power, "mote.moved": self._on_moved,
+            "mote.dbg": self._on_dbg,
+        }
+
+    def handle(self, job: tuple[Any, ...]) -> Any:
+        """Carry out one job; returns what the job answers (only ``close`` answers)."""
+        return getattr(self, "job_" + job[0])(*job[1:])
+
+    # -- jobs ----------------------------------------------------------------------------------------------
+    def job_start(self, profile: str, library: str, metadata: list[tuple[str, dict[str, str]]],
+                  attachments: list[tuple[str, str, bytes]], fx_channels: list[tuple[str, str, bytes | None]]) -> None:
+        self._writer.start(profile=profile, library=library)
+        for name, data in metadata:
+            self._writer.add_metadata(name, data)
+        for name, media, data in attachments:
+            self._writer.add_attachment(create_time=0, log_time=0, name=name, media_type=media, data=data)
+        for topic, schema, data in fx_channels:
+            self._fx_channel(topic, schema, data)
+
+    def job_channel(self, key: int, topic: str, schema_name: str, schema: bytes, description: str,
+                    names: tuple[str, ...]) -> None:
+        sid = self._schema_id(schema_name, schema)
+        cid = self._writer.register_channel(topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=sid,
+                                            metadata={"layout": LAYOUT_COLUMNS, "record_type": schema_name,
+                                                      "description": description})
+        self._channels[key] = _Channel(cid, topic, BatchCodec.for_rows(names), tuple(names))
+
+    def job_field(self, t: int, ids: list[int], x: list[float], y: list[float], tags: list[dict[str, Any]],
+                  world: Any) -> None:
+        """The motes' start positions and tags, and the world: the field message and the first scene."""
+        self._world = world
+        self._xy = {node: (px, py) for node, px, py in zip(ids, x, y)}
+        self._write_field(t, tags)
+
+    def job_world(self, t: int, world: Any) -> None:
+        self._world = world
+        if self._field_written:
+            self._write_field(t, None)
+
+    def job_window(self, now: int, batches: list[tuple[Any, ...]]) -> None:
+        """One window of batches ``(channel key, first ticks, last ticks, at, parts)``; ``now`` is the time the
+        window was handed over at (the file is flushed when a flush period ended)."""
+        visual_rows: list[tuple[int, Callable[[Any], None], Any]] = []
+        for key, first, last, at, parts in batches:
+            channel = self._channels[key]
+            visual = self._visual.get(channel.topic)
+            if visual is not None:
+                positions = [i for start, count in at for i in range(start, start + count)]
+                for position, row in zip(positions, _rows(parts, channel.names)):
+                    visual_rows.append((position, visual, row))
+            data = channel.codec.encode_parts(parts, sum(_count(part) for part in parts), at)
+            first_ns = max(0, first) // TICKS_PER_NS
+            self._ready.append((first_ns, 0, at[0][0], channel.id, data, max(first_ns, max(0, last) // TICKS_PER_NS)))
+        visual_rows.sort(key=lambda item: item[0])
+        for _, visual, row in visual_rows:
+            visual(types.SimpleNamespace(**row))
+        self._write_window()
+        if now >= self._next_flush:
+            self._writer.flush()
+            self._next_flush = (now // self._flush_period + 1) * self._flush_period
+
+    def job_flush(self) -> None:
+        self._write_window()
+        self._writer.flush()
+
+    def job_close(self, metadata: list[tuple[str, dict[str, str]]]) -> int:
+        """Finish the file with ``metadata`` (metrics, end figures); answers the number of messages written."""
+        self._write_window()
+        self._writer.flush()  # the last chunk before the closing metadata, so the file reads in time order
+        for name, data in metadata:
+            if name == "motesim.end":
+                data = dict(data, messages=str(self.messages))
+            self._writer.add_metadata(name, data)
+        self._writer.finish()
+        self._file.close()
+        return self.messages
+
+    def abandon(self) -> None:
+        """The recorder went away without closing (it was killed): keep what was written, leave no footer."""
+        try:
+            self._write_window()
+            self._writer.flush()
+        finally:
+            self._file.close()
+
+    # -- channels ------------------------------------------------------------------------------------------
+    def _schema_id(self, name: str, data: bytes) -> int:
+        sid = self._schemas.get(name)
+        if sid is None:
+            sid = self._writer.register_schema(name=name, encoding=SCHEMA_ENCODING, data=data)
+            self._schemas[name] = sid
+        return sid
+
+    def _fx_channel(self, topic: str, schema: str, data: bytes | None = None) -> int:
+        cid = self._fx_channels.get(topic)
+        if cid is None:
+            sid = self._schema_id(schema, data if data is not None else fx.schema_text(schema))
+            cid = self._writer.register_channel(topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=sid,
+                                                metadata={})
+            self._fx_channels[topic] = cid
+            self._fx_sequence[cid] = 0
+        return cid
+
+    # -- writing -------------------------------------------------------------------------------------------
+    def _write_window(self) -> None:
+        """Write the window's messages in (log time, batch before visual) order."""
+        self._flush_scene()
+        ready, self._ready = self._ready, []
+        ready.sort(key=lambda item: item[:3])
+        writer = self._writer
+        sequence = self._fx_sequence
+        channels = {channel.id: channel for channel in self._channels.values()}
+        for log_ns, _, _, cid, data, publish_ns in ready:
+            channel = channels.get(cid)
+            if channel is not None:
+                seq = channel.sequence
+                channel.sequence = seq + 1
+            else:
+                seq = sequence[cid]
+                sequence[cid] = seq + 1
+            writer.add_message(cid, log_ns, data, publish_ns, seq)
+        self.messages += len(ready)
+
+    def _emit(self, topic: str, schema: str, ticks: int, message: dict[str, Any] | bytes) -> None:
+        """Queue one Foxglove (or field) message for the window, after the bus records of its instant."""
+        ns = max(0, ticks) // TICKS_PER_NS
+        data = message if isinstance(message, bytes) else dumps(message)
+        self._ready.append((ns, 1, self._visual_order, self._fx_channel(topic, schema), data, ns))
+        self._visual_order += 1
+
+    # -- visual topics -------------------------------------------------------------------------------------
+    def _write_field(self, t: int, tags: list[dict[str, Any]] | None) -> None:
+        self._flush_scene()
+        first = not self._field_written
+        self._field_written = True
+        ids = sorted(self._xy)
+        if tags is not None:
+            field = {"time": t, "ids": ids, "x": [self._xy[i][0] for i in ids], "y": [self._xy[i][1] for i in ids],
+                     "tags": tags, "world": self._world}
+            self._emit(FIELD_TOPIC, "motesim.Field", t, field)
+        entities = [dumps(e).decode("ascii") for e in fx.world_entities(t, self._world)]
+        if first:
+            entities = [self._mote_json(t, i) for i in ids] + entities  # type: ignore[misc]
+        self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", t, fx.scene_update_json(entities))
+
+    def _mote_json(self, t: int, mote: int, force: bool = True) -> str | None:
+        """The mote's scene entity, or None when it would look as it did last time (and ``force`` is False)."""
+        x, y = self._xy.get(mote, (0.0, 0.0))
+        parent = self._parent.get(mote)
+        parent_xy = self._xy.get(parent) if parent is not None else None
+        hop = self._hop.get(mote)
+        on = self._on.get(mote, True)
+        moving = mote in self._moving
+        label = hop if isinstance(hop, int) and not isinstance(hop, bool) and 0 <= hop < fx.INFINITY else None
+        look = (x, y, label, parent_xy, on, moving)
+        if not force and self._look.get(mote) == look:
+            return None
+        self._look[mote] = look
+        return fx.mote_entity_json(t, mote, x, y, hop, parent_xy, on, moving)
+
+    def _scene(self, t: int, motes: Iterable[int]) -> None:
+        """Redraw ``motes`` at ``t``: the changes of one instant go out as one SceneUpdate (latest look wins)."""
+        if not self._field_written:
+            return
+        if t != self._scene_time:
+            self._flush_scene()
+            self._scene_time = t
+        changed = self._scene_entities
+        for mote in motes:
+            entity = self._mote_json(t, mote, force=False)
+            if entity is not None:
+                changed[mote] = entity
+
+    def _flush_scene(self) -> None:
+        """Emit the SceneUpdate of the instant gathered by :meth:`_scene`, if any."""
+        if self._scene_entities:
+            entities, self._scene_entities = self._scene_entities, {}
+            self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", self._scene_time,
+                       fx.scene_update_json(entities.values()))
+
+    def _on_state(self, record: Any) -> None:
+        if getattr(record, "name", None) not in HOPCOUNT_NAMES:
+            return
+        mote = record.mote
+        old = self._parent.get(mote)
+        if old is not None:
+            self._children.get(old, set()).discard(mote)
+        parent = record.parent if record.parent != mote else None
+        self._hop[mote] = record.value
+        self._parent[mote] = parent
+        if parent is not None:
+            self._children.setdefault(parent, set()).add(mote)
+        self._scene(record.time, [mote])
+
+    def _on_power(self, record: Any) -> None:
+        self._on[record.mote] = bool(record.on)
+        self._scene(record.time, [record.mote])
+
+    def _on_moved(self, record: Any) -> None:
+        mote = record.mote
+        self._moving.add(mote)
+        self._xy[mote] = (float(record.x), float(record.y))
+        heading = float(getattr(record, "heading", 0.0) or 0.0)
+        self._scene(record.time, [mote] + sorted(self._children.get(mote, ())))
+        self._emit(fx.pose_topic(mote), "foxglove.PoseInFrame", record.time,
+                   fx.pose_in_frame(record.time, record.x, record.y, heading))
+        path = self._paths.setdefault(mote, [])
+        path.append((float(record.x), float(record.y), heading))
+        if len(path) > MAX_PATH_POSES:
+            del path[0]
+        self._emit(fx.path_topic(mote), "foxglove.PosesInFrame", record.time, fx.poses_in_frame(record.time, path))
+
+    def _on_dbg(self, record: Any) -> None:
+        self._emit(fx.LOG_TOPIC, "foxglove.Log", record.time, fx.log(record.time, record.mote, record.channel,
+                                                                      record.text))
+
+
+def _count(part: tuple[Any, ...]) -> int:
+    return len(part[1]) if part[0] == "r" else part[1]
+
+
+def _rows(parts: list[tuple[Any, ...]], names: tuple[str, ...]) -> Iterable[dict[str, Any]]:
+    """The records of a batch's parts as dictionaries."""
+    for part in parts:
+        if part[0] == "r":
+            for row in part[1]:
+                yield dict(zip(names, row))
+        else:
+            _, n, same, each = part
+            columns = list(each.values())
+            for i in range(n):
+                row = dict(same)
+                for name, column in zip(each, columns):
+                    row[name] = column[i]
+                yield row
+
+
+# -- links ---------------------------------------------------------------------------------------------------
+class InlineLink:
+    """Runs the writer in this process (each job passed through marshal, as to a child, so the file is the same)."""
+
+    def __init__(self, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
+        self._writer = TraceWriter(path, compression, chunk_size, flush_period)
+
+    def send(self, job: tuple[Any, ...], data: bytes | None = None) -> None:
+        self._writer.handle(marshal.loads(data if data is not None else marshal.dumps(job)))
+
+    def close(self, job: tuple[Any, ...]) -> Any:
+        return self._writer.handle(marshal.loads(marshal.dumps(job)))
+
+    def abandon(self) -> None:
+        self._writer.abandon()
+
+
+class BackgroundLink:
+    """Runs the writer in a child process, forked (so it starts at once, with nothing to import), fed through a
+    pipe; the child freezes what it inherited so its collector never walks (or copies) the simulation."""
+
+    def __init__(self, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
+        context = multiprocessing.get_context("fork")
+        self._conn, child = context.Pipe()
+        self._process = context.Process(target=_serve, args=(child, path, compression, chunk_size, flush_period),
+                                        name="motesim-trace-writer", daemon=False)
+        self._process.start()
+        child.close()
+
+    def send(self, job: tuple[Any, ...], data: bytes | None = None) -> None:
+        try:
+            self._conn.send_bytes(data if data is not None else marshal.dumps(job))
+        except (BrokenPipeError, ConnectionResetError, EOFError, OSError):
+            raise self._failure() from None
+
+    def close(self, job: tuple[Any, ...]) -> Any:
+        self.send(job)
+        try:
+            status, value = marshal.loads(self._conn.recv_bytes())
+        except (EOFError, ConnectionResetError, OSError):
+            raise self._failure() from None
+        self._conn.close()
+        self._process.join()
+        if status != "ok":
+            raise TraceWriteError(f"the trace writer failed:\n{value}")
+        return value
+
+    def abandon(self) -> None:
+        self._conn.close()
+        self._process.join()
+
+    def _failure(self) -> TraceWriteError:
+        message = "the trace writer process stopped"
+        try:
+            if self._conn.poll(1.0):
+                status, value = marshal.loads(self._conn.recv_bytes())
+                message = f"the trace writer failed:\n{value}"
+        except (EOFError, OSError, ValueError):
+            pass
+        self._process.join(5)
+        return TraceWriteError(f"{message} (exit status {self._process.exitcode})")
+
+
+def _serve(conn: Any, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
+    """The child's loop: carry out jobs until ``close`` (answer, then exit) or the end of the pipe (the recorder
+    went away: keep what was written)."""
+    gc.freeze()
+    try:
+        writer = TraceWriter(path, compression, chunk_size, flush_period)
+        while True:
+            try:
+                data = conn.recv_bytes()
+            except (EOFError, OSError):
+                writer.abandon()
+                return
+            job = marshal.loads(data)
+            answer = writer.handle(job)
+            if job[0] == "close":
+                conn.send_bytes(marshal.dumps(("ok", answer)))
+                return
+    except BaseException:
+        try:
+            conn.send_bytes(marshal.dumps(("error", traceback.format_exc())))
+        except OSError:
+            pass
+        os._exit(1)
+    finally:
+        conn.close()
