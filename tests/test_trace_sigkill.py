@@ -73,3 +73,30 @@ def test_sigkill_leaves_a_readable_prefix(tmp_path: Path) -> None:
     leds = list(trace.events(["mote.leds"]))
     assert len(leds) >= 25 * 7  # LED 0 toggles every 250 ms on each of 25 motes
     assert trace.argv == ["blink"] and "recovered" in (trace.warning or "")
+
+
+FORGETFUL = textwrap.dedent("""
+    import sys
+    from firmware.blink import BlinkAppC
+    from motesim.simulation import Simulation
+    from motesim.topology import grid
+    from motesim.trace import Recorder
+
+    sim = Simulation(seed=1)
+    for node, x, y in grid(3, 3):
+        sim.add_mote(node, x, y, BlinkAppC())
+    recorder = Recorder(sim, sys.argv[1], argv=["blink"])
+    sim.run(2.0)
+""")
+
+
+def test_a_script_that_never_closes_its_recorder_exits_and_leaves_a_readable_trace(tmp_path: Path) -> None:
+    """Exiting with the recorder open neither hangs on the writer process nor loses what was recorded."""
+    path = tmp_path / "open.mcap"
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    done = subprocess.run([sys.executable, "-c", FORGETFUL, str(path)], cwd=ROOT, env=env, capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    trace = open_trace(path)
+    assert not trace.complete and trace.metrics is None
+    assert len(list(trace.events(["mote.leds"]))) >= 9 * 7  # LED 0 toggles every 250 ms on each of 9 motes

@@ -35,6 +35,7 @@ import json
 import marshal
 import os
 import platform
+import sys
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
@@ -112,7 +113,7 @@ class _Pending:
         self.tap = tap
         self.type = record_type
         self.channel = channel
-        self.get = channel.codec.row
+        self.get = channel.codec.row  # an attrgetter: no Python call per record
         self.parts: list[Any] = []
         self.n = 0
         self.at: list[list[int]] = []
@@ -208,7 +209,7 @@ class _Tap:
 class Recorder:
     """Records one simulation into one MCAP file. See the module docstring; use :meth:`close` (or ``with``).
 
-    ``background`` runs the writer in a forked child process (the default where processes fork), else in this one.
+    ``background`` runs the writer in a forked child process (the default on Linux), else in this one.
     """
 
     def __init__(self, sim: Any, path: str | os.PathLike[str], *, argv: Sequence[str] | None = None,
@@ -411,8 +412,15 @@ class Recorder:
         self._link.send(("flush",))
 
     def _flush_at_exit(self) -> None:
+        """The interpreter exits with the recorder still open: hand over what was gathered and let the writer
+        leave the file as a crashed run would (readable, without its closing summary)."""
+        if self._closed:
+            return
+        self._closed = True
         try:
-            self.flush()
+            self._unsubscribe()
+            self._send_window(self._kernel.now)
+            self._link.abandon()
         except Exception:  # the interpreter is going down: leave what is on disk
             pass
 
@@ -449,10 +457,9 @@ class Recorder:
 
 
 def _can_fork() -> bool:
-    """Whether the writer can run in a forked child (POSIX; not on Windows)."""
-    import multiprocessing
-
-    return "fork" in multiprocessing.get_all_start_methods()
+    """Whether the writer runs in a forked child by default: on Linux (macOS does not fork safely, Windows not at
+    all)."""
+    return sys.platform.startswith("linux")
 
 
 def _plain_batch(batch: tuple[Any, ...]) -> tuple[Any, ...]:

@@ -369,12 +369,10 @@ class BatchCodec:
         self.bytes_fields = frozenset(name for name, ann in fields if _is_bytes(ann))
         self.float_fields = frozenset(name for name, ann in fields if _is_float(ann))
         if self.names == ("value",) and not _has_value_field(record_type):
-            self._get: Callable[[Any], Any] = lambda record: (record,)
-            self._columns: list[tuple[str, Callable[[Any], Any]]] = [("value", lambda record: record)]
-        else:
-            self._get = operator.attrgetter(*self.names) if len(self.names) > 1 else (
+            self.row: Callable[[Any], tuple[Any, ...]] = lambda record: (record,)
+        else:  # attrgetter gives a tuple for two names or more
+            self.row = operator.attrgetter(*self.names) if len(self.names) > 1 else (
                 lambda record, _g=operator.attrgetter(self.names[0]): (_g(record),))
-            self._columns = [(name, operator.attrgetter(name)) for name in self.names]
 
     @classmethod
     def for_rows(cls, names: Sequence[str]) -> "BatchCodec":
@@ -383,16 +381,12 @@ class BatchCodec:
         codec.record_type = tuple
         codec.names = tuple(names)
         codec.bytes_fields = codec.float_fields = frozenset()
-        codec._get = tuple
+        codec.row = tuple
         return codec
-
-    def row(self, record: Any) -> tuple[Any, ...]:
-        """The record's field values, in field order."""
-        return self._get(record)  # type: ignore[no-any-return]
 
     def encode(self, records: Sequence[Any], at: Sequence[Sequence[int]] | None = None) -> bytes:
         """JSON bytes of a batch of ``records`` (at positions ``0 .. n-1`` unless ``at`` says otherwise)."""
-        return self.encode_parts([("r", [self._get(record) for record in records])], len(records), at)
+        return self.encode_parts([("r", [self.row(record) for record in records])], len(records), at)
 
     def encode_parts(self, parts: Sequence[tuple[Any, ...]], n: int, at: Sequence[Sequence[int]] | None = None) -> bytes:
         """JSON bytes of one batch of ``n`` records given as ``parts``, in order: ``("r", rows)`` (tuples of field

@@ -334,6 +334,9 @@ class InlineLink:
         self._writer.abandon()
 
 
+_PARENT_ENDS: set[Any] = set()  # the recorder's ends of the open writers' pipes (closed in every new writer)
+
+
 class BackgroundLink:
     """Runs the writer in a child process, forked (so it starts at once, with nothing to import), fed through a
     pipe; the child freezes what it inherited so its collector never walks (or copies) the simulation."""
@@ -341,6 +344,7 @@ class BackgroundLink:
     def __init__(self, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
         context = multiprocessing.get_context("fork")
         self._conn, child = context.Pipe()
+        _PARENT_ENDS.add(self._conn)
         self._process = context.Process(target=_serve, args=(child, path, compression, chunk_size, flush_period),
                                         name="motesim-trace-writer", daemon=False)
         self._process.start()
@@ -358,15 +362,19 @@ class BackgroundLink:
             status, value = marshal.loads(self._conn.recv_bytes())
         except (EOFError, ConnectionResetError, OSError):
             raise self._failure() from None
-        self._conn.close()
+        self._close_conn()
         self._process.join()
         if status != "ok":
             raise TraceWriteError(f"the trace writer failed:\n{value}")
         return value
 
     def abandon(self) -> None:
-        self._conn.close()
+        self._close_conn()
         self._process.join()
+
+    def _close_conn(self) -> None:
+        _PARENT_ENDS.discard(self._conn)
+        self._conn.close()
 
     def _failure(self) -> TraceWriteError:
         message = "the trace writer process stopped"
@@ -384,6 +392,9 @@ def _serve(conn: Any, path: str, compression: str, chunk_size: int, flush_period
     """The child's loop: carry out jobs until ``close`` (answer, then exit) or the end of the pipe (the recorder
     went away: keep what was written)."""
     gc.freeze()
+    for inherited in list(_PARENT_ENDS):  # the parent's ends of every writer's pipe, this one's included: without
+        inherited.close()  # closing them here, no writer would see its pipe end when the recorder goes away
+    _PARENT_ENDS.clear()
     try:
         writer = TraceWriter(path, compression, chunk_size, flush_period)
         while True:
