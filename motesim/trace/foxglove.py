@@ -12,11 +12,12 @@ from __future__ import annotations
 import json
 import math
 from functools import lru_cache
-from importlib import resources
+from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from motesim.trace.schema import FLOAT_TEXT
 
+SCHEMAS = Path(__file__).resolve().parent / "schemas"  # vendored from @foxglove/schemas (see SOURCES.md there)
 FRAME = "field"
 SCENE_TOPIC = "/field"
 LOG_TOPIC = "/log"
@@ -43,7 +44,7 @@ def path_topic(mote: int) -> str:
 def schema_text(name: str) -> bytes:
     """The vendored official JSON schema of ``foxglove.X`` (bytes, as stored in traces)."""
     short = name.split(".", 1)[1]
-    return resources.files("motesim.trace").joinpath("schemas", f"{short}.json").read_bytes()
+    return (SCHEMAS / f"{short}.json").read_bytes()
 
 
 @lru_cache(maxsize=None)

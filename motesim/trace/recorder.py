@@ -30,6 +30,7 @@
 from __future__ import annotations
 
 import atexit
+import functools
 import hashlib
 import json
 import marshal
@@ -105,9 +106,10 @@ class _Channel:
 
 class _Pending:
     """One channel's records in the current window: parts (``["r", rows]`` or ``("c", n, same, each)``), their
-    positions in the run's sequence of bus records, the first and last record's time."""
+    positions in the run's sequence of bus records (``[first, count]`` runs; ``next`` continues the last one), the
+    first and last record's time."""
 
-    __slots__ = ("tap", "type", "channel", "get", "parts", "n", "at", "first", "last", "timed")
+    __slots__ = ("tap", "type", "channel", "get", "parts", "rows", "n", "at", "next", "first", "last", "timed")
 
     def __init__(self, tap: "_Tap", record_type: type, channel: _Channel, t: int, timed: bool) -> None:
         self.tap = tap
@@ -115,8 +117,10 @@ class _Pending:
         self.channel = channel
         self.get = channel.codec.row  # an attrgetter: no Python call per record
         self.parts: list[Any] = []
+        self.rows: list[tuple[Any, ...]] | None = None  # the rows of the last part, if it is one of rows
         self.n = 0
         self.at: list[list[int]] = []
+        self.next = -1
         self.first = t
         self.last = t
         self.timed = timed
@@ -139,16 +143,11 @@ class _Tap:
         now = self.kernel.now
         if now >= recorder._window_end:
             recorder._next_window(now)
-        if recorder._closed:
-            return
         if self.omit_noise and getattr(record, "outcome", None) == "noise":
             recorder.omitted["radio.rx noise"] = recorder.omitted.get("radio.rx noise", 0) + 1
             return
-        try:
-            t = record.time
-            timed = type(t) is int
-        except AttributeError:
-            timed = False
+        t = getattr(record, "time", None)
+        timed = type(t) is int
         if not timed:
             t = now
         pending = self.pending
@@ -156,16 +155,16 @@ class _Tap:
             pending = recorder._open(self, type(record), t, timed)
         index = recorder._index
         recorder._index = index + 1
-        at = pending.at
-        if at and at[-1][0] + at[-1][1] == index:
-            at[-1][1] += 1
+        if index == pending.next:
+            pending.at[-1][1] += 1
         else:
-            at.append([index, 1])
-        parts = pending.parts
-        if parts and parts[-1][0] == "r":
-            parts[-1][1].append(pending.get(record))
-        else:
-            parts.append(["r", [pending.get(record)]])
+            pending.at.append([index, 1])
+        pending.next = index + 1
+        rows = pending.rows
+        if rows is None:
+            rows = pending.rows = []
+            pending.parts.append(["r", rows])
+        rows.append(pending.get(record))
         pending.n += 1
         pending.last = t
         if pending.n >= MAX_BATCH:
@@ -186,8 +185,6 @@ class _Tap:
         now = self.kernel.now
         if now >= recorder._window_end:
             recorder._next_window(now)
-        if recorder._closed:
-            return
         same, each = columns.same, columns.each
         t = same.get("time", now)
         timed = type(t) is int and "time" in same
@@ -199,9 +196,15 @@ class _Tap:
         if pending is None or pending.type is not columns.record_type or (not timed and t != pending.first) \
                 or pending.n + n > MAX_BATCH:
             pending = recorder._open(self, columns.record_type, t, timed)
-        pending.at.append([recorder._index, n])
-        recorder._index += n
+        index = recorder._index
+        recorder._index = index + n
+        if index == pending.next:
+            pending.at[-1][1] += n
+        else:
+            pending.at.append([index, n])
+        pending.next = index + n
         pending.parts.append(("c", n, same, each))
+        pending.rows = None
         pending.n += n
         pending.last = t if "time" not in each else each["time"][-1]
 
@@ -209,7 +212,7 @@ class _Tap:
 class Recorder:
     """Records one simulation into one MCAP file. See the module docstring; use :meth:`close` (or ``with``).
 
-    ``background`` runs the writer in a forked child process (the default on Linux), else in this one.
+    ``background`` runs the writer in a process of its own (the default), else in this one.
     """
 
     def __init__(self, sim: Any, path: str | os.PathLike[str], *, argv: Sequence[str] | None = None,
@@ -234,7 +237,7 @@ class Recorder:
         self._window_end = self._window
         header = self._header(metadata or {}, [Path(p) for p in inputs])  # reads the inputs before any file is made
         if background is None:
-            background = _can_fork()
+            background = _can_start_process()
         link = BackgroundLink if background else InlineLink
         self.background = bool(background)
         open(self.path, "wb").close()  # a path that cannot be written fails here, in the caller's process
@@ -306,11 +309,9 @@ class Recorder:
             record_type = dict
         info = TOPICS.get(topic)
         description = info.description if info is not None and info.record_type is record_type else ""
-        schema = batch_schema(record_type, topic, description)
-        codec = BatchCodec(record_type)
-        channel = _Channel(len(self._channels), codec)
-        self._link.send(("channel", channel.key, topic, schema_name(record_type), dumps(schema), description,
-                         codec.names))
+        schema, names = _schema_of(record_type, topic, description)
+        channel = _Channel(len(self._channels), _codec_of(record_type))
+        self._link.send(("channel", channel.key, topic, schema_name(record_type), schema, description, names))
         self._channels[key] = channel  # type: ignore[index]
         return channel
 
@@ -400,7 +401,8 @@ class Recorder:
         tags = []
         for node in ids:
             mote = self.sim.motes.get(node) if hasattr(self.sim, "motes") else None
-            tags.append(json.loads(dumps(dict(getattr(mote, "tags", {}) or {}))))
+            given = getattr(mote, "tags", None)
+            tags.append(json.loads(dumps(dict(given))) if given else {})
         self._link.send(("field", t, ids, [xy[i][0] for i in ids], [xy[i][1] for i in ids], tags, self._world))
 
     # -- ending --------------------------------------------------------------------------------------------
@@ -456,10 +458,21 @@ class Recorder:
         return f"Recorder({str(self.path)!r}, {self.records} records, {state})"
 
 
-def _can_fork() -> bool:
-    """Whether the writer runs in a forked child by default: on Linux (macOS does not fork safely, Windows not at
-    all)."""
-    return sys.platform.startswith("linux")
+def _can_start_process() -> bool:
+    """Whether a writer process can be started: there is a Python executable to start (not so when embedded)."""
+    return bool(sys.executable)
+
+
+@functools.lru_cache(maxsize=1024)
+def _schema_of(record_type: type, topic: str, description: str) -> tuple[bytes, tuple[str, ...]]:
+    """The channel schema (JSON bytes) and field names of a record type on a topic, made once per process."""
+    return dumps(batch_schema(record_type, topic, description)), _codec_of(record_type).names
+
+
+@functools.lru_cache(maxsize=1024)
+def _codec_of(record_type: type) -> BatchCodec:
+    """The (stateless) codec of a record type, made once per process."""
+    return BatchCodec(record_type)
 
 
 def _plain_batch(batch: tuple[Any, ...]) -> tuple[Any, ...]:

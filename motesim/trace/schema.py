@@ -33,13 +33,13 @@ import json
 import math
 import operator
 import re
+import sys
 import types
 import typing
 from json.encoder import encode_basestring_ascii
 from pathlib import PurePath
 from typing import Any, Callable, Iterable, Sequence
 
-import numpy as np
 
 
 SCHEMA_ENCODING = "jsonschema"
@@ -56,9 +56,10 @@ def to_json_value(value: Any) -> Any:
     """``json.JSONEncoder.default``: turn a value JSON cannot hold into one it can (see the module docstring)."""
     if isinstance(value, (bytes, bytearray, memoryview)):
         return bytes(value).hex()
-    if isinstance(value, np.generic):
+    np = sys.modules.get("numpy")  # no numpy value exists where numpy was never imported (the writer process)
+    if np is not None and isinstance(value, np.generic):
         return value.item()
-    if isinstance(value, np.ndarray):
+    if np is not None and isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, enum.Enum):
         return value.name
@@ -173,7 +174,8 @@ def type_schema(annotation: Any, _seen: frozenset[type] = frozenset()) -> dict[s
             return type_schema(float)
         if issubclass(annotation, str):
             return {"type": "string"}
-        if annotation is np.ndarray:
+        np = sys.modules.get("numpy")
+        if np is not None and annotation is np.ndarray:
             return {"type": "array"}
         if dataclasses.is_dataclass(annotation) and annotation not in _seen:
             return object_schema(annotation, _seen | {annotation})

@@ -4,9 +4,9 @@ The :class:`~motesim.trace.recorder.Recorder` sits on the event bus and only gat
 simulated time, the records (as tuples of field values) or the columns a publisher handed over, and their positions.
 Everything costly happens here: JSON encoding (:class:`~motesim.trace.schema.BatchCodec`), the Foxglove topics
 derived from the records (the field's :class:`foxglove.SceneUpdate`, poses, paths, logs), ordering, compression
-and writing. By default the writer runs in a child process (:class:`BackgroundLink`), so on a machine with a second
-core tracing costs the simulation little more than the gathering; :class:`InlineLink` runs it in the caller's
-process instead. Either way the writer sees the same jobs, so the file is the same, byte for byte.
+and writing. By default the writer runs in a process of its own (:class:`BackgroundLink`), so on a machine with a
+second core tracing costs the simulation little more than the gathering; :class:`InlineLink` runs it in the
+caller's process instead. Either way the writer sees the same jobs, so the file is the same, byte for byte.
 
 Jobs are tuples of plain values (``("window", now, batches)``, ...) passed through :mod:`marshal`: the recorder's
 own data, between two processes of the same program, and never anything read from a file.
@@ -14,11 +14,12 @@ own data, between two processes of the same program, and never anything read fro
 
 from __future__ import annotations
 
-import gc
 import marshal
-import multiprocessing
 import os
-import traceback
+import queue
+import subprocess
+import sys
+import threading
 import types
 from dataclasses import dataclass
 from typing import IO, Any, Callable, Iterable
@@ -334,85 +335,95 @@ class InlineLink:
         self._writer.abandon()
 
 
-_PARENT_ENDS: set[Any] = set()  # the recorder's ends of the open writers' pipes (closed in every new writer)
-
-
 class BackgroundLink:
-    """Runs the writer in a child process, forked (so it starts at once, with nothing to import), fed through a
-    pipe; the child freezes what it inherited so its collector never walks (or copies) the simulation."""
+    """Runs the writer in a process of its own: a fresh interpreter (``motesim/trace/_writer_main.py``, which loads
+    only the writer's modules, so it starts in a tenth of a second) rather than a fork of the simulation, whose
+    memory would then be copied page by page as the simulation goes on writing it. A thread feeds the child's
+    standard input with length-prefixed jobs, so the simulation never waits for the child to start or to catch up;
+    the child answers ``close`` on its standard output."""
 
     def __init__(self, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
-        context = multiprocessing.get_context("fork")
-        self._conn, child = context.Pipe()
-        _PARENT_ENDS.add(self._conn)
-        self._process = context.Process(target=_serve, args=(child, path, compression, chunk_size, flush_period),
-                                        name="motesim-trace-writer", daemon=False)
-        self._process.start()
-        child.close()
+        command = [sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "_writer_main.py"),
+                   path, compression, str(chunk_size), str(flush_period)]
+        self._process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                         stderr=subprocess.PIPE, env=_child_environment())
+        self._queue: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
+        self._broken: BaseException | None = None
+        self._thread = threading.Thread(target=self._feed, name="motesim-trace-feed", daemon=True)
+        self._thread.start()
+
+    def _feed(self) -> None:
+        stream = self._process.stdin
+        assert stream is not None
+        try:
+            while True:
+                data = self._queue.get()
+                if data is None:
+                    break
+                stream.write(len(data).to_bytes(8, "little"))
+                stream.write(data)
+            stream.close()
+        except (BrokenPipeError, OSError, ValueError) as exc:
+            self._broken = exc
 
     def send(self, job: tuple[Any, ...], data: bytes | None = None) -> None:
-        try:
-            self._conn.send_bytes(data if data is not None else marshal.dumps(job))
-        except (BrokenPipeError, ConnectionResetError, EOFError, OSError):
-            raise self._failure() from None
+        if self._broken is not None:
+            raise self._failure()
+        self._queue.put(data if data is not None else marshal.dumps(job))
 
     def close(self, job: tuple[Any, ...]) -> Any:
         self.send(job)
-        try:
-            status, value = marshal.loads(self._conn.recv_bytes())
-        except (EOFError, ConnectionResetError, OSError):
-            raise self._failure() from None
-        self._close_conn()
-        self._process.join()
+        self._drain()
+        out, err = self._process.communicate()
+        size = int.from_bytes(out[:8], "little") if len(out) >= 8 else -1
+        if self._process.returncode != 0 or size < 0 or len(out) < 8 + size:
+            raise self._failure(err)
+        status, value = marshal.loads(out[8:8 + size])
         if status != "ok":
             raise TraceWriteError(f"the trace writer failed:\n{value}")
         return value
 
     def abandon(self) -> None:
-        self._close_conn()
-        self._process.join()
+        self._drain()
+        self._process.communicate()
 
-    def _close_conn(self) -> None:
-        _PARENT_ENDS.discard(self._conn)
-        self._conn.close()
+    def _drain(self) -> None:
+        """Hand everything queued to the child and close its input."""
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+        self._process.stdin = None  # closed by the feeding thread: communicate() must not touch it
 
-    def _failure(self) -> TraceWriteError:
-        message = "the trace writer process stopped"
-        try:
-            if self._conn.poll(1.0):
-                status, value = marshal.loads(self._conn.recv_bytes())
-                message = f"the trace writer failed:\n{value}"
-        except (EOFError, OSError, ValueError):
-            pass
-        self._process.join(5)
-        return TraceWriteError(f"{message} (exit status {self._process.exitcode})")
+    def _failure(self, err: bytes | None = None) -> TraceWriteError:
+        if err is None:
+            self._drain()
+            _, err = self._process.communicate()
+        text = (err or b"").decode("utf-8", "replace").strip()
+        return TraceWriteError(f"the trace writer failed (exit status {self._process.returncode})"
+                               + (f":\n{text}" if text else ""))
 
 
-def _serve(conn: Any, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
-    """The child's loop: carry out jobs until ``close`` (answer, then exit) or the end of the pipe (the recorder
-    went away: keep what was written)."""
-    gc.freeze()
-    for inherited in list(_PARENT_ENDS):  # the parent's ends of every writer's pipe, this one's included: without
-        inherited.close()  # closing them here, no writer would see its pipe end when the recorder goes away
-    _PARENT_ENDS.clear()
-    try:
-        writer = TraceWriter(path, compression, chunk_size, flush_period)
-        while True:
-            try:
-                data = conn.recv_bytes()
-            except (EOFError, OSError):
-                writer.abandon()
-                return
-            job = marshal.loads(data)
-            answer = writer.handle(job)
-            if job[0] == "close":
-                conn.send_bytes(marshal.dumps(("ok", answer)))
-                return
-    except BaseException:
-        try:
-            conn.send_bytes(marshal.dumps(("error", traceback.format_exc())))
-        except OSError:
-            pass
-        os._exit(1)
-    finally:
-        conn.close()
+def _child_environment() -> dict[str, str]:
+    """The environment of the writer process: this one, with the folder holding the motesim package on the path."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    paths = [root] + [p for p in sys.path if p and os.path.isdir(p)]
+    return dict(os.environ, PYTHONPATH=os.pathsep.join(dict.fromkeys(paths)))
+
+
+def serve(path: str, compression: str, chunk_size: int, flush_period: int) -> int:
+    """The writer process's loop: carry out the jobs read from standard input until ``close`` (answered on standard
+    output), or until the input ends (the recorder went away: keep what was written, leave no footer)."""
+    source, sink = sys.stdin.buffer, sys.stdout.buffer
+    writer = TraceWriter(path, compression, chunk_size, flush_period)
+    while True:
+        head = source.read(8)
+        if len(head) < 8:
+            writer.abandon()
+            return 0
+        job = marshal.loads(source.read(int.from_bytes(head, "little")))
+        answer = writer.handle(job)
+        if job[0] == "close":
+            reply = marshal.dumps(("ok", answer))
+            sink.write(len(reply).to_bytes(8, "little") + reply)
+            sink.flush()
+            return 0
