@@ -14,13 +14,19 @@ own data, between two processes of the same program, and never anything read fro
 
 from __future__ import annotations
 
+import collections
 import marshal
 import os
-import queue
+import select
 import subprocess
 import sys
 import threading
 import types
+
+try:
+    import fcntl
+except ImportError:  # not on Windows
+    pass
 from dataclasses import dataclass
 from typing import IO, Any, Callable, Iterable
 
@@ -33,6 +39,7 @@ FIELD_TOPIC = "motesim.field"
 HOPCOUNT_NAMES = ("hopcount", "hop_count")
 MAX_PATH_POSES = 1000
 TICKS_PER_NS = 10
+PIPE_SIZE = 1 << 20  # the pipe's buffer asked for (Linux's default ceiling for unprivileged processes)
 COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 
 
@@ -338,38 +345,93 @@ class InlineLink:
 class BackgroundLink:
     """Runs the writer in a process of its own: a fresh interpreter (``motesim/trace/_writer_main.py``, which loads
     only the writer's modules, so it starts in a tenth of a second) rather than a fork of the simulation, whose
-    memory would then be copied page by page as the simulation goes on writing it. A thread feeds the child's
-    standard input with length-prefixed jobs, so the simulation never waits for the child to start or to catch up;
-    the child answers ``close`` on its standard output."""
+    memory would then be copied page by page as the simulation goes on writing it.
+
+    Jobs go to the child's standard input, length-prefixed, written at once while the pipe has room (so a run that
+    is killed has handed over everything up to its last window) and otherwise queued for a thread that waits for
+    room, so the simulation never waits for the child to start or to catch up. The child answers ``close`` on its
+    standard output."""
 
     def __init__(self, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
         command = [sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "_writer_main.py"),
                    path, compression, str(chunk_size), str(flush_period)]
         self._process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                          stderr=subprocess.PIPE, env=_child_environment())
-        self._queue: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
+        stdin = self._process.stdin
+        assert stdin is not None
+        self._fd = stdin.fileno()
+        try:
+            fcntl.fcntl(self._fd, getattr(fcntl, "F_SETPIPE_SZ", 1031), PIPE_SIZE)  # room for a busy window
+        except (OSError, NameError):
+            pass
+        try:
+            os.set_blocking(self._fd, False)
+            self._queued = True
+        except OSError:  # no non-blocking pipes here: every job is written at once, waiting for room
+            self._queued = False
+        self._lock = threading.Lock()
+        self._backlog: collections.deque[memoryview] = collections.deque()
+        self._wake = threading.Event()
+        self._closing = False
         self._broken: BaseException | None = None
         self._thread = threading.Thread(target=self._feed, name="motesim-trace-feed", daemon=True)
-        self._thread.start()
-
-    def _feed(self) -> None:
-        stream = self._process.stdin
-        assert stream is not None
-        try:
-            while True:
-                data = self._queue.get()
-                if data is None:
-                    break
-                stream.write(len(data).to_bytes(8, "little"))
-                stream.write(data)
-            stream.close()
-        except (BrokenPipeError, OSError, ValueError) as exc:
-            self._broken = exc
+        if self._queued:
+            self._thread.start()
 
     def send(self, job: tuple[Any, ...], data: bytes | None = None) -> None:
         if self._broken is not None:
             raise self._failure()
-        self._queue.put(data if data is not None else marshal.dumps(job))
+        data = data if data is not None else marshal.dumps(job)
+        frame = memoryview(len(data).to_bytes(8, "little") + data)
+        if not self._queued:
+            try:
+                stdin = self._process.stdin
+                assert stdin is not None
+                stdin.write(frame)
+                stdin.flush()
+            except (BrokenPipeError, OSError) as exc:
+                self._broken = exc
+                raise self._failure() from None
+            return
+        with self._lock:
+            if not self._backlog:
+                try:
+                    written = os.write(self._fd, frame)
+                except BlockingIOError:
+                    written = 0
+                except OSError as exc:
+                    self._broken = exc
+                    raise self._failure() from None
+                if written == len(frame):
+                    return
+                frame = frame[written:]
+            self._backlog.append(frame)
+            self._wake.set()
+
+    def _feed(self) -> None:
+        """The thread: write the backlog as the pipe makes room, until closing with nothing left."""
+        backlog = self._backlog
+        try:
+            while True:
+                self._wake.wait()
+                with self._lock:
+                    if not backlog:
+                        self._wake.clear()
+                        if self._closing:
+                            return
+                        continue
+                select.select([], [self._fd], [])
+                with self._lock:
+                    try:
+                        written = os.write(self._fd, backlog[0])
+                    except BlockingIOError:
+                        continue
+                    if written == len(backlog[0]):
+                        backlog.popleft()
+                    else:
+                        backlog[0] = backlog[0][written:]
+        except OSError as exc:
+            self._broken = exc
 
     def close(self, job: tuple[Any, ...]) -> Any:
         self.send(job)
@@ -390,9 +452,16 @@ class BackgroundLink:
     def _drain(self) -> None:
         """Hand everything queued to the child and close its input."""
         if self._thread.is_alive():
-            self._queue.put(None)
+            with self._lock:
+                self._closing = True
+                self._wake.set()
             self._thread.join()
-        self._process.stdin = None  # closed by the feeding thread: communicate() must not touch it
+        stdin, self._process.stdin = self._process.stdin, None  # communicate() must not write to it
+        if stdin is not None:
+            try:
+                stdin.close()
+            except OSError:
+                pass
 
     def _failure(self, err: bytes | None = None) -> TraceWriteError:
         if err is None:
