@@ -25,3 +25,12 @@ def test_package_is_typed() -> None:
     from importlib import resources
 
     assert (resources.files("motesim") / "py.typed").is_file()
+
+
+def test_trace_public_api_is_pinned() -> None:
+    """motesim.trace exports exactly the recorder, the reader and their errors."""
+    import motesim.trace
+
+    assert sorted(motesim.trace.__all__) == ["CorruptTrace", "EmptyTrace", "ForeignTrace", "NotMcap", "Recorder",
+                                             "Trace", "TraceError", "TraceEvent", "TraceWriteError", "open_trace"]
+    assert all(hasattr(motesim.trace, name) for name in motesim.trace.__all__)

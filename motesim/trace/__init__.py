@@ -1,4 +1,5 @@
-"""MCAP traces: recording (:class:`Recorder`), reading (:func:`open_trace`), replay, and verification.
+"""MCAP traces: recording (:class:`Recorder`, with its writer process), reading (:func:`open_trace`), replay, and
+verification.
 
 See ``docs/traces.md`` for the file layout, the topics and the command line.
 """
@@ -14,6 +15,7 @@ from motesim.trace.reader import (
     open_trace,
 )
 from motesim.trace.recorder import Recorder
+from motesim.trace.writer import TraceWriteError
 
 __all__ = ["CorruptTrace", "EmptyTrace", "ForeignTrace", "NotMcap", "Recorder", "Trace", "TraceError",
-           "TraceEvent", "open_trace"]
+           "TraceEvent", "TraceWriteError", "open_trace"]

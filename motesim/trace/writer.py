@@ -367,7 +367,7 @@ class BackgroundLink:
         try:
             os.set_blocking(self._fd, False)
             self._queued = True
-        except OSError:  # no non-blocking pipes here: every job is written at once, waiting for room
+        except (OSError, AttributeError):  # no non-blocking pipes here: each job is written at once, waiting for room
             self._queued = False
         self._lock = threading.Lock()
         self._backlog: collections.deque[memoryview] = collections.deque()
