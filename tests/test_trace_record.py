@@ -283,3 +283,28 @@ def test_a_failing_writer_is_reported(tmp_path: Path) -> None:
     recorder._link.send(("window", 0, [(12345, 0, 0, [[0, 1]], [["r", [(1,)]]])]))
     with pytest.raises(TraceWriteError, match="(?s)the trace writer failed.*KeyError: 12345"):
         recorder.close()
+
+
+def test_omit_noise_also_drops_single_records_and_keeps_the_order_of_the_rest(tmp_path: Path) -> None:
+    """Noise receptions published one by one are left out too; the others come back in publication order."""
+    from motesim.events import PacketReception
+
+    sim = flood_sim(side=2)
+    recorder = Recorder(sim, tmp_path / "t.mcap", argv=["test"], omit_noise=True)
+    rx = sim.bus.topic("radio.rx", PacketReception)
+    leds = sim.bus.topic("test.marker")
+    outcomes = ["ok", "noise", "crc", "noise", "ok"]
+
+    def publish() -> None:
+        for i, outcome in enumerate(outcomes):
+            rx.publish(PacketReception(sim.kernel.now, i, 9, 33, outcome, 0.5 if outcome == "noise" else 0.01, 7))
+            leds.publish(Gadget(sim.kernel.now, i, float(i)))
+
+    sim.call_at(0.05, publish)
+    sim.run(0.1)
+    recorder.close()
+    trace = open_trace(tmp_path / "t.mcap")
+    got = [(e.topic, e["mote"]) for e in trace.events(["radio.rx", "test.marker"]) if e.ticks == 5 * 10**8]
+    assert got == [("radio.rx", 0), ("test.marker", 0), ("test.marker", 1), ("radio.rx", 2), ("test.marker", 2),
+                   ("test.marker", 3), ("radio.rx", 4), ("test.marker", 4)]
+    assert recorder.omitted == {"radio.rx noise": 2}

@@ -50,7 +50,7 @@ from motesim.trace.writer import COMPRESSION, FIELD_TOPIC, BackgroundLink, Inlin
 __all__ = ["FIELD_TOPIC", "Recorder", "TraceWriteError", "compression_available", "describe_world"]
 
 PROFILE = "motesim"
-FORMAT = "motesim-trace/1"
+FORMAT = "motesim-trace/2"
 MAX_BATCH = 32768
 DEFAULT_CHUNK_SIZE = 256 * 1024
 
@@ -129,23 +129,19 @@ class _Pending:
 class _Tap:
     """The recorder's listener on one topic (``record`` for single records, ``columns`` for ``publish_many``)."""
 
-    __slots__ = ("recorder", "kernel", "name", "pending", "omit_noise")
+    __slots__ = ("recorder", "kernel", "name", "pending")
 
     def __init__(self, recorder: "Recorder", name: str) -> None:
         self.recorder = recorder
         self.kernel = recorder._kernel
         self.name = name
         self.pending: _Pending | None = None
-        self.omit_noise = recorder.omit_noise and name == "radio.rx"
 
     def record(self, record: Any) -> None:
         recorder = self.recorder
         now = self.kernel.now
         if now >= recorder._window_end:
             recorder._next_window(now)
-        if self.omit_noise and getattr(record, "outcome", None) == "noise":
-            recorder.omitted["radio.rx noise"] = recorder.omitted.get("radio.rx noise", 0) + 1
-            return
         t = getattr(record, "time", None)
         timed = type(t) is int
         if not timed:
@@ -177,8 +173,6 @@ class _Tap:
                 self.record(record)
             return
         recorder = self.recorder
-        if self.omit_noise:
-            columns = recorder._drop_noise(columns)
         n = columns.n
         if not n:
             return
@@ -245,9 +239,9 @@ class Recorder:
                                                        self._flush_period)
         self._closed = False
         self._channels: dict[tuple[str, type], _Channel] = {}
-        self.records = 0
-        self.messages = 0
-        self.omitted: dict[str, int] = {}
+        self.records = 0  # gathered so far; at close, what the file holds
+        self.messages = 0  # known at close
+        self.omitted: dict[str, int] = {}  # known at close: what --trace-omit-noise left out
         self._index = 0
         self._pending: dict[int, _Pending] = {}  # the open batches of the window, by id
         self._batches: list[tuple[Any, ...]] = []  # the window's finished batches
@@ -255,7 +249,8 @@ class Recorder:
         self._field_written = False
         fx_channels = [(FIELD_TOPIC, "motesim.Field", dumps(FIELD_SCHEMA)), (fx.SCENE_TOPIC, "foxglove.SceneUpdate",
                        None), (fx.LOG_TOPIC, "foxglove.Log", None)]
-        self._link.send(("start", PROFILE, f"motesim {__version__}", header[0], header[1], fx_channels))
+        omit = ["radio.rx"] if self.omit_noise else []
+        self._link.send(("start", PROFILE, f"motesim {__version__}", header[0], header[1], fx_channels, omit))
         for name, info in TOPICS.items():
             self._channel(name, info.record_type)
         self._unsubscribe = sim.bus.subscribe_each(self._tap)
@@ -319,18 +314,6 @@ class Recorder:
     def _tap(self, topic: Any) -> tuple[Callable[[Any], None], Callable[[Columns], None]]:
         tap = _Tap(self, topic.name)
         return tap.record, tap.columns
-
-    def _drop_noise(self, columns: Columns) -> Columns:
-        """``columns`` without its receptions of outcome noise (counted in :attr:`omitted`)."""
-        outcome = columns.each.get("outcome")
-        if outcome is None:
-            keep: list[int] = [] if columns.same.get("outcome") == "noise" else list(range(columns.n))
-        else:
-            keep = [i for i, value in enumerate(outcome) if value != "noise"]
-        if len(keep) == columns.n:
-            return columns
-        self.omitted["radio.rx noise"] = self.omitted.get("radio.rx noise", 0) + columns.n - len(keep)
-        return columns.select(keep)
 
     def _open(self, tap: _Tap, record_type: type, t: int, timed: bool) -> _Pending:
         """A new batch for the tap's topic and ``record_type`` (the tap's open one, if any, is finished first)."""
@@ -439,13 +422,12 @@ class Recorder:
         metadata: list[Any] = []
         if metrics is not None:
             metadata.append(("motesim.metrics", {str(k): dumps(v).decode() for k, v in metrics.items()}))
-        end = {"time": str(self._kernel.now), "records": str(self.records), "messages": "",
-               "omitted": json.dumps(self.omitted)}
+        end = {"time": str(self._kernel.now), "records": "", "messages": "", "omitted": ""}  # the writer's figures
         sim_meta = getattr(self.sim, "metadata", None)
         if sim_meta:
             end["sim_metadata"] = dumps(sim_meta).decode()
         metadata.append(("motesim.end", end))
-        self.messages = self._link.close(("close", metadata))
+        self.messages, self.records, self.omitted = self._link.close(("close", metadata))
 
     def __enter__(self) -> "Recorder":
         return self

@@ -15,6 +15,7 @@ own data, between two processes of the same program, and never anything read fro
 from __future__ import annotations
 
 import collections
+import json
 import marshal
 import os
 import select
@@ -70,6 +71,9 @@ class TraceWriter:
         self._fx_channels: dict[str, int] = {}
         self._fx_sequence: dict[int, int] = {}
         self.messages = 0
+        self.records = 0
+        self.omitted: dict[str, int] = {}
+        self._omit_noise: set[str] = set()
         # the messages of the window being written: (log ns, 0 for a batch / 1 for a visual message, order,
         # channel id, data, publish ns)
         self._ready: list[tuple[int, int, int, int, bytes, int]] = []
@@ -98,7 +102,10 @@ class TraceWriter:
 
     # -- jobs ----------------------------------------------------------------------------------------------
     def job_start(self, profile: str, library: str, metadata: list[tuple[str, dict[str, str]]],
-                  attachments: list[tuple[str, str, bytes]], fx_channels: list[tuple[str, str, bytes | None]]) -> None:
+                  attachments: list[tuple[str, str, bytes]], fx_channels: list[tuple[str, str, bytes | None]],
+                  omit_noise: list[str]) -> None:
+        """Open the file; ``omit_noise`` names the topics whose records of outcome ``noise`` are left out."""
+        self._omit_noise = set(omit_noise)
         self._writer.start(profile=profile, library=library)
         for name, data in metadata:
             self._writer.add_metadata(name, data)
@@ -133,12 +140,18 @@ class TraceWriter:
         visual_rows: list[tuple[int, Callable[[Any], None], Any]] = []
         for key, first, last, at, parts in batches:
             channel = self._channels[key]
+            if channel.topic in self._omit_noise:
+                at, parts = self._drop_noise(channel, at, parts)
+                if not parts:
+                    continue
             visual = self._visual.get(channel.topic)
             if visual is not None:
                 positions = [i for start, count in at for i in range(start, start + count)]
                 for position, row in zip(positions, _rows(parts, channel.names)):
                     visual_rows.append((position, visual, row))
-            data = channel.codec.encode_parts(parts, sum(_count(part) for part in parts), at)
+            n = sum(_count(part) for part in parts)
+            data = channel.codec.encode_parts(parts, n, at)
+            self.records += n
             first_ns = max(0, first) // TICKS_PER_NS
             self._ready.append((first_ns, 0, at[0][0], channel.id, data, max(first_ns, max(0, last) // TICKS_PER_NS)))
         visual_rows.sort(key=lambda item: item[0])
@@ -149,21 +162,67 @@ class TraceWriter:
             self._writer.flush()
             self._next_flush = (now // self._flush_period + 1) * self._flush_period
 
+    def _drop_noise(self, channel: _Channel, at: list[list[int]], parts: list[Any]) -> tuple[list[list[int]], list[Any]]:
+        """A batch without its records of outcome ``noise`` (``--trace-omit-noise``), counted in :attr:`omitted`."""
+        if "outcome" not in channel.names:
+            return at, parts
+        index = channel.names.index("outcome")
+        positions = iter([i for start, count in at for i in range(start, start + count)])
+        kept_positions: list[int] = []
+        kept_parts: list[Any] = []
+        for part in parts:
+            if part[0] == "r":
+                rows = []
+                for row in part[1]:
+                    position = next(positions)
+                    if row[index] != "noise":
+                        rows.append(row)
+                        kept_positions.append(position)
+                if rows:
+                    kept_parts.append(["r", rows])
+                continue
+            _, n, same, each = part
+            mine = [next(positions) for _ in range(n)]
+            outcome = each.get("outcome")
+            if outcome is None:
+                chosen = [] if same.get("outcome") == "noise" else list(range(n))
+            else:
+                chosen = [i for i, value in enumerate(outcome) if value != "noise"]
+            if len(chosen) == n:
+                kept_parts.append(part)
+            elif chosen:
+                kept_parts.append(("c", len(chosen), same, {name: [column[i] for i in chosen]
+                                                            for name, column in each.items()}))
+            kept_positions.extend(mine[i] for i in chosen)
+        dropped = sum(_count(part) for part in parts) - len(kept_positions)
+        if dropped:
+            key = f"{channel.topic} noise"
+            self.omitted[key] = self.omitted.get(key, 0) + dropped
+        runs: list[list[int]] = []
+        for position in kept_positions:
+            if runs and runs[-1][0] + runs[-1][1] == position:
+                runs[-1][1] += 1
+            else:
+                runs.append([position, 1])
+        return runs, kept_parts
+
     def job_flush(self) -> None:
         self._write_window()
         self._writer.flush()
 
-    def job_close(self, metadata: list[tuple[str, dict[str, str]]]) -> int:
-        """Finish the file with ``metadata`` (metrics, end figures); answers the number of messages written."""
+    def job_close(self, metadata: list[tuple[str, dict[str, str]]]) -> tuple[int, int, dict[str, int]]:
+        """Finish the file with ``metadata`` (metrics, end figures, completed here); answers the numbers of
+        messages and records written and what was left out."""
         self._write_window()
         self._writer.flush()  # the last chunk before the closing metadata, so the file reads in time order
         for name, data in metadata:
             if name == "motesim.end":
-                data = dict(data, messages=str(self.messages))
+                data = dict(data, records=str(self.records), messages=str(self.messages),
+                            omitted=json.dumps(self.omitted))
             self._writer.add_metadata(name, data)
         self._writer.finish()
         self._file.close()
-        return self.messages
+        return self.messages, self.records, self.omitted
 
     def abandon(self) -> None:
         """The recorder went away without closing (it was killed): keep what was written, leave no footer."""
