@@ -308,3 +308,18 @@ def test_omit_noise_also_drops_single_records_and_keeps_the_order_of_the_rest(tm
     assert got == [("radio.rx", 0), ("test.marker", 0), ("test.marker", 1), ("radio.rx", 2), ("test.marker", 2),
                    ("test.marker", 3), ("radio.rx", 4), ("test.marker", 4)]
     assert recorder.omitted == {"radio.rx noise": 2}
+
+
+def test_a_world_set_later_is_written_again_with_the_field(tmp_path: Path) -> None:
+    """set_world during the run writes the field message again with the new world, and draws its obstacles."""
+    sim = flood_sim(side=2)
+    recorder = Recorder(sim, tmp_path / "t.mcap", argv=["test"])
+    world = {"width": 40.0, "height": 40.0, "obstacles": [{"shape": "rect", "x0": 1.0, "y0": 1.0, "x1": 3.0, "y1": 4.0}]}
+    sim.call_at(1.0, lambda: recorder.set_world(world))
+    sim.run(2.0)
+    recorder.close()
+    trace = open_trace(tmp_path / "t.mcap")
+    fields = list(trace.events([FIELD_TOPIC]))
+    assert [f["world"] for f in fields] == [None, world] and fields[1]["ids"] == fields[0]["ids"]
+    scenes = [e for e in trace.events(["/field"]) if e.log_time == 10**9]
+    assert any(entity["id"].startswith("obstacle/") for scene in scenes for entity in scene["entities"])

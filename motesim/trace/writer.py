@@ -82,6 +82,7 @@ class TraceWriter:
         self._scene_entities: dict[int, str] = {}
         # what the visual topics need to know
         self._world: Any = None
+        self._field: tuple[list[int], list[float], list[float], list[dict[str, Any]]] = ([], [], [], [])
         self._field_written = False
         self._xy: dict[int, tuple[float, float]] = {}
         self._hop: dict[int, Any] = {}
@@ -126,13 +127,15 @@ class TraceWriter:
                   world: Any) -> None:
         """The motes' start positions and tags, and the world: the field message and the first scene."""
         self._world = world
+        self._field = (ids, x, y, tags)
         self._xy = {node: (px, py) for node, px, py in zip(ids, x, y)}
-        self._write_field(t, tags)
+        self._write_field(t)
 
     def job_world(self, t: int, world: Any) -> None:
+        """A new world (obstacles, fires, walls): the field message again, and the world's entities redrawn."""
         self._world = world
         if self._field_written:
-            self._write_field(t, None)
+            self._write_field(t)
 
     def job_window(self, now: int, batches: list[tuple[Any, ...]]) -> None:
         """One window of batches ``(channel key, first ticks, last ticks, at, parts)``; ``now`` is the time the
@@ -278,18 +281,16 @@ class TraceWriter:
         self._visual_order += 1
 
     # -- visual topics -------------------------------------------------------------------------------------
-    def _write_field(self, t: int, tags: list[dict[str, Any]] | None) -> None:
+    def _write_field(self, t: int) -> None:
         self._flush_scene()
         first = not self._field_written
         self._field_written = True
-        ids = sorted(self._xy)
-        if tags is not None:
-            field = {"time": t, "ids": ids, "x": [self._xy[i][0] for i in ids], "y": [self._xy[i][1] for i in ids],
-                     "tags": tags, "world": self._world}
-            self._emit(FIELD_TOPIC, "motesim.Field", t, field)
+        ids, x, y, tags = self._field
+        self._emit(FIELD_TOPIC, "motesim.Field", t, {"time": t, "ids": ids, "x": x, "y": y, "tags": tags,
+                                                     "world": self._world})
         entities = [dumps(e).decode("ascii") for e in fx.world_entities(t, self._world)]
         if first:
-            entities = [self._mote_json(t, i) for i in ids] + entities  # type: ignore[misc]
+            entities = [self._mote_json(t, i) for i in sorted(self._xy)] + entities  # type: ignore[misc]
         self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", t, fx.scene_update_json(entities))
 
     def _mote_json(self, t: int, mote: int, force: bool = True) -> str | None:
