@@ -323,3 +323,15 @@ def test_a_world_set_later_is_written_again_with_the_field(tmp_path: Path) -> No
     assert [f["world"] for f in fields] == [None, world] and fields[1]["ids"] == fields[0]["ids"]
     scenes = [e for e in trace.events(["/field"]) if e.log_time == 10**9]
     assert any(entity["id"].startswith("obstacle/") for scene in scenes for entity in scene["entities"])
+
+
+def test_a_world_the_scene_cannot_draw_is_refused_at_once(tmp_path: Path) -> None:
+    """A malformed world description is a ValueError when given (constructor or set_world), not a writer failure."""
+    bad = {"obstacles": [{"shape": "rect", "x": 1.0, "y": 1.0}]}
+    with pytest.raises(ValueError, match="world description cannot be drawn: KeyError: 'x0'"):
+        Recorder(flood_sim(side=2), tmp_path / "a.mcap", argv=["test"], world=bad)
+    recorder = Recorder(flood_sim(side=2), tmp_path / "b.mcap", argv=["test"])
+    with pytest.raises(ValueError, match="cannot be drawn"):
+        recorder.set_world(bad)
+    recorder.close()
+    assert open_trace(tmp_path / "b.mcap").complete

@@ -83,15 +83,22 @@ def compression_available() -> str:
 
 
 def describe_world(world: Any) -> dict[str, Any] | None:
-    """A JSON-friendly world description: ``world.describe()`` for a :class:`motesim.world.World`, a mapping as is."""
+    """A JSON-friendly world description: ``world.describe()`` for a :class:`motesim.world.World`, a mapping as is.
+    Raises ``ValueError`` for a description the Foxglove scene cannot draw (checked here, not in the writer)."""
     if world is None:
         return None
     if isinstance(world, Mapping):
-        return json.loads(dumps(dict(world)))
-    describe = getattr(world, "describe", None)
-    if callable(describe):
-        return json.loads(dumps(describe()))
-    raise TypeError(f"cannot describe a world of type {type(world).__name__}")
+        described = json.loads(dumps(dict(world)))
+    elif callable(getattr(world, "describe", None)):
+        described = json.loads(dumps(world.describe()))
+    else:
+        raise TypeError(f"cannot describe a world of type {type(world).__name__}")
+    try:
+        fx.world_entities(0, described)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ValueError(f"world description cannot be drawn: {type(exc).__name__}: {exc} (obstacles are rect with "
+                         f"x0 y0 x1 y1, circle with x y r, or polygon with points; see World.describe())") from None
+    return described  # type: ignore[no-any-return]
 
 
 class _Channel:
@@ -229,6 +236,7 @@ class Recorder:
         self._flush_period = max(1, round(flush_every * 10**10))
         self._window = min(max(1, round(window * 10**10)), self._flush_period)
         self._window_end = self._window
+        self._world = describe_world(world if world is not None else getattr(sim, "world", None))
         header = self._header(metadata or {}, [Path(p) for p in inputs])  # reads the inputs before any file is made
         if background is None:
             background = _can_start_process()
@@ -245,7 +253,6 @@ class Recorder:
         self._index = 0
         self._pending: dict[int, _Pending] = {}  # the open batches of the window, by id
         self._batches: list[tuple[Any, ...]] = []  # the window's finished batches
-        self._world = describe_world(world if world is not None else getattr(sim, "world", None))
         self._field_written = False
         fx_channels = [(FIELD_TOPIC, "motesim.Field", dumps(FIELD_SCHEMA)), (fx.SCENE_TOPIC, "foxglove.SceneUpdate",
                        None), (fx.LOG_TOPIC, "foxglove.Log", None)]
