@@ -40,19 +40,23 @@ class Priority(IntEnum):
 
 _CANCELLED: tuple[()] = ()
 _NO_FULL_PASSES = 1_000_000_000
+_YOUNG_THRESHOLD = 20_000
 
 
 @contextmanager
 def _full_collections_paused() -> Iterator[None]:
-    """Hold back the cyclic garbage collector's full passes (its oldest generation), then restore its thresholds.
+    """Hold back the cyclic garbage collector's full passes (its oldest generation) and collect the youngest one
+    less often, then restore its thresholds.
 
     Booting a network allocates millions of objects that live as long as the simulation, and every full pass walks
-    all of them: at 10 000 motes eight such passes took 2 s of a 4 s boot. The young generations are still
-    collected, so short-lived cycles are freed as usual; older cyclic garbage waits for the first full pass after
-    the run.
+    all of them: at 10 000 motes eight such passes took 2 s of a 4 s boot. Scheduled events, frames and messages
+    live for milliseconds of simulated time, thousands of allocations: with the default young threshold (700) every
+    one of them was walked several times, a fifth of the 1000-mote flood's run time; every 20 000 allocations, most
+    are freed (by reference counting) before a collection sees them. Cyclic garbage is still collected, later;
+    older cyclic garbage waits for the first full pass after the run.
     """
     thresholds = gc.get_threshold()
-    gc.set_threshold(thresholds[0], thresholds[1], _NO_FULL_PASSES)
+    gc.set_threshold(max(thresholds[0], _YOUNG_THRESHOLD), thresholds[1], _NO_FULL_PASSES)
     try:
         yield
     finally:
