@@ -116,9 +116,9 @@ class _Pending:
     positions in the run's sequence of bus records (``[first, count]`` runs; ``next`` continues the last one), the
     first and last record's time."""
 
-    __slots__ = ("tap", "type", "channel", "get", "parts", "rows", "n", "at", "next", "first", "last", "timed")
+    __slots__ = ("tap", "type", "channel", "get", "parts", "rows", "n", "at", "next", "first", "last")
 
-    def __init__(self, tap: "_Tap", record_type: type, channel: _Channel, t: int, timed: bool) -> None:
+    def __init__(self, tap: "_Tap", record_type: type, channel: _Channel, t: int) -> None:
         self.tap = tap
         self.type = record_type
         self.channel = channel
@@ -130,7 +130,6 @@ class _Pending:
         self.next = -1
         self.first = t
         self.last = t
-        self.timed = timed
 
 
 class _Tap:
@@ -155,7 +154,7 @@ class _Tap:
             t = now
         pending = self.pending
         if pending is None or pending.type is not type(record) or (not timed and t != pending.first):
-            pending = recorder._open(self, type(record), t, timed)
+            pending = recorder._open(self, type(record), t)
         index = recorder._index
         recorder._index = index + 1
         if index == pending.next:
@@ -196,7 +195,7 @@ class _Tap:
         pending = self.pending
         if pending is None or pending.type is not columns.record_type or (not timed and t != pending.first) \
                 or pending.n + n > MAX_BATCH:
-            pending = recorder._open(self, columns.record_type, t, timed)
+            pending = recorder._open(self, columns.record_type, t)
         index = recorder._index
         recorder._index = index + n
         if index == pending.next:
@@ -311,9 +310,9 @@ class Recorder:
             record_type = dict
         info = TOPICS.get(topic)
         description = info.description if info is not None and info.record_type is record_type else ""
-        schema, names = _schema_of(record_type, topic, description)
         channel = _Channel(len(self._channels), _codec_of(record_type))
-        self._link.send(("channel", channel.key, topic, schema_name(record_type), schema, description, names))
+        self._link.send(("channel", channel.key, topic, schema_name(record_type), _schema_of(record_type, topic,
+                         description), description, channel.codec.names))
         self._channels[key] = channel  # type: ignore[index]
         return channel
 
@@ -322,7 +321,7 @@ class Recorder:
         tap = _Tap(self, topic.name)
         return tap.record, tap.columns
 
-    def _open(self, tap: _Tap, record_type: type, t: int, timed: bool) -> _Pending:
+    def _open(self, tap: _Tap, record_type: type, t: int) -> _Pending:
         """A new batch for the tap's topic and ``record_type`` (the tap's open one, if any, is finished first)."""
         if tap.pending is not None:
             self._finish(tap.pending)
@@ -331,7 +330,7 @@ class Recorder:
         channel = self._channels.get((tap.name, record_type))
         if channel is None:
             channel = self._channel(tap.name, record_type)
-        pending = tap.pending = _Pending(tap, record_type, channel, t, timed)
+        pending = tap.pending = _Pending(tap, record_type, channel, t)
         self._pending[id(pending)] = pending
         return pending
 
@@ -453,9 +452,9 @@ def _can_start_process() -> bool:
 
 
 @functools.lru_cache(maxsize=1024)
-def _schema_of(record_type: type, topic: str, description: str) -> tuple[bytes, tuple[str, ...]]:
-    """The channel schema (JSON bytes) and field names of a record type on a topic, made once per process."""
-    return dumps(batch_schema(record_type, topic, description)), _codec_of(record_type).names
+def _schema_of(record_type: type, topic: str, description: str) -> bytes:
+    """The channel schema (JSON bytes) of a record type on a topic, made once per process."""
+    return dumps(batch_schema(record_type, topic, description))
 
 
 @functools.lru_cache(maxsize=1024)

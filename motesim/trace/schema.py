@@ -40,8 +40,6 @@ from json.encoder import encode_basestring_ascii
 from pathlib import PurePath
 from typing import Any, Callable, Iterable, Sequence
 
-
-
 SCHEMA_ENCODING = "jsonschema"
 MESSAGE_ENCODING = "json"
 LAYOUT_COLUMNS = "columns"
@@ -353,7 +351,7 @@ def _runs(parts: Sequence[Any], name: str) -> list[list[Any]]:
     last: list[Any] = [_NOTHING, 0]
     for part in parts:
         value = part[2][name]
-        if value is last[0] or (value == last[0] and _identical(last[0], value)):
+        if value is last[0] or _identical(last[0], value):
             last[1] += part[1]
         else:
             last = [value, part[1]]
@@ -466,19 +464,24 @@ def batch_positions(batch: dict[str, Any]) -> list[int] | None:
             isinstance(p, list) and len(p) == 2 and all(isinstance(v, int) and not isinstance(v, bool) for v in p)
             and p[0] >= 0 and p[1] >= 1 for p in pairs):
         raise ValueError("'at' must be a list of [first, count] pairs of integers (first >= 0, count >= 1)")
-    return _expand([[range(first, first + count), count] for first, count in pairs], n, "'at'", ranges=True)
+    if sum(count for _, count in pairs) != n:
+        raise ValueError(f"the counts of 'at' must add up to n = {n}")
+    return expand_positions(pairs)
 
 
-def _expand(pairs: Any, n: int, what: str, ranges: bool = False) -> list[Any]:
-    """The ``n`` values of ``[value, count]`` runs (``ranges``: the values are ranges to concatenate)."""
+def expand_positions(at: Iterable[Sequence[int]]) -> list[int]:
+    """The positions ``[first, count]`` runs stand for, in order."""
+    return [i for first, count in at for i in range(first, first + count)]
+
+
+def _expand(pairs: Any, n: int, what: str) -> list[Any]:
+    """The ``n`` values of ``[value, count]`` runs."""
     if not isinstance(pairs, list) or not all(
             isinstance(p, list) and len(p) == 2 and isinstance(p[1], int) and not isinstance(p[1], bool) and p[1] >= 1
             for p in pairs):
         raise ValueError(f"{what} must be a list of [value, count] pairs with positive counts")
     if sum(p[1] for p in pairs) != n:
         raise ValueError(f"the counts of {what} must add up to n = {n}")
-    if ranges:
-        return list(itertools.chain.from_iterable(value for value, _ in pairs))
     return list(itertools.chain.from_iterable(itertools.repeat(value, count) for value, count in pairs))
 
 

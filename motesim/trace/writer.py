@@ -34,7 +34,14 @@ from typing import IO, Any, Callable, Iterable
 from mcap.writer import CompressionType, IndexType, Writer
 
 from motesim.trace import foxglove as fx
-from motesim.trace.schema import LAYOUT_COLUMNS, MESSAGE_ENCODING, SCHEMA_ENCODING, BatchCodec, dumps
+from motesim.trace.schema import (
+    LAYOUT_COLUMNS,
+    MESSAGE_ENCODING,
+    SCHEMA_ENCODING,
+    BatchCodec,
+    dumps,
+    expand_positions,
+)
 
 FIELD_TOPIC = "motesim.field"
 HOPCOUNT_NAMES = ("hopcount", "hop_count")
@@ -54,7 +61,6 @@ class _Channel:
     topic: str
     codec: BatchCodec
     names: tuple[str, ...]
-    sequence: int = 0
 
 
 class TraceWriter:
@@ -69,7 +75,7 @@ class TraceWriter:
         self._channels: dict[int, _Channel] = {}
         self._schemas: dict[str, int] = {}
         self._fx_channels: dict[str, int] = {}
-        self._fx_sequence: dict[int, int] = {}
+        self._sequence: dict[int, int] = {}  # the next message sequence number of every MCAP channel, by id
         self.messages = 0
         self.records = 0
         self.omitted: dict[str, int] = {}
@@ -149,7 +155,7 @@ class TraceWriter:
                     continue
             visual = self._visual.get(channel.topic)
             if visual is not None:
-                positions = [i for start, count in at for i in range(start, start + count)]
+                positions = expand_positions(at)
                 for position, row in zip(positions, _rows(parts, channel.names)):
                     visual_rows.append((position, visual, row))
             n = sum(_count(part) for part in parts)
@@ -170,7 +176,7 @@ class TraceWriter:
         if "outcome" not in channel.names:
             return at, parts
         index = channel.names.index("outcome")
-        positions = iter([i for start, count in at for i in range(start, start + count)])
+        positions = iter(expand_positions(at))
         kept_positions: list[int] = []
         kept_parts: list[Any] = []
         for part in parts:
@@ -250,7 +256,6 @@ class TraceWriter:
             cid = self._writer.register_channel(topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=sid,
                                                 metadata={})
             self._fx_channels[topic] = cid
-            self._fx_sequence[cid] = 0
         return cid
 
     # -- writing -------------------------------------------------------------------------------------------
@@ -260,16 +265,10 @@ class TraceWriter:
         ready, self._ready = self._ready, []
         ready.sort(key=lambda item: item[:3])
         writer = self._writer
-        sequence = self._fx_sequence
-        channels = {channel.id: channel for channel in self._channels.values()}
+        sequence = self._sequence
         for log_ns, _, _, cid, data, publish_ns in ready:
-            channel = channels.get(cid)
-            if channel is not None:
-                seq = channel.sequence
-                channel.sequence = seq + 1
-            else:
-                seq = sequence[cid]
-                sequence[cid] = seq + 1
+            seq = sequence.get(cid, 0)
+            sequence[cid] = seq + 1
             writer.add_message(cid, log_ns, data, publish_ns, seq)
         self.messages += len(ready)
 
