@@ -86,6 +86,9 @@ class FloodC(Component):
         if self.impassable or length < 2:
             return msg
         (h,) = _HOPCOUNT.unpack_from(payload)
+        if h < 0 and msg.src != self.mote.id:  # only the owner's loop-back carries -1; the CRC let a bad frame by
+            self.mote.reject(f"hopcount from {msg.src}: {h} is negative")
+            return msg
         mine = self.hopcount
         if h <= mine - 2:
             self.hopcount = h + 1

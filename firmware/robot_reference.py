@@ -109,7 +109,10 @@ class RobotNavC(Component):
         if self.accept is not None and msg.src not in self.accept:
             return msg
         (h,) = _HOPCOUNT.unpack_from(payload)
-        if h == INFINITY or h < 0:
+        if h < 0:
+            self.mote.reject(f"hopcount from {msg.src}: {h} is negative")
+            return msg
+        if h == INFINITY:
             return msg
         updated = False
         if h <= self.hopcount - 2:

@@ -55,6 +55,8 @@ class Mote:
         self.state: dict[str, Any] = {}
         self.parents: dict[str, int | None] = {}
         self.tags: dict[str, Any] = {}
+        self.rejected = 0
+        """Frames the firmware dropped as malformed (:meth:`reject`): corrupted frames that passed the CRC."""
         self.radio = Radio(self, index, sim.medium, sim.profile)
         bus = sim.kernel.bus
         self._dbg_topic = bus.topic("mote.dbg", DebugLine)
@@ -209,6 +211,13 @@ class Mote:
             stream.write(line + ("" if line.endswith("\n") else "\n"))
         if self._dbg_topic.active:
             self._dbg_topic.publish(DebugLine(self.kernel.now, self.id, channel, text.rstrip("\n"), line.rstrip("\n")))
+
+    def reject(self, reason: str) -> None:
+        """The firmware drops a received frame whose fields are out of range (a bit-error pattern the CRC-16 did
+        not catch): counted in :attr:`rejected` and in ``Simulation.stats()["rejected"]``, logged on dbg channel
+        ``rejected``."""
+        self.rejected += 1
+        self.dbg("rejected", reason)
 
     def set_state(self, name: str, value: Any, parent: int | None = None) -> None:
         """Record a firmware state variable (published on ``mote.state`` when it changes); ``parent`` names the

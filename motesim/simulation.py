@@ -206,6 +206,7 @@ class Simulation:
     def stats(self) -> dict[str, int]:
         """Radio counters (transmissions and reception outcomes) plus the kernel's event count."""
         counts = self.medium.stats()
+        counts["rejected"] = sum(m.rejected for m in self.motes.values())
         counts["events"] = self.kernel.events_run
         return counts
 

@@ -12,6 +12,10 @@ from dataclasses import dataclass, field
 from typing import Union
 
 
+INFINITY = 0x7FFF
+"""The value of ``INFINITY``: the largest integer (int16) hop count, as TinyOS code writes 0x7FFF."""
+
+
 @dataclass(frozen=True, slots=True)
 class Span:
     """Where a node starts (1-based line and column) in which file."""
@@ -267,6 +271,9 @@ class FieldDef:
     type: str  # integer long double bool
     name: str
     span: Span = _span()
+    low: int | float | None = None
+    """Declared range ``from LOW to HIGH`` (message fields only): a received frame outside it is dropped."""
+    high: int | float | None = None
 
 
 @dataclass(frozen=True, slots=True)

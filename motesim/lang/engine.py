@@ -518,10 +518,15 @@ class RuleEngineC(Component):
         if length < message.length:
             return msg
         values = message.decode(payload)
+        src = msg.src
+        if src != self.mote.id and message.ranged:  # a frame from the air; the loop-back to myself is not one
+            bad = message.out_of_range(values)
+            if bad is not None:
+                self.mote.reject(f"{name} from {src}: {bad} outside its declared range")
+                return msg
         for inst in self._converging:
             if inst.waiting == "converge":
                 getattr(self, f"Timer_{inst.rule.name}").startOneShot(inst.quiet)
-        src = msg.src
         base = dict(zip(self.compiled.field_keys[name], values))
         if src != self.mote.id:
             base["@src"] = src

@@ -135,7 +135,11 @@ class _ToAst(Transformer):  # type: ignore[type-arg]
 
     @v_args(meta=True)
     def field(self, meta: Any, c: list[Any]) -> A.FieldDef:
-        return A.FieldDef(c[0], str(c[1]), self._span(meta))
+        low, high = c[2] if len(c) > 2 else (None, None)
+        return A.FieldDef(c[0], str(c[1]), self._span(meta), low, high)
+
+    def field_range(self, c: list[Any]) -> tuple[int | float, int | float]:
+        return tuple(A.INFINITY if isinstance(b, Token) and b.type == "INFINITY" else b for b in c)  # type: ignore[return-value]
 
     def scalar_type(self, c: list[Any]) -> str:
         return str(c[0])

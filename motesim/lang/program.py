@@ -11,6 +11,7 @@ of their first appearance.
 
 from __future__ import annotations
 
+import math
 import re
 import struct
 from dataclasses import dataclass, field
@@ -31,7 +32,7 @@ from motesim.lang.errors import (
 )
 from motesim.lang.parser import parse_partial
 
-INFINITY = 0x7FFF
+INFINITY = A.INFINITY
 TICKS_PER_SECOND_MS = 1024  # TinyOS binary milliseconds per second
 MAX_PAYLOAD = 28
 FIELD_FORMATS = {"integer": "h", "long": "i", "double": "f", "bool": "B"}
@@ -78,6 +79,18 @@ class MessageType:
             else:
                 packed.append(float(v))
         return self.layout.pack(*packed)
+
+    def out_of_range(self, values: Sequence[Any]) -> str | None:
+        """The first field whose value lies outside its declared range, as ``name=value``; None when all fit."""
+        for f, v in zip(self.fields, values):
+            if f.low is not None and not f.low <= v <= f.high:  # type: ignore[operator]
+                return f"{f.name}={v}"
+        return None
+
+    @property
+    def ranged(self) -> bool:
+        """Whether any field declares a range (received frames then get checked)."""
+        return any(f.low is not None for f in self.fields)
 
     def decode(self, payload: bytes | memoryview) -> tuple[Any, ...]:
         values = self.layout.unpack_from(payload)
@@ -695,6 +708,28 @@ def _need_list(c: _Checker, name: str, span: A.Span, fields: tuple[str, ...]) ->
     return ref
 
 
+FIELD_LIMITS = {"integer": (-0x8000, 0x7FFF), "long": (-0x80000000, 0x7FFFFFFF)}
+
+
+def _check_range(f: A.FieldDef, message: str, errors: list[RuleError]) -> None:
+    """A message field's ``from LOW to HIGH``: numeric fields only, LOW <= HIGH, within the field's width."""
+    if f.low is None or f.high is None:
+        return
+    if f.type == "bool":
+        errors.append(RuleTypeError(f"field {f.name} of message {message} is a bool; a range needs a number", f.span))
+        return
+    if f.low > f.high:
+        errors.append(RuleTypeError(f"field {f.name} of message {message}: the range {f.low} to {f.high} is empty",
+                                    f.span, f"write from {f.high} to {f.low}"))
+    lo, hi = FIELD_LIMITS.get(f.type, (-math.inf, math.inf))
+    if f.type in FIELD_LIMITS and (not float(f.low).is_integer() or not float(f.high).is_integer()):
+        errors.append(RuleTypeError(f"field {f.name} of message {message} is an {f.type}; its range needs whole "
+                                    f"numbers, got {f.low} to {f.high}", f.span))
+    elif f.low < lo or f.high > hi:
+        errors.append(RuleTypeError(f"field {f.name} of message {message}: the range {f.low} to {f.high} exceeds "
+                                    f"what an {f.type} holds ({lo} to {hi})", f.span))
+
+
 def _check_definitions(entry: _File, scope: _Scope, errors: list[RuleError]) -> None:
     assert entry.tree is not None
     for item in entry.tree.items:
@@ -707,10 +742,17 @@ def _check_definitions(entry: _File, scope: _Scope, errors: list[RuleError]) -> 
                 errors.append(RuleTypeError(f"AM type {item.am_type} is outside 0..255", item.span))
             names = [f.name for f in item.fields]
             for f in item.fields:
+                _check_range(f, item.name, errors)
+            for f in item.fields:
                 if names.count(f.name) > 1:
                     errors.append(RuleNameError(f"field {f.name} appears twice in message {item.name}", f.span))
                     break
         elif isinstance(item, A.StateDef):
+            for f in item.type.fields:
+                if f.low is not None:
+                    errors.append(RuleTypeError(f"field {f.name} of {item.type.kind} {item.name} has a range; only "
+                                                f"message fields declare one (what a received frame may carry)",
+                                                f.span))
             if item.init is not None:
                 c = _Checker(scope, errors)
                 t = c.expr(item.init, {}, None)
