@@ -32,16 +32,17 @@ def test_l_r_follows_the_parent_chain_and_oscillation_index():
     """l_r sums the reversed routing path robot start -> parents -> owner; a zig-zag scores its turning per foot."""
     mission = Mission(load("rect-grid", ["run.max_time=1.0", "run.flood_start=1000.0", "robot.x=0.0", "robot.y=0.0"]))
     m = mission
-    m.robot_first_parent = 0          # sensor 0 at (5, 5)
-    m.parents = {0: 11, 11: 99}       # (15, 15) then the owner (95, 95)
-    m.start_xy = (0.0, 0.0)
+    obs = m.observer
+    obs.robot_first_parent = 0          # sensor 0 at (5, 5)
+    obs.parents = {0: 11, 11: 99}       # (15, 15) then the owner (95, 95)
+    obs.start_xy = (0.0, 0.0)
     path = m.routing_path()
     assert [p[0] for p in path] == [m.robot.id, 0, 11, 99]
     expected = math.hypot(5, 5) + math.hypot(10, 10) + math.hypot(80, 80)
     assert m.metrics().l_r == pytest.approx(expected)
     m.sim.start()
     robot = m.robot
-    m.start_time = 0
+    obs.start_time = 0
     for turn in (0.0, math.pi / 2, -math.pi / 2, math.pi / 2):
         robot.heading = turn
         robot.drive(10.0, 0.0, lambda s: None)

@@ -26,7 +26,7 @@ DEFAULTS: dict[str, Any] = {
     "topology": {"kind": "grid", "columns": 10, "rows": 10, "spacing": 10.0, "disturbance": 0.3, "file": "",
                  "exclude": []},
     "radio": {"model": "empirical", "k": 1.0, "profile": "mica", "doi": 0.0, "radius": 15.0},
-    "sensors": {"firmware": "rules", "window_ms": 128},
+    "sensors": {"firmware": "rules", "window_ms": 128, "pull": True},
     "phenomenon": {"x": 95.0, "y": 95.0, "owner": -1},
     "robot": {"id": -1, "x": 1.0, "y": 1.0, "heading": 45.0, "firmware": "auto", "step": 10.0,
               "escape_step": 10.0, "alert": 80.0, "speed": 2.0, "increment": 0.5, "link_step": 5.0, "aoa_error": 5.0,

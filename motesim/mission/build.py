@@ -1,0 +1,142 @@
+"""Build a mission from a scenario: the world, the channel, the static field, the robot and the event owner.
+
+``build(scenario, seed)`` is pure in the sense that matters: the same scenario and seed give the same simulation,
+event for event. Nothing is run here; :class:`motesim.mission.Mission` runs it and
+:class:`motesim.mission.observer.MissionObserver` measures it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from motesim.mission.firmware import robot_firmware, sensor_firmware
+from motesim.radio.channel import EmpiricalChannel, UnitDiskChannel
+from motesim.robot.robot import Robot
+from motesim.scenarios import Scenario, ScenarioError
+from motesim.simulation import Simulation
+from motesim.topology import Topology, TopologyError, disturbed_grid, grid, load as load_topology, uniform_random
+from motesim.world import World, WorldError
+from motesim.world.channel import ObstructedEmpiricalChannel, ObstructedUnitDiskChannel, blockers_of
+
+
+@dataclass
+class Built:
+    """What :func:`build` made: the simulation and the parts a mission measures."""
+
+    scenario: Scenario
+    seed: int
+    sim: Simulation
+    world: World
+    topology: Topology
+    static_ids: list[int]
+    robot: Robot
+    owner: int
+    switched_off: list[int]
+
+
+def build_topology(scn: Scenario, sim: Simulation) -> Topology:
+    topo = scn.section("topology")
+    rng = sim.kernel.random.for_model("topology")
+    kind = topo["kind"]
+    if kind == "grid":
+        result = grid(topo["columns"], topo["rows"], topo["spacing"])
+    elif kind == "disturbed":
+        result = disturbed_grid(topo["columns"], topo["rows"], topo["spacing"], topo["disturbance"], rng=rng)
+    elif kind == "random":
+        fld = scn.section("field")
+        result = uniform_random(topo["columns"] * topo["rows"], fld["width"], fld["height"], rng=rng)
+    else:
+        path = Path(topo["file"])
+        if not path.is_absolute() and scn.source and Path(scn.source).exists():
+            path = Path(scn.source).parent / path  # relative to the scenario file
+        result = load_topology(path)
+    exclude = set(int(i) for i in topo["exclude"])
+    if exclude:
+        keep = [i for i, node in enumerate(result.ids) if node not in exclude]
+        result = Topology(tuple(result.ids[i] for i in keep), result.positions[keep])
+    return result
+
+
+def build_world(scn: Scenario) -> World:
+    w = scn.section("world")
+    fld = scn.section("field")
+    world = World(fld["width"], fld["height"], w["ambient"], w["impassable"])
+    for fire in w["fires"]:
+        world.add_fire(fire["x"], fire["y"], fire["peak"], fire["scale"], fire["name"])
+    for o in w["obstacles"]:
+        params = dict(o)
+        params["temperature"] = o["temperature"] if o["temperature"] > w["ambient"] else None
+        world.add_obstacle(**params)
+    for wall in w["walls"]:
+        world.add_wall(wall["x0"], wall["y0"], wall["x1"], wall["y1"])
+    return world
+
+
+def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
+    """``radio.model``: TOSSIM 1.x's empirical channel or the ideal unit disk, obstructed where the world blocks."""
+    radio = scn.section("radio")
+    blockers = blockers_of(world)
+    if radio["model"] == "unit-disk":
+        radius = radio["radius"] / radio["k"]
+        return ObstructedUnitDiskChannel(blockers, radius) if blockers else UnitDiskChannel(radius)
+    if blockers:
+        return ObstructedEmpiricalChannel(blockers, k=radio["k"], doi=radio["doi"])
+    return EmpiricalChannel(k=radio["k"], doi=radio["doi"])
+
+
+def choose_owner(scn: Scenario, topology: Topology, world: World, switched_off: list[int]) -> int:
+    """``phenomenon.owner``, or the powered passable sensor nearest the phenomenon."""
+    ph = scn.section("phenomenon")
+    if ph["owner"] >= 0:
+        if ph["owner"] not in topology.ids:
+            raise ScenarioError(f"phenomenon.owner {ph['owner']} is not a static sensor's id")
+        return int(ph["owner"])
+    off = set(switched_off)
+    best: tuple[float, int] | None = None
+    for node_id, x, y in topology:
+        if node_id in off or world.is_impassable(x, y):
+            continue
+        d = math.hypot(x - ph["x"], y - ph["y"])
+        if best is None or d < best[0]:
+            best = (d, node_id)
+    if best is None:
+        raise ScenarioError("no static sensor can own the phenomenon: all are off or in impassable space")
+    return best[1]
+
+
+def build(scenario: Scenario, seed: int | None = None) -> Built:
+    """The simulation of one mission, not yet run; errors are :class:`ScenarioError` naming the scenario."""
+    try:
+        return _build(scenario, seed)
+    except ScenarioError:
+        raise
+    except (TopologyError, WorldError, ValueError) as exc:  # a parameter the physics refuses: name the file
+        raise ScenarioError(f"{scenario.source or scenario.name}: {exc}") from None
+
+
+def _build(scenario: Scenario, seed: int | None) -> Built:
+    seed = int(scenario["run.seed"] if seed is None else seed)
+    world = build_world(scenario)
+    sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"])
+    topology = build_topology(scenario, sim)
+    static_ids = list(topology.ids)
+    cache: dict[str, Any] = {}
+    for node_id, x, y in topology:
+        sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache))
+    r = scenario.section("robot")
+    robot_id = r["id"] if r["id"] >= 0 else max(static_ids) + 1
+    if robot_id in sim.motes:
+        raise ScenarioError(f"robot.id {robot_id} is already a static sensor's id")
+    robot = Robot(sim, world, robot_id, r["x"], r["y"], robot_firmware(scenario, cache),
+                  heading=math.radians(r["heading"]), speed=r["speed"], increment=r["increment"],
+                  link_step=r["link_step"], aoa_error=r["aoa_error"], detector_error=r["detector_error"],
+                  thermometer_error=r["thermometer_error"])
+    switched_off = list(world.install(sim, static_ids))
+    owner = choose_owner(scenario, topology, world, switched_off)
+    sim.inject(owner, "owner", at=scenario["run.flood_start"])
+    sim.metadata.update({"scenario": scenario.name, "overrides": list(scenario.overrides),
+                         "robot": robot_id, "owner": owner, "world": world.describe()})
+    return Built(scenario, seed, sim, world, topology, static_ids, robot, owner, switched_off)

@@ -1,0 +1,184 @@
+"""Watch a mission on the event bus: when it starts and ends, the sensors' hop counts and parents, who sent what,
+and what the robot knew at every step. The observer only listens; :mod:`motesim.mission.metrics` turns what it saw
+into numbers.
+
+* The mission starts when the robot's hop count first becomes finite (it heard the flood) and ends when it becomes
+  one (it heard the owner directly).
+* A static sensor's frame is a **reply to the robot** when the sensor heard the robot (a frame received intact)
+  within the last ``2 * window`` -- the span of the two backoffs of the Propagate the robot's query activates by
+  Pull; every other static frame is **flood traffic**.
+* Per step: where the robot stood, the force it drove (global frame), its hop count and the guides it computed it
+  from, and whether it was out of the field (no guide heard, or no powered sensor with a link of drawn PRR >= 0.1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from motesim.kernel.bus import Columns
+from motesim.kernel.clock import seconds_to_ticks
+from motesim.mission.build import Built
+from motesim.robot.robot import Robot
+
+INFINITY = 0x7FFF
+
+
+@dataclass
+class StepRecord:
+    """One step as the robot took it: position at its start, global force, kind, hop count and guides."""
+
+    time: int
+    x: float
+    y: float
+    gx: float
+    gy: float
+    kind: str
+    hopcount: int | None = None
+    guides: list[tuple[int, int, float]] = field(default_factory=list)
+    covered: bool = True
+
+
+class MissionObserver:
+    """Subscribes to one built mission's bus; see the module docstring for what it records."""
+
+    def __init__(self, built: Built) -> None:
+        self.built = built
+        scn = built.scenario
+        self.robot_id = built.robot.id
+        self.parents: dict[int, int | None] = {}
+        self.hopcounts: dict[int, Any] = {}
+        self.start_time: int | None = None
+        self.end_time: int | None = None
+        self.robot_first_parent: int | None = None
+        self.start_xy: tuple[float, float] = built.robot.position
+        self.arrived = False
+        self.messages = 0          # static frames between mission start and end
+        self.bytes = 0
+        self.nav_messages = 0      # of those, replies to the robot
+        self.nav_bytes = 0
+        self.flood_messages = 0    # static frames that are not replies to the robot, whole run until the end
+        self.flood_messages_before = 0
+        self.steps: list[StepRecord] = []
+        self._pending_guides: tuple[int, list[tuple[int, int, float]]] | None = None
+        self._heard_robot: dict[int, int] = {}
+        self._reply_span = seconds_to_ticks(2 * scn["sensors.window_ms"] / 1024) + 1
+        self._rule_guides: list[tuple[int, int, float]] = []
+        self.band: set[int] | None = None
+        from motesim.mission.firmware import robot_firmware_name
+
+        self._rule_robot = robot_firmware_name(scn) == "rules"
+        bus = built.sim.bus
+        bus.subscribe("mote.state", self._on_state)
+        bus.subscribe("radio.tx", self._on_tx)
+        bus.subscribe("radio.rx", self._on_rx_one, many=self._on_rx)
+        bus.subscribe("robot.force", self._on_force)
+        bus.subscribe("robot.guides", self._on_guides)
+        if self._rule_robot:  # the rule firmware's CollectGuide -> robot.guides records
+            bus.subscribe("rule.fired", self._on_rule)
+        self.on_start: list[Any] = []
+        self.on_done: list[Any] = []
+
+    # -- listeners -----------------------------------------------------------------------------------------
+    def _on_state(self, rec: Any) -> None:
+        if rec.name != "hopcount":
+            return
+        if rec.mote != self.robot_id:
+            self.hopcounts[rec.mote] = rec.value
+            if rec.parent is not None:
+                self.parents[rec.mote] = rec.parent
+            return
+        if rec.value is None or rec.value == INFINITY:
+            return
+        if self.start_time is None:
+            self.start_time = rec.time
+            self.robot_first_parent = rec.parent
+            self.start_xy = self.built.robot.position
+            for callback in self.on_start:
+                callback(rec)
+        elif rec.value == 1 and not self.arrived:
+            self.arrived = True
+            self.end_time = rec.time
+            for callback in self.on_done:
+                callback(rec)
+
+    def _on_rx(self, columns: Columns) -> None:
+        if columns.same.get("src") != self.robot_id:
+            return
+        now = columns.same["time"]
+        for mote, outcome in zip(columns.each["mote"], columns.each["outcome"]):
+            if outcome == "ok":
+                self._heard_robot[mote] = now
+
+    def _on_rx_one(self, rec: Any) -> None:  # records published one by one (not by the medium today)
+        if rec.src == self.robot_id and rec.outcome == "ok":
+            self._heard_robot[rec.mote] = rec.time
+
+    def _on_tx(self, rec: Any) -> None:
+        if rec.mote == self.robot_id or self.end_time is not None:
+            return
+        heard = self._heard_robot.get(rec.mote)
+        reply = heard is not None and rec.time - heard <= self._reply_span
+        if self.start_time is not None:
+            self.messages += 1
+            self.bytes += rec.frame_length
+            if reply:
+                self.nav_messages += 1
+                self.nav_bytes += rec.frame_length
+        else:
+            self.flood_messages_before += 1
+        if not reply:
+            self.flood_messages += 1
+
+    def _on_rule(self, rec: Any) -> None:
+        if rec.mote == self.robot_id and rec.rule == "CollectGuide":
+            b = rec.bindings
+            if b.get("aoa") is not None:
+                self._rule_guides.append((int(b.get("nbr", b.get("sender", -1))), int(b["hopcount"]),
+                                          float(b["aoa"])))
+
+    def _on_guides(self, rec: Any) -> None:
+        self._pending_guides = (int(rec.hopcount), [(int(n), int(h), float(a)) for n, h, a in rec.guides])
+
+    def _on_force(self, rec: Any) -> None:
+        robot = self.built.robot
+        if self._rule_robot:
+            from motesim.robot.gradient import dedupe
+
+            hop = robot.mote.state.get("hopcount", INFINITY)
+            robot.report_guides(hop if isinstance(hop, int) else INFINITY, dedupe(self._rule_guides))
+            self._rule_guides.clear()
+        hop, guides = self._pending_guides if self._pending_guides is not None else (None, [])
+        self._pending_guides = None
+        x, y = robot.position
+        covered = rec.kind != "inertia" and self.covered()
+        self.steps.append(StepRecord(rec.time, x, y, rec.gx, rec.gy, rec.kind, hop, guides, covered))
+
+    # -- queries -------------------------------------------------------------------------------------------
+    def covered(self) -> bool:
+        """Some powered static sensor has a link of drawn PRR >= 0.1 to the robot where it stands now."""
+        sim = self.built.sim
+        if not sim._started:
+            return True
+        channel = sim.channel
+        ri = self.built.robot.mote.index
+        for node_id in self.built.static_ids:
+            mote = sim.motes[node_id]
+            if mote.on and channel.link_prr(mote.index, ri) >= 0.1:
+                return True
+        return False
+
+    def mission_steps(self) -> list[StepRecord]:
+        since = self.start_time or 0
+        return [s for s in self.steps if s.time >= since and (self.end_time is None or s.time <= self.end_time)]
+
+
+def heading_change(a: StepRecord, b: StepRecord) -> float:
+    """Absolute heading change (radians) from step a to step b."""
+    from motesim.robot.robot import wrap
+
+    return abs(wrap(math.atan2(b.gy, b.gx) - math.atan2(a.gy, a.gx)))
+
+
+__all__ = ["MissionObserver", "StepRecord", "heading_change", "Robot"]
