@@ -17,13 +17,15 @@ Behaviour, rule by rule (messages are :mod:`firmware.flood`'s hop-count messages
 
 When a collection period hears no guide (``out of field``) the robot drives its previous force again (or, with no
 previous force, asks again). ``accept`` (a set of mote ids, or None for all) restricts which sensors guide the
-robot: the navigation-band baseline. Nothing here reads coordinates.
+robot: the navigation-band baseline. Nothing here reads coordinates; ``guide_filter``, an oracle the mission sets
+for the ``robot.guide_range`` ablation only, may.
 """
 
 from __future__ import annotations
 
 import math
 import struct
+from typing import Callable
 
 from motesim.nesc import SUCCESS, Component, Configuration, Status, Wiring
 from motesim.radio.message import AM_BROADCAST_ADDR, Message
@@ -71,6 +73,8 @@ class RobotNavC(Component):
         self.sample_ms = int(sample_ms)
         self.window_ms = int(window_ms)
         self.accept = None if accept is None else frozenset(accept)
+        self.guide_filter: Callable[[int], bool] | None = None
+        """An ablation's oracle (set by the mission, never by firmware logic): drop frames of senders it refuses."""
         self.max_steps = int(max_steps)
         self.hopcount = INFINITY
         self.onmission = False
@@ -107,6 +111,8 @@ class RobotNavC(Component):
         if self.phase == DONE or length < 2:
             return msg
         if self.accept is not None and msg.src not in self.accept:
+            return msg
+        if self.guide_filter is not None and not self.guide_filter(msg.src):
             return msg
         (h,) = _HOPCOUNT.unpack_from(payload)
         if h < 0:

@@ -12,7 +12,7 @@ def test_run_writes_table_figure_and_trace(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0
     assert "trajectory length l_t" in out and "routing path length l_r" in out
-    assert (tmp_path / "fire-building-seed2.png").stat().st_size > 10_000
+    assert (tmp_path / "fire-building-run.max_time=30.0-seed2.png").stat().st_size > 10_000
     from motesim.trace import open_trace
 
     opened = open_trace(trace)

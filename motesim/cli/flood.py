@@ -46,6 +46,8 @@ def register(subparsers: Any) -> None:
                         help="stop after this many simulated seconds if the network is still busy (default 120)")
     parser.add_argument("--doi", type=float, default=0.0,
                         help="degree of radio irregularity, RIM style (0 = isotropic; default 0)")
+    parser.add_argument("--json", action="store_true",
+                        help="print the results as JSON (every measure, plus the hop count and parent of each mote)")
     add_trace_argument(parser)
     parser.set_defaults(handler=run)
 
@@ -72,6 +74,15 @@ def run(args: argparse.Namespace) -> int:
     if recorder is not None:
         recorder.close(metrics=result.metrics())
     kind = "hand-written FloodAppC" if args.hand else f"rules: {', '.join(p.name for p in rule_files)}"
+    if getattr(args, "json", False):
+        import json
+
+        data = {"firmware": kind, "topology": args.topology, "k": args.k, "profile": args.profile,
+                "seed": args.seed, **result.metrics(), "rejected": sim.stats()["rejected"],
+                "hopcounts": {str(i): h for i, h in result.hopcounts.items()},
+                "parents": {str(i): p for i, p in result.parents.items()}}
+        print(json.dumps(data, indent=2))
+        return 0
     _print_table(f"flood on {len(topology)} motes ({args.topology}, k={args.k:g}, {args.profile})",
                  [("firmware", kind)] + result.table())
     return 0

@@ -35,7 +35,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="override a scenario parameter, e.g. --set robot.step=15 --set radio.k=1.3 (repeatable)")
     parser.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
-                        help="folder for the figure and the trace, named SCENARIO-seedN.png/.mcap (default: ./out)")
+                        help="folder for the figure and the trace, named SCENARIO[-KEY=VALUE...]-seedN.png/.mcap (default: ./out)")
     parser.add_argument("--no-plot", action="store_true", help="do not write the PNG figure")
     parser.add_argument("--no-trace", action="store_true", help="do not write the MCAP trace")
     parser.add_argument("--json", action="store_true", help="print the metrics as JSON instead of a table")
@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"motesim run: {exc}") from None
     if args.out.exists() and not args.out.is_dir():
         raise UsageError(f"motesim run: --out {args.out} is a file, not a folder")
-    stem = f"{scenario.name}-seed{mission.seed}"
+    stem = output_stem(scenario.name, scenario.overrides, mission.seed)
     if args.trace is None and not args.no_trace:
         args.out.mkdir(parents=True, exist_ok=True)
         args.trace = args.out / f"{stem}.mcap"
@@ -105,6 +105,25 @@ def run(args: argparse.Namespace) -> int:
     else:
         print_table(metrics, wall, figure, None if recorder is None else args.trace)
     return 0
+
+
+def output_stem(name: str, overrides: Any, seed: int) -> str:
+    """The file stem of a run's figure and trace: the scenario, its overrides and the seed, e.g.
+    ``rect-grid-radio.k=1.3-robot.step=15-seed4``, so runs with different settings never overwrite each other.
+    Only letters, digits and ``.-_=`` survive (nothing can name another folder); a long list of overrides is
+    shortened to a hash."""
+    import hashlib
+    import re
+
+    def clean(text: str) -> str:
+        return re.sub(r"[^A-Za-z0-9._=-]+", "_", text).strip("._") or "scenario"
+
+    parts = [clean(name)] + [clean(o.replace(" ", "")) for o in overrides]
+    stem = "-".join(parts)
+    if len(stem) > 100:
+        digest = hashlib.sha256("\n".join(overrides).encode()).hexdigest()[:10]
+        stem = f"{parts[0][:60]}-{len(parts) - 1}overrides-{digest}"
+    return f"{stem}-seed{seed}"
 
 
 def _json_default(value: Any) -> Any:

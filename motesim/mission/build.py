@@ -117,6 +117,24 @@ def build(scenario: Scenario, seed: int | None = None) -> Built:
         raise ScenarioError(f"{scenario.source or scenario.name}: {exc}") from None
 
 
+def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation, int]:
+    """The scenario's static field alone, no robot (the flood experiments): the simulation and the owner."""
+    try:
+        seed = int(scenario["run.seed"] if seed is None else seed)
+        world = build_world(scenario)
+        sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"])
+        topology = build_topology(scenario, sim)
+        cache: dict[str, Any] = {}
+        for node_id, x, y in topology:
+            sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache))
+        switched_off = list(world.install(sim, list(topology.ids)))
+        return sim, choose_owner(scenario, topology, world, switched_off)
+    except ScenarioError:
+        raise
+    except (TopologyError, WorldError, ValueError) as exc:
+        raise ScenarioError(f"{scenario.source or scenario.name}: {exc}") from None
+
+
 def _build(scenario: Scenario, seed: int | None) -> Built:
     seed = int(scenario["run.seed"] if seed is None else seed)
     world = build_world(scenario)

@@ -45,7 +45,7 @@ def robot_firmware_name(scn: Scenario) -> str:
     r = scn.section("robot")
     if r["firmware"] != "auto":
         return str(r["firmware"])
-    if r["gradient"] != 2 or scn["navigation.guide"] != "field":
+    if r["gradient"] != 2 or scn["navigation.guide"] != "field" or r["guide_range"] > 0:
         return "reference"
     return "rules"
 
@@ -60,6 +60,9 @@ def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Config
         raise ScenarioError("navigation.guide = 'band' needs robot.firmware = 'reference' (or 'auto'): the band "
                             "filter is part of the hand-written robot")
     if name == "rules":
+        if r["guide_range"] > 0:
+            raise ScenarioError("robot.guide_range (an oracle ablation) needs robot.firmware = 'reference' (or "
+                                "'auto')")
         if r["gradient"] != 2:
             raise ScenarioError("robot.gradient = 1 (Eq. 1) needs robot.firmware = 'reference': robot.rules "
                                 "computes the gradient by equation 2")

@@ -34,6 +34,23 @@ class Mission:
         self._paused = False
         if scenario["robot.stray_step"] > 0:
             self.robot.on_step(self._maybe_stray)
+        if scenario["robot.guide_range"] > 0:
+            limit = scenario["robot.guide_range"]
+            self.sim.bus.subscribe("mote.boot", lambda rec: rec.mote == self.robot.id and
+                                   self._install_guide_range(limit))
+
+    def _install_guide_range(self, limit: float) -> None:
+        """The ``robot.guide_range`` ablation: the robot hears only sensors within ``limit`` feet (an oracle)."""
+        nav = self._robot_component()
+        if nav is None:
+            return
+        sim, robot = self.sim, self.robot
+
+        def near(src: int) -> bool:
+            mote = sim.motes.get(src)
+            return mote is not None and math.hypot(mote.x - robot.x, mote.y - robot.y) <= limit
+
+        nav.guide_filter = near
 
     @classmethod
     def from_scenario(cls, name: str = "fire-building", seed: int | None = None,

@@ -1,0 +1,62 @@
+"""``motesim reproduce``: run every experiment of the paper (and the ablations behind the trajectory gap) over many
+seeds and write a report with a verdict per claim.
+
+    motesim reproduce --out repro/                       # 20 seeds, all cores
+    motesim reproduce --seeds 2 --only fig3 fig6a --out smoke/
+    motesim reproduce --scheduler tcp://host:8786 --out repro/
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from motesim.cli.arguments import positive_int
+from motesim.cli.errors import UsageError
+
+
+def register(subparsers: Any) -> None:
+    from motesim.experiments.reproduce import NAMES
+
+    parser = subparsers.add_parser(
+        "reproduce", help="run the paper's experiments over many seeds; a report with a verdict per claim",
+        description="Run every experiment of the paper's Sections IV-VI (Fig. 3 with and without Pull, node "
+                    "degree, Figs. 9-12, Fig. 8, Fig. 6(a)/(b), Eq. (1) vs (2), step size vs messages) and the "
+                    "ablations, each condition over seeds 1..N, as one sweep (finished runs are skipped on a rerun). "
+                    "Writes DIR/report.md and DIR/report.html (figures inline), DIR/results.sqlite and "
+                    "DIR/results.csv. Every verdict is computed from the data by the rule printed beside it. "
+                    "Experiments: " + ", ".join(NAMES))
+    parser.add_argument("--seeds", type=positive_int, default=20, metavar="N", help="seeds per condition (default 20)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--jobs", type=positive_int, default=None, metavar="J",
+                       help="local worker processes (default: one per core)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="a Dask distributed scheduler, e.g. tcp://host:8786 (pip install 'motesim[cluster]')")
+    parser.add_argument("--only", nargs="+", default=[], metavar="NAME", help="run only these experiments")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for the report and results")
+    parser.add_argument("--no-figures", action="store_true", help="skip the figures (tables and verdicts only)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from motesim.experiments.reproduce import NAMES, reproduce, summary_counts
+    from motesim.experiments.spec import SweepError
+    from motesim.scenarios import ScenarioError
+
+    unknown = [name for name in args.only if name not in NAMES]
+    if unknown:
+        raise UsageError(f"motesim reproduce: unknown experiment {unknown[0]!r} (known: {', '.join(NAMES)})")
+    if args.out.exists() and not args.out.is_dir():
+        raise UsageError(f"motesim reproduce: --out {args.out} is a file, not a folder")
+    try:
+        report = reproduce(args.out, seeds=args.seeds, jobs=args.jobs, scheduler=args.scheduler, only=args.only,
+                           progress=not args.no_progress and sys.stderr.isatty(), figures=not args.no_figures)
+    except (SweepError, ScenarioError) as exc:
+        raise UsageError(f"motesim reproduce: {exc}") from None
+    counts = summary_counts(report.claims)
+    print(f"{len(report.claims)} claims: {counts['reproduced']} reproduced, {counts['refuted']} refuted, "
+          f"{counts['inconclusive']} inconclusive; report: {args.out / 'report.md'} and {args.out / 'report.html'}")
+    return 0

@@ -1,0 +1,85 @@
+"""One run of a sweep: a :class:`~motesim.experiments.spec.RunSpec` in, a flat row of metrics out.
+
+``run_spec`` is a plain top-level function of a small picklable spec, so the same code serves ``motesim run``,
+``motesim sweep`` (in-process, in a process pool or on a Dask cluster) and the tests. Rows hold only JSON scalars
+(None, bool, int, float, str); the same spec gives the same row wherever it runs.
+
+* ``kind = "mission"``: the scenario's flood and mission; the row is :class:`motesim.mission.Metrics` (every field)
+  plus the kernel's event count and the simulated time.
+* ``kind = "flood"``: the scenario's static field alone (no robot), flooded from the owner until quiet (or
+  ``run.max_time``): coverage, backward links, mean node degree, BFS agreement, messages, convergence time.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Protocol
+
+from motesim.kernel.clock import ticks_to_seconds
+
+
+class SpecLike(Protocol):
+    scenario: str
+    overrides: tuple[str, ...]
+    seed: int
+    kind: str
+
+
+def run_spec(spec: SpecLike) -> dict[str, Any]:
+    """Run one spec; its row (see the module docstring). Bad scenarios raise :class:`ScenarioError`."""
+    if spec.kind == "mission":
+        return mission_row(spec)
+    if spec.kind == "flood":
+        return flood_row(spec)
+    raise ValueError(f"Unknown run kind {spec.kind!r}: use 'mission' or 'flood'")
+
+
+def _scalar(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def mission_row(spec: SpecLike) -> dict[str, Any]:
+    from motesim.mission import Mission
+    from motesim.scenarios import load
+
+    mission = Mission(load(spec.scenario, list(spec.overrides)), spec.seed)
+    metrics = mission.run()
+    row = {k: _scalar(v) for k, v in metrics.as_dict().items()}
+    row["events"] = mission.sim.kernel.events_run
+    row["sim_time"] = round(mission.sim.now, 6)
+    return row
+
+
+def flood_row(spec: SpecLike) -> dict[str, Any]:
+    from motesim.flood import backward_links, hopcount_report, run_flood
+    from motesim.mission.build import build_field
+    from motesim.scenarios import load
+
+    scenario = load(spec.scenario, list(spec.overrides))
+    sim, owner = build_field(scenario, spec.seed)
+    last_change: list[int | None] = [None]
+
+    def changed(record: Any) -> None:
+        if record.name == "hopcount":
+            last_change[0] = record.time
+
+    sim.bus.subscribe("mote.state", changed)
+    start = scenario["run.flood_start"]
+    result = run_flood(sim, owner, start=start, limit=scenario["run.max_time"])
+    on = [m for m in sim if m.on]
+    report = hopcount_report(sim, owner)
+    degree = sim.channel.degree(0.5)
+    powered = [m.index for m in on]
+    converge = None if last_change[0] is None else max(0.0, ticks_to_seconds(last_change[0]) - start)
+    stats = sim.stats()
+    return {
+        "scenario": scenario.name, "seed": spec.seed, "motes": len(sim), "powered": len(on), "owner": owner,
+        "coverage": report["coverage"], "bfs_match": report["bfs_match"],
+        "backward_links": len([i for i in backward_links(sim) if sim.motes[i].on]),
+        "mean_degree": float(degree[powered].mean()) if powered else 0.0,
+        "messages": stats["transmissions"], "receptions": stats["ok"], "collisions": stats["collision"],
+        "crc_losses": stats["crc"] + stats["sync"], "rejected": stats["rejected"],
+        "convergence_time": converge, "events": result.events, "sim_time": result.sim_time,
+    }
