@@ -105,6 +105,11 @@ def field_from_simulation(sim: Any, world: Any = None, trajectory: Iterable[Poin
     return figure
 
 
+def _invalid_hop(value: Any) -> bool:
+    """A number that is neither a hop count nor "never got one" (INFINITY or None): negative, say."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and not 0 <= value <= INFINITY
+
+
 def _valid_hop(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool) and 0 <= value < INFINITY
 
@@ -155,7 +160,8 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
     cmap = colormaps["viridis"].resampled(max(top + 1, 2))
     norm = BoundaryNorm([h - 0.5 for h in range(top + 2)], cmap.N)
     have = [m for m in sensors if _valid_hop(figure.hopcounts.get(m))]
-    never = [m for m in sensors if m not in have]
+    invalid = [m for m in sensors if m not in have and _invalid_hop(figure.hopcounts.get(m))]
+    never = [m for m in sensors if m not in have and m not in invalid]
     off = set(figure.off)
     if have:
         xs = [positions[m][0] for m in have]
@@ -172,6 +178,14 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
         ax.scatter([positions[m][0] for m in never], [positions[m][1] for m in never], s=50,
                    facecolors=["none" if m in off else "0.8" for m in never], edgecolors="0.4", linewidths=0.7,
                    marker="o", zorder=4, label="no hop count" + (" / off" if off & set(never) else ""))
+    if invalid:  # a count no flood can give (negative, say): show it, it is the cause of whatever went wrong
+        ax.scatter([positions[m][0] for m in invalid], [positions[m][1] for m in invalid], s=90, color="red",
+                   marker="X", edgecolors="black", linewidths=0.5, zorder=5,
+                   label=f"invalid hop count ({len(invalid)}, e.g. {figure.hopcounts[invalid[0]]})")
+        if len(invalid) <= 400:
+            for m in invalid:
+                ax.annotate(str(figure.hopcounts[m]), positions[m], fontsize=6, ha="center", va="bottom",
+                            xytext=(0, 5), textcoords="offset points", color="red", zorder=6)
     for robot in robots:
         ax.plot(*positions[robot], marker="s", color="red", markersize=8, zorder=7, linestyle="none",
                 label="robot" if robot == robots[0] else None)

@@ -68,3 +68,14 @@ def test_field_from_a_simulation() -> None:
                                    trajectory=[(1.0, 1.0), (10.0, 10.0)])
     assert figure.hopcounts[8] == 0 and figure.extent == (0.0, 0.0, 30.0, 30.0)
     assert figure.routing_path[0] == (5.0, 5.0) and figure.routing_path[-1] == (25.0, 25.0)
+
+
+def test_invalid_hop_counts_are_shown_not_hidden() -> None:
+    """A negative hop count (a corrupted frame that passed the CRC) is drawn as a labelled red mark, not as the
+    grey "no hop count" that hid the cause of the wrecked missions; the valid counts keep their colours."""
+    figure = FieldFigure(ids=[0, 1, 2], positions=[(5, 5), (15, 5), (25, 5)], hopcounts={0: 0, 1: -4349, 2: None},
+                         parents={})
+    fig = plot_field(figure)
+    labels = [text.get_text() for text in fig.axes[0].get_legend().get_texts()]
+    assert any("invalid hop count (1, e.g. -4349)" in label for label in labels)
+    assert any("no hop count" in label for label in labels)

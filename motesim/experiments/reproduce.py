@@ -45,6 +45,8 @@ class Experiment:
     judge: Callable[[Rows], list[Claim]]
     metrics: tuple[str, ...] = ()
     ablation: bool = False
+    panels: int = 1
+    """Paper-style figures (seed 1) of the first ``panels`` conditions: 3 for the k = 1 / 1.15 / 1.3 panels."""
 
     def specs(self, seeds: Sequence[int]) -> list[tuple[str, RunSpec]]:
         return [(label, RunSpec(scn, overrides, seed, kind)) for label, (scn, overrides, kind) in
@@ -207,6 +209,9 @@ ABLATIONS = {
     "collect 3 s": ("robot.collect=3.0",),
     "guides within 15 ft (oracle)": ("robot.guide_range=15.0",),
     "guides within 20 ft (oracle)": ("robot.guide_range=20.0",),
+    "Eq. (1)": ("robot.gradient=1",),
+    "backoff window 512 ms, collect 3 s": ("sensors.window_ms=512", "robot.collect=3.0"),
+    "20-ft steps": ("robot.step=20.0",),
 }
 
 
@@ -245,12 +250,12 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                {f"{g} k={k}": _mission(g, f"radio.k={k}") for g in ("rect-grid", "rect-disturbed") for k in K_VALUES},
                lambda rows: _smooth(rows, ("rect-grid", "rect-disturbed"), True),
                ("l_t", "l_r", "ratio", "l_t_owner", "ratio_owner", "l_r_hop1", "l_etx", "final_distance",
-                "direction_error", "arrived")),
+                "direction_error", "arrived"), panels=3),
     Experiment("fig11-12", "Figs. 11-12 -- twisted corridors",
                {f"{g} k={k}": _mission(g, f"radio.k={k}") for g in ("corridors-grid", "corridors-disturbed")
                 for k in K_VALUES},
                lambda rows: _smooth(rows, ("corridors-grid", "corridors-disturbed"), False),
-               ("l_t", "l_r", "ratio", "min_clearance", "route_clearance", "arrived")),
+               ("l_t", "l_r", "ratio", "min_clearance", "route_clearance", "arrived"), panels=3),
     Experiment("fig8", "Fig. 8 -- oscillation in narrow vs broad corridors",
                {"narrow": _mission("narrow-corridor"), "broad": _mission("broad-corridor")}, _fig8,
                ("oscillation_step", "oscillation", "time_to_arrive", "arrived")),
@@ -270,7 +275,8 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                ("nav_messages", "messages", "l_t", "arrived", "steps")),
     Experiment("ablations", "Ablations: where the trajectory gap comes from (rect-grid, k = 1, reference robot)",
                {label: _mission("rect-grid", *REFERENCE, *extra) for label, extra in ABLATIONS.items()},
-               _ablations, ("l_t", "l_r", "ratio", "ratio_owner", "l_etx", "direction_error", "guides_per_step",
+               _ablations, ("l_t", "direction_error", "ratio", "ratio_owner", "l_r", "l_etx", "guides_per_step",
+                            "upstream_per_step", "misleading_share", "lost_reliable", "reliable_per_step",
                             "final_distance", "arrived"), ablation=True),
 )
 NAMES = tuple(e.name for e in EXPERIMENTS)
@@ -350,14 +356,29 @@ def _figures(e: Experiment, data: Rows, out: Path) -> list[Path]:
         from motesim.mission import Mission
         from motesim.scenarios import load
 
-        for label in labels[:3]:
+        for label in labels[:e.panels]:
             scn, overrides, _ = e.conditions[label]
             mission = Mission(load(scn, list(overrides)), 1)
             mission.run()
             path = out / f"{e.name}-{_slug(label)}-seed1.png"
             write_figure(mission, path)
             paths.append(path)
+            write_steps(mission, out / f"{e.name}-{_slug(label)}-seed1-steps.csv")
     return paths
+
+
+def write_steps(mission: Any, path: Path) -> None:
+    """The per-step diagnostics of :func:`motesim.mission.metrics.step_table` as CSV."""
+    import csv
+
+    from motesim.mission.metrics import step_table
+
+    rows = step_table(mission.built, mission.observer)
+    with open(path, "w", newline="") as handle:
+        if rows:
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
 
 
 def _slug(text: str) -> str:

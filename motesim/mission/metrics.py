@@ -22,6 +22,12 @@ step (deg/step); ``direction_error``: mean angle between each gradient step and 
 (deg; in open fields the ideal direction); ``messages``/``bytes``: static frames sent between mission start and end,
 of which ``nav_messages``/``nav_bytes`` replied to the robot; ``flood_messages``: every other static frame until the
 end (before the mission: ``flood_messages_before``); ``rejected``: frames dropped as out of range.
+
+Guide diagnostics, per gradient step: ``guides_per_step`` (distinct neighbours heard), ``upstream_per_step`` (of
+them with a count below the robot's: the ones Eq. (2) sums), ``misleading_share`` (the share of those upstream
+guides whose true bearing is more than 90 degrees from the straight line to the owner: they pull the robot
+backwards) and ``lost_reliable`` (powered sensors with a finite count and a link of drawn PRR >= 0.5 to the robot
+that it did not hear in the collection period, out of ``reliable_per_step`` such sensors).
 """
 
 from __future__ import annotations
@@ -78,6 +84,10 @@ class Metrics:
     flood_messages_before: int = 0
     guides_per_step: float = 0.0
     rejected: int = 0
+    upstream_per_step: float = 0.0
+    misleading_share: float | None = None
+    lost_reliable: float = 0.0
+    reliable_per_step: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """The metrics as a dict; infinite values (no obstacle: clearance inf) become None, for strict JSON."""
@@ -187,6 +197,39 @@ def polyline_clearance(built: Built, points: list[tuple[int, float, float]], eve
     return best
 
 
+def step_table(built: Built, obs: MissionObserver) -> list[dict[str, Any]]:
+    """One row per gradient step of the mission: where the robot stood, the direction it chose and the straight
+    line to the owner (degrees, global frame) and the angle between them; the guides it heard, the upstream ones
+    Eq. (2) sums, how many of those pull backwards (bearing more than 90 degrees off the line to the owner), and the
+    reliable neighbours (PRR >= 0.5, finite count) it did not hear."""
+    ox, oy = xy(built, built.owner)
+    rows = []
+    for s in obs.mission_steps():
+        if s.kind != "gradient" or s.hopcount is None:
+            continue
+        to_owner = math.atan2(oy - s.y, ox - s.x)
+        moving = math.hypot(s.gx, s.gy) > 1e-9
+        chosen = math.atan2(s.gy, s.gx)
+        ups = [n for n, h, _ in s.guides if h < s.hopcount]
+        misleading = 0
+        for n in ups:
+            nx, ny = xy(built, n)
+            if abs(wrap(math.atan2(ny - s.y, nx - s.x) - to_owner)) > math.pi / 2:
+                misleading += 1
+        heard = {n for n, _, _ in s.guides}
+        rows.append({
+            "time": round(ticks_to_seconds(s.time), 6), "x": round(s.x, 3), "y": round(s.y, 3),
+            "hopcount": s.hopcount, "chosen_deg": round(math.degrees(chosen), 2) if moving else None,
+            "to_owner_deg": round(math.degrees(to_owner), 2),
+            "direction_error": abs(math.degrees(wrap(chosen - to_owner))) if moving else None,
+            "guides": len(heard), "upstream": len(ups), "misleading": misleading,
+            "reliable": len(s.reliable), "lost_reliable": len(set(s.reliable) - heard),
+            "upstream_ids": " ".join(str(n) for n in ups),
+            "lost_ids": " ".join(str(n) for n in sorted(set(s.reliable) - heard)),
+        })
+    return rows
+
+
 def measure(built: Built, obs: MissionObserver) -> Metrics:
     """The metrics of the mission so far."""
     scn = built.scenario
@@ -202,8 +245,11 @@ def measure(built: Built, obs: MissionObserver) -> Metrics:
     moving = [s for s in steps if math.hypot(s.gx, s.gy) > 1e-9]  # a zero force turns nothing
     turning = sum(heading_change(a, b) for a, b in zip(moving, moving[1:]))
     ox, oy = xy(built, built.owner)
-    errors = [abs(wrap(math.atan2(s.gy, s.gx) - math.atan2(oy - s.y, ox - s.x))) for s in moving
-              if s.kind == "gradient"]
+    table = step_table(built, obs)
+    errors = [row["direction_error"] for row in table if row["direction_error"] is not None]
+    up_counts = [row["upstream"] for row in table]
+    misleading = sum(row["misleading"] for row in table)
+    lost = [row["lost_reliable"] for row in table]
     out = sum(1 for s in steps if not s.covered) + (0 if not steps or obs.covered() else 1)
     final = math.hypot(robot.x - ox, robot.y - oy)
     mission_start = ticks_to_seconds(obs.start_time) if obs.start_time is not None else None
@@ -223,9 +269,13 @@ def measure(built: Built, obs: MissionObserver) -> Metrics:
         l_etx=polyline_length(etx) if etx is not None else None, route_hops=len(path) - 1,
         etx_hops=len(etx) - 1 if etx is not None else None, route_clearance=polyline_clearance(built, path),
         oscillation_step=math.degrees(turning) / (len(moving) - 1) if len(moving) > 1 else 0.0,
-        direction_error=math.degrees(sum(errors) / len(errors)) if errors else None,
+        direction_error=sum(errors) / len(errors) if errors else None,
         nav_messages=obs.nav_messages, nav_bytes=obs.nav_bytes, flood_messages_before=obs.flood_messages_before,
         guides_per_step=sum(len(s.guides) for s in steps) / len(steps) if steps else 0.0,
         rejected=built.sim.stats()["rejected"],
+        upstream_per_step=sum(up_counts) / len(up_counts) if up_counts else 0.0,
+        misleading_share=misleading / sum(up_counts) if sum(up_counts) else None,
+        lost_reliable=sum(lost) / len(lost) if lost else 0.0,
+        reliable_per_step=sum(row["reliable"] for row in table) / len(table) if table else 0.0,
     )
 

@@ -38,6 +38,8 @@ class StepRecord:
     hopcount: int | None = None
     guides: list[tuple[int, int, float]] = field(default_factory=list)
     covered: bool = True
+    reliable: tuple[int, ...] = ()
+    """Powered static sensors with a finite hop count whose link to the robot has a drawn PRR >= 0.5 here."""
 
 
 class MissionObserver:
@@ -153,7 +155,8 @@ class MissionObserver:
         self._pending_guides = None
         x, y = robot.position
         covered = rec.kind != "inertia" and self.covered()
-        self.steps.append(StepRecord(rec.time, x, y, rec.gx, rec.gy, rec.kind, hop, guides, covered))
+        self.steps.append(StepRecord(rec.time, x, y, rec.gx, rec.gy, rec.kind, hop, guides, covered,
+                                     self.reliable_neighbours()))
 
     # -- queries -------------------------------------------------------------------------------------------
     def covered(self) -> bool:
@@ -168,6 +171,21 @@ class MissionObserver:
             if mote.on and channel.link_prr(mote.index, ri) >= 0.1:
                 return True
         return False
+
+    def reliable_neighbours(self) -> tuple[int, ...]:
+        """Powered static sensors with a finite hop count and a link of drawn PRR >= 0.5 to the robot now."""
+        sim = self.built.sim
+        if not sim._started:
+            return ()
+        channel = sim.channel
+        ri = self.built.robot.mote.index
+        out = []
+        for node_id in self.built.static_ids:
+            mote = sim.motes[node_id]
+            hop = self.hopcounts.get(node_id)
+            if mote.on and hop is not None and hop != INFINITY and channel.link_prr(mote.index, ri) >= 0.5:
+                out.append(node_id)
+        return tuple(out)
 
     def mission_steps(self) -> list[StepRecord]:
         since = self.start_time or 0
