@@ -105,6 +105,10 @@ def _smooth(rows: Rows, grids: Sequence[str], shorter: bool) -> list[Claim]:
                                             f"l_r; {grid}, k = {k})",
                                  C.paired_less(_col(rows, label, "l_t_owner"), _col(rows, label, "l_r"),
                                                "l_t_owner - l_r (ft)")))
+                out.append(Claim("fig9-10", f"... shorter than the shortest path over reliable links (ETX; {grid}, "
+                                            f"k = {k})",
+                                 C.paired_less(_col(rows, label, "l_t_owner"), _col(rows, label, "l_etx"),
+                                               "l_t_owner - l_etx (ft)")))
             else:
                 ratio = [v for v in _col(rows, label, "ratio").values() if v is not None]
                 out.append(Claim("fig11-12", f"in twisted corridors our trajectories are a little longer than the "
@@ -211,6 +215,8 @@ ABLATIONS = {
     "guides within 20 ft (oracle)": ("robot.guide_range=20.0",),
     "Eq. (1)": ("robot.gradient=1",),
     "backoff window 512 ms, collect 3 s": ("sensors.window_ms=512", "robot.collect=3.0"),
+    "unit disk, window 1024 ms, collect 3 s": ("radio.model=unit-disk", "radio.radius=20.0", "sensors.window_ms=1024",
+                                               "robot.collect=3.0"),
     "20-ft steps": ("robot.step=20.0",),
 }
 
