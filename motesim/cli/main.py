@@ -17,6 +17,7 @@ COMMAND_MODULES = (
     "motesim.cli.shell",
     "motesim.cli.check",
     "motesim.cli.replay",
+    "motesim.cli.sweep",
 )
 
 

@@ -1,0 +1,203 @@
+"""What one run of an experiment is: a small, picklable, hashable :class:`RunSpec`, and :func:`expand` to build the
+cross product of a parameter grid and seeds.
+
+A spec names a scenario (packaged name or path), ``--set`` style overrides, a seed and a kind. Its :meth:`RunSpec.key`
+is a content hash (the scenario file's text, a topology file it reads, the overrides, the seed, the kind and the
+motesim version), so a results store can tell a finished run from a new one even if the scenario file is edited in
+place.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import re
+import shlex
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from motesim._version import __version__
+from motesim.scenarios import ScenarioError, load
+
+KINDS = ("mission", "flood")
+"""``mission``: flood then robot navigation; ``flood``: the static network's hop-count flood only."""
+
+
+class SweepError(ValueError):
+    """A sweep cannot be defined or run as asked (bad grid, seeds, store or executor); the message says why."""
+
+
+_KEY = re.compile(r"[A-Za-z_][\w\-]*(\.[\w\-]+)+")
+
+
+def split_override(item: str) -> tuple[str, str]:
+    """``"radio.k = 1.3"`` -> ``("radio.k", "1.3")``; refuses an item without ``=`` or with a bad key."""
+    if "=" not in item:
+        raise SweepError(f"override {item!r}: expected KEY=VALUE, e.g. radio.k=1.3")
+    key, value = (part.strip() for part in item.split("=", 1))
+    if not _KEY.fullmatch(key):
+        raise SweepError(f"override {item!r}: the key must be a dotted path such as robot.step or radio.k")
+    return key, value
+
+
+def parse_value(raw: str) -> Any:
+    """An override's value as the scenario loader reads it: a TOML value, else the bare word as a string.
+    Lists and tables stay as their text, so columns hold scalars."""
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        return raw
+    return value if isinstance(value, (bool, int, float, str)) else raw
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run: ``scenario`` (packaged name or path to a ``.toml``) with ``overrides`` (``"key=value"`` strings, applied
+    in the order given), run with ``seed``; ``kind`` is ``"mission"`` or ``"flood"``. The seed is the run's only
+    source of randomness."""
+
+    scenario: str
+    overrides: tuple[str, ...] = ()
+    seed: int = 1
+    kind: str = "mission"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.scenario, str) or not self.scenario:
+            raise SweepError(f"RunSpec.scenario must be a scenario name or path, got {self.scenario!r}")
+        if isinstance(self.overrides, str) or not all(isinstance(o, str) for o in self.overrides):
+            raise SweepError(f"RunSpec.overrides must be a sequence of 'key=value' strings, got {self.overrides!r}")
+        canonical = tuple("=".join(split_override(o)) for o in self.overrides)
+        object.__setattr__(self, "overrides", canonical)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise SweepError(f"RunSpec.seed must be a non-negative integer, got {self.seed!r}")
+        if self.kind not in KINDS:
+            raise SweepError(f"RunSpec.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+
+    def key(self) -> str:
+        """A stable hash of everything that determines this run's result (hex, 32 characters)."""
+        payload = {"scenario": _scenario_name(self.scenario), "content": _content_digest(self.scenario),
+                   "overrides": list(self.overrides), "seed": self.seed, "kind": self.kind, "version": __version__}
+        text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+    def params(self) -> dict[str, Any]:
+        """Each override as its own column (``{"radio.k": 1.3}``), the value parsed as the loader parses it; a key set
+        twice keeps its last value, as in the scenario."""
+        return {key: parse_value(value) for key, value in map(split_override, self.overrides)}
+
+    def label(self) -> str:
+        """A short human-readable name: ``rect-grid radio.k=1.3 seed 4``."""
+        parts = [self.scenario, *self.overrides, f"seed {self.seed}"]
+        return " ".join(parts if self.kind == "mission" else [*parts, f"({self.kind})"])
+
+    def as_dict(self) -> dict[str, Any]:
+        """The spec's fields as flat JSON-able columns (overrides joined as a shell-quoted string)."""
+        return {"scenario": self.scenario, "overrides": shlex.join(self.overrides), "seed": self.seed,
+                "kind": self.kind}
+
+    def check(self) -> None:
+        """Load the scenario with the overrides, raising :class:`~motesim.scenarios.ScenarioError` if it is
+        unusable."""
+        load(self.scenario, self.overrides)
+
+
+def _is_path(scenario: str) -> bool:
+    return scenario.endswith(".toml") or "/" in scenario or Path(scenario).exists()
+
+
+def _scenario_name(scenario: str) -> str:
+    return Path(scenario).stem if _is_path(scenario) else scenario
+
+
+def _content_digest(scenario: str) -> str:
+    """sha256 of the scenario's text, plus that of the topology file it names (the run reads both)."""
+    digest = hashlib.sha256()
+    try:
+        if _is_path(scenario):
+            path = Path(scenario)
+            text = path.read_text()
+        else:
+            path = None
+            text = (resources.files("motesim.scenarios") / f"{scenario}.toml").read_text()
+    except (OSError, UnicodeDecodeError):
+        return "unreadable"  # the run itself will report why; the key still differs from any readable content
+    digest.update(text.encode())
+    try:
+        topo_file = tomllib.loads(text).get("topology", {}).get("file", "")
+    except (tomllib.TOMLDecodeError, AttributeError):
+        topo_file = ""
+    if isinstance(topo_file, str) and topo_file:
+        topo = Path(topo_file)
+        if not topo.is_absolute() and path is not None:
+            topo = path.parent / topo
+        try:
+            digest.update(b"\0topology\0" + topo.read_bytes())
+        except OSError:
+            digest.update(b"\0topology\0unreadable")
+    return digest.hexdigest()
+
+
+def _check_value(scenario: str, base: Sequence[str], key: str, value: str) -> None:
+    try:
+        load(scenario, (*base, f"{key}={value}"))
+    except ScenarioError as exc:
+        message = str(exc).removeprefix(f"--set {key}={value}: ").removeprefix(f"--set {key}: ")
+        raise ScenarioError(f"grid {key}={value}: {message}") from None
+
+
+def expand(scenario: str, grid: Mapping[str, Sequence[str]], seeds: Sequence[int], base: Sequence[str] = (),
+           kind: str = "mission", check: bool = True) -> list[RunSpec]:
+    """The runs of a sweep: every combination of ``grid`` values (keys in the order given, the last varying fastest)
+    times every seed (fastest of all), each with the ``base`` overrides first, then the cell's.
+
+    ``expand("rect-grid", {"radio.k": ["1", "1.15", "1.3"]}, range(1, 21))`` is 60 specs. With ``check`` every cell
+    is loaded once, so a bad key or value is refused (:class:`~motesim.scenarios.ScenarioError`) before anything
+    runs."""
+    seeds = list(seeds)
+    if not seeds:
+        raise SweepError("a sweep needs at least one seed")
+    for seed in seeds:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise SweepError(f"seeds must be non-negative integers, got {seed!r}")
+    if len(set(seeds)) != len(seeds):
+        repeated = sorted({s for s in seeds if seeds.count(s) > 1})
+        raise SweepError(f"seed {repeated[0]} is listed twice; each seed runs once per cell")
+    base_keys = [split_override(item)[0] for item in base]
+    if check:
+        load(scenario, base)  # the scenario and the fixed overrides, before any grid value
+    axes: list[list[str]] = []
+    for key, values in grid.items():
+        if not isinstance(key, str) or not _KEY.fullmatch(key):
+            raise SweepError(f"grid key {key!r} must be a dotted path such as robot.step or radio.k")
+        if isinstance(values, str):
+            raise SweepError(f"grid {key}: give a list of values, got the string {values!r}")
+        values = [str(v).strip() for v in values]
+        if not values or any(not v for v in values):
+            raise SweepError(f"grid {key}: needs one or more non-empty values, got {list(values)!r}")
+        if len(set(values)) != len(values):
+            twice = next(v for v in values if values.count(v) > 1)
+            raise SweepError(f"grid {key}: value {twice!r} is listed twice")
+        if key in base_keys:
+            raise SweepError(f"{key} is both a grid axis and a fixed override; give it once")
+        if check:
+            for value in values:
+                _check_value(scenario, base, key, value)
+        axes.append([f"{key}={value}" for value in values])
+    specs: list[RunSpec] = []
+    for cell in itertools.product(*axes):
+        overrides = (*base, *cell)
+        if check:
+            try:
+                load(scenario, overrides)
+            except ScenarioError as exc:
+                where = f" (grid cell {' '.join(cell)})" if cell else ""
+                raise ScenarioError(f"{exc}{where}") from None
+        specs.extend(RunSpec(scenario, overrides, seed, kind) for seed in seeds)
+    return specs
+
+
+__all__ = ["KINDS", "RunSpec", "SweepError", "expand", "parse_value", "split_override"]

@@ -1,0 +1,319 @@
+"""Run many :class:`~motesim.experiments.spec.RunSpec` s into a :class:`~motesim.experiments.store.ResultStore`:
+in-process, on a local process pool, or on a Dask distributed cluster.
+
+    specs = expand("rect-grid", {"radio.k": ["1", "1.15", "1.3"]}, seeds=range(1, 21))
+    rows = run_sweep(specs, ResultStore("out/results.sqlite"), jobs=2)
+
+Each run's row is stored as soon as it finishes. Runs already in the store are skipped, so a rerun of a killed or
+finished sweep only does what is missing. A run that raises is recorded with status ``error`` and its message; a run
+that kills its worker process (``os._exit``, a segfault, the OOM killer) breaks a local pool: the pool is rebuilt, the
+runs that were in flight are retried one at a time so the guilty one is found, and a run that kills its worker
+``max_crashes`` times on its own is recorded with status ``crashed``. On Dask a killed worker is retried by the
+scheduler (``distributed.scheduler.allowed-failures``) and then recorded as ``crashed``.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import pickle
+import signal
+import sys
+import time
+import traceback
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Sequence
+
+from motesim.experiments.spec import RunSpec, SweepError
+from motesim.experiments.store import ResultStore, clean_row
+
+Runner = Callable[[RunSpec], Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a worker sends back for one run: the row, or the error message and traceback; the run's wall time."""
+
+    row: dict[str, Any] | None
+    error: str | None
+    traceback: str | None
+    wall: float
+
+
+def execute(runner: Runner, spec: RunSpec) -> Outcome:
+    """Run ``runner(spec)`` and catch its failure; this is what runs in the worker."""
+    start = time.perf_counter()
+    try:
+        row = runner(spec)
+        if not isinstance(row, Mapping):
+            raise TypeError(f"the runner returned {type(row).__name__}, not a mapping of metric names to values")
+        cleaned = clean_row(row)
+    except (Exception, SystemExit) as exc:
+        message = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        return Outcome(None, message, traceback.format_exc(), time.perf_counter() - start)
+    return Outcome(cleaned, None, None, time.perf_counter() - start)
+
+
+def default_runner() -> Runner:
+    from motesim.experiments.runner import run_spec
+
+    return run_spec
+
+
+def default_jobs() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+# --- executors -------------------------------------------------------------------------------------------------
+
+
+class _Backend:
+    """Where runs go: ``slots`` runs at a time through an :class:`Executor`."""
+
+    name = "in-process"
+    slots = 1
+    executor: Executor | None = None
+
+    def submit(self, runner: Runner, spec: RunSpec) -> Future[Outcome]:
+        future: Future[Outcome] = Future()
+        future.set_result(execute(runner, spec))
+        return future
+
+    def rebuild(self) -> None:
+        pass
+
+    def close(self, cancel: bool = False) -> None:
+        pass
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle; it stops the workers
+
+
+class _LocalBackend(_Backend):
+    def __init__(self, jobs: int) -> None:
+        self.slots = jobs
+        self.name = f"{jobs} local worker process{'es' if jobs > 1 else ''}"
+        # forkserver: workers are forked from a clean, single-threaded server (this process runs a progress thread)
+        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+        self._context = multiprocessing.get_context(method)
+        if method == "forkserver":
+            self._context.set_forkserver_preload(["motesim.experiments.runner"])
+        self.executor = self._new()
+
+    def _new(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(self.slots, mp_context=self._context, initializer=_worker_init)
+
+    def submit(self, runner: Runner, spec: RunSpec) -> Future[Outcome]:
+        assert self.executor is not None
+        return self.executor.submit(execute, runner, spec)
+
+    def rebuild(self) -> None:
+        self.close(cancel=True)
+        self.executor = self._new()
+
+    def close(self, cancel: bool = False) -> None:
+        pool = self.executor
+        if not isinstance(pool, ProcessPoolExecutor):
+            return
+        if cancel:
+            # ProcessPoolExecutor cannot stop a running call; end its workers (they run nothing else of ours)
+            for process in list(getattr(pool, "_processes", {}).values()):
+                if process.is_alive():
+                    process.terminate()
+        pool.shutdown(wait=True, cancel_futures=cancel)
+
+
+class _DaskBackend(_Backend):
+    def __init__(self, address: str) -> None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise SweepError(f"--scheduler {address} needs Dask distributed, which is not installed: "
+                             f"pip install 'motesim[cluster]'") from None
+        try:
+            self.client = Client(address, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SweepError(f"cannot connect to the Dask scheduler at {address}: {exc}") from None
+        workers = self.client.nthreads()
+        if not workers:
+            try:
+                self.client.wait_for_workers(1, timeout=30)
+            except (OSError, TimeoutError) as exc:
+                self.client.close()
+                raise SweepError(f"the Dask scheduler at {address} has no workers: {exc}") from None
+            workers = self.client.nthreads()
+        self.slots = max(1, sum(workers.values()))
+        self.name = f"Dask cluster {address} ({len(workers)} workers, {self.slots} threads)"
+        self.executor = self.client.get_executor(pure=False)
+
+    def submit(self, runner: Runner, spec: RunSpec) -> Future[Outcome]:
+        assert self.executor is not None
+        return self.executor.submit(execute, runner, spec)
+
+    def close(self, cancel: bool = False) -> None:
+        assert self.executor is not None
+        self.executor.shutdown(wait=not cancel)
+        self.client.close()
+
+
+def _backend(jobs: int | None, scheduler: str | None) -> _Backend:
+    if scheduler is not None:
+        if jobs is not None:
+            raise SweepError("give either jobs (local worker processes) or a scheduler (a Dask cluster), not both")
+        return _DaskBackend(scheduler)
+    if jobs is None:
+        jobs = default_jobs()
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise SweepError(f"jobs must be a positive number of worker processes, got {jobs!r}")
+    return _Backend() if jobs == 1 else _LocalBackend(jobs)
+
+
+# --- progress --------------------------------------------------------------------------------------------------
+
+
+class _Progress:
+    """A rich progress bar on stderr (runs done / total, errors, elapsed, ETA), silent when stderr is not a
+    terminal or ``enabled`` is false."""
+
+    def __init__(self, enabled: bool, total: int, skipped: int, where: str) -> None:
+        from rich.console import Console
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                                   TimeRemainingColumn)
+
+        console = Console(stderr=True)
+        self.errors = 0
+        self._bar = Progress(TextColumn("[bold]sweep[/bold]"), BarColumn(), MofNCompleteColumn(),
+                             TextColumn("{task.fields[errors]}"), TimeElapsedColumn(), TextColumn("ETA"),
+                             TimeRemainingColumn(), TextColumn("[dim]{task.fields[where]}"), console=console,
+                             transient=False, disable=not (enabled and console.is_terminal))
+        note = f"{where}; {skipped} done earlier" if skipped else where
+        self._task = self._bar.add_task("sweep", total=total, errors="", where=note)
+
+    def __enter__(self) -> "_Progress":
+        self._bar.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._bar.stop()
+
+    def advance(self, failed: bool) -> None:
+        self.errors += failed
+        label = f"[red]{self.errors} failed[/red]" if self.errors else ""
+        self._bar.update(self._task, advance=1, errors=label)
+
+
+# --- the sweep -------------------------------------------------------------------------------------------------
+
+
+def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None = None, scheduler: str | None = None,
+              progress: bool = True, runner: Runner | None = None, retry_errors: bool = False,
+              max_crashes: int = 2) -> list[dict[str, Any]]:
+    """Run the ``specs`` not yet recorded in ``store`` and return the rows of all of them, in the order given.
+
+    ``jobs``: worker processes (default: every core this process may use; 1 runs in this process, no pool);
+    ``scheduler``: the address of a Dask distributed scheduler (``tcp://host:8786``) instead. ``runner`` maps a
+    spec to its row (default :func:`motesim.experiments.runner.run_spec`); for worker processes it must be
+    importable by name (a module-level function). ``retry_errors`` also reruns the runs recorded as ``error`` or
+    ``crashed``. Raises :class:`SweepError` if the executor cannot be used."""
+    runner = runner or default_runner()
+    if not isinstance(max_crashes, int) or max_crashes < 1:
+        raise SweepError(f"max_crashes must be a positive integer, got {max_crashes!r}")
+    keys = [spec.key() for spec in specs]
+    finished = store.done(("ok",) if retry_errors else ("ok", "error", "crashed"))
+    pending: dict[str, RunSpec] = {}
+    for spec, key in zip(specs, keys):
+        if key not in finished:
+            pending.setdefault(key, spec)
+    unique = len(set(keys))
+    if pending:
+        backend = _backend(jobs, scheduler)
+        try:
+            if backend.executor is not None:
+                _check_picklable(runner)
+            with _Progress(progress, len(pending), unique - len(pending), backend.name) as bar:
+                _drive(backend, runner, pending, store, bar, max_crashes)
+        except BaseException:
+            backend.close(cancel=True)
+            raise
+        backend.close()
+    rows = store.rows_for(specs)
+    missing = [spec for spec, row in zip(specs, rows) if row is None]
+    if missing:  # every run was recorded above; a store changed under us is the only way here
+        raise SweepError(f"{store.path}: no row for {missing[0].label()} after the sweep")
+    return [row for row in rows if row is not None]
+
+
+def _check_picklable(runner: Runner) -> None:
+    try:
+        pickle.dumps(runner)
+    except (pickle.PicklingError, AttributeError, TypeError) as exc:
+        raise SweepError(f"the runner {getattr(runner, '__qualname__', runner)!r} cannot be sent to worker "
+                         f"processes ({exc}); define it at module level, or run with jobs=1") from None
+
+
+def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], store: ResultStore, bar: _Progress,
+           max_crashes: int) -> None:
+    queue = deque(pending.items())
+    suspects: deque[tuple[str, RunSpec]] = deque()  # in flight when a pool broke: rerun one at a time
+    crashes: dict[str, int] = {}
+    inflight: dict[Future[Outcome], tuple[str, RunSpec]] = {}
+    window = 2 * backend.slots
+
+    def record(key: str, spec: RunSpec, outcome: Outcome, status: str | None = None) -> None:
+        store.add(spec, outcome.row, outcome.error, outcome.wall, status=status, traceback=outcome.traceback,
+                  key=key)
+        bar.advance(outcome.error is not None)
+
+    while queue or suspects or inflight:
+        if suspects:
+            if not inflight:
+                key, spec = suspects.popleft()
+                inflight[backend.submit(runner, spec)] = (key, spec)
+        else:
+            while queue and len(inflight) < window:
+                key, spec = queue.popleft()
+                inflight[backend.submit(runner, spec)] = (key, spec)
+        alone = len(inflight) == 1
+        done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
+        broken = False
+        for future in done:
+            key, spec = inflight.pop(future)
+            try:
+                record(key, spec, future.result())
+            except BrokenProcessPool as exc:
+                broken = True
+                if not alone:
+                    suspects.append((key, spec))
+                    continue
+                crashes[key] = crashes.get(key, 0) + 1
+                if crashes[key] < max_crashes:
+                    suspects.append((key, spec))
+                else:
+                    message = (f"the run killed its worker process {crashes[key]} times when run alone "
+                               f"({exc or 'BrokenProcessPool'})")
+                    record(key, spec, Outcome(None, message, None, 0.0), status="crashed")
+            except Exception as exc:
+                if type(exc).__name__ != "KilledWorker":  # Dask gave up on it after killing several workers
+                    raise SweepError(f"{backend.name} failed running {spec.label()}: "
+                                     f"{type(exc).__name__}: {exc}") from exc
+                record(key, spec, Outcome(None, f"the run killed its Dask worker(s): {exc}", None, 0.0),
+                       status="crashed")
+        if broken:
+            for future, (key, spec) in list(inflight.items()):
+                if future.done() and future.exception() is None:
+                    record(key, spec, future.result())
+                else:
+                    suspects.append((key, spec))
+            inflight.clear()
+            backend.rebuild()
+
+
+__all__ = ["Outcome", "default_jobs", "execute", "run_sweep"]

@@ -1,0 +1,215 @@
+"""Sweeps: specs and their keys, the SQLite results store, run_sweep on every executor (in-process, local pool,
+Dask) with crashing and worker-killing runs, and the ``motesim sweep`` command."""
+
+from __future__ import annotations
+
+import csv
+import pickle
+import sqlite3
+import sys
+
+import pytest
+
+import sweep_helpers
+from motesim.experiments import ResultStore, RunSpec, SweepError, expand, run_sweep, strip_timing
+from motesim.experiments.summary import mean_ci, summarize
+from motesim.scenarios import ScenarioError
+
+GRID = {"radio.k": ["1", "1.3"]}
+
+
+def test_expand_is_the_ordered_cross_product() -> None:
+    """Grid values x seeds, the last axis and then the seed varying fastest, fixed overrides first in each spec."""
+    specs = expand("rect-grid", {"radio.k": ["1", "1.3"], "robot.step": ["5", "10"]}, [1, 2], base=["run.max_time=60"])
+    assert len(specs) == 8
+    assert specs[0] == RunSpec("rect-grid", ("run.max_time=60", "radio.k=1", "robot.step=5"), 1)
+    assert [s.seed for s in specs[:4]] == [1, 2, 1, 2]
+    assert specs[2].overrides[-1] == "robot.step=10" and specs[4].overrides[1] == "radio.k=1.3"
+    assert len({s.key() for s in specs}) == 8
+
+
+@pytest.mark.parametrize("grid, seeds, base, needle", [
+    ({"radio.k": ["1", "1"]}, [1], (), "listed twice"),
+    ({"radio.k": ["1"]}, [1, 1], (), "seed 1 is listed twice"),
+    ({"radio.k": ["1"]}, [], (), "at least one seed"),
+    ({"radio.k": ["1"]}, [1], ("radio.k=2",), "both a grid axis and a fixed override"),
+    ({"radio.k": []}, [1], (), "one or more non-empty values"),
+    ({"radio.k": "1.3"}, [1], (), "give a list of values"),
+    ({"radio": ["1"]}, [1], (), "dotted path"),
+    ({"radio.k": ["1"]}, [-1], (), "non-negative integers"),
+])
+def test_expand_refuses_a_bad_sweep(grid, seeds, base, needle) -> None:
+    """Repeated values or seeds, no seeds, an axis also fixed, empty axes and bad keys are refused, saying which."""
+    with pytest.raises(SweepError, match=needle):
+        expand("rect-grid", grid, seeds, base=base)
+
+
+def test_expand_checks_every_value_before_running() -> None:
+    """A value the scenario loader refuses is reported with its grid key before any run starts."""
+    with pytest.raises(ScenarioError, match=r"grid radio.k=fast: radio.k must be a number"):
+        expand("rect-grid", {"radio.k": ["1", "fast"]}, [1])
+    with pytest.raises(ScenarioError, match="unknown scenario 'nowhere'"):
+        expand("nowhere", {"radio.k": ["1"]}, [1])
+
+
+def test_spec_is_small_hashable_picklable_and_canonical() -> None:
+    """A spec pickles and hashes; overrides given as a list with spaces become a canonical tuple; bad fields are
+    refused."""
+    spec = RunSpec("rect-grid", ["radio.k = 1.3"], 4)  # type: ignore[arg-type]
+    assert spec.overrides == ("radio.k=1.3",) and spec == RunSpec("rect-grid", ("radio.k=1.3",), 4)
+    assert pickle.loads(pickle.dumps(spec)) == spec and len({spec, RunSpec("rect-grid", ("radio.k=1.3",), 4)}) == 1
+    assert spec.params() == {"radio.k": 1.3}
+    for bad in (dict(seed=-1), dict(kind="orbit"), dict(overrides="radio.k=1"), dict(overrides=("nokey",))):
+        with pytest.raises(SweepError):
+            RunSpec("rect-grid", **bad)  # type: ignore[arg-type]
+
+
+def test_key_follows_the_content_that_decides_the_run(tmp_path) -> None:
+    """The key changes with the seed, an override, the kind, and the scenario file's content, and with the topology
+    file it names; it does not change with nothing."""
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('[topology]\nkind = "file"\nfile = "t.txt"\n')
+    (tmp_path / "t.txt").write_text("0 0 0\n")
+    spec = RunSpec(str(scenario), ("radio.k=1",), 1)
+    key = spec.key()
+    assert key == RunSpec(str(scenario), ("radio.k=1",), 1).key()
+    assert len({key, RunSpec(str(scenario), ("radio.k=1",), 2).key(), RunSpec(str(scenario), ("radio.k=2",), 1).key(),
+                RunSpec(str(scenario), ("radio.k=1",), 1, "flood").key()}) == 4
+    (tmp_path / "t.txt").write_text("0 0 1\n")
+    key2 = spec.key()
+    scenario.write_text('[topology]\nkind = "file"\nfile = "t.txt"\n# edited\n')
+    assert len({key, key2, spec.key()}) == 3
+
+
+def test_store_keeps_types_and_each_row_is_committed_at_once(tmp_path) -> None:
+    """Rows read back with their types (bool, None, exact floats, override columns parsed); a second connection sees
+    each row as soon as add() returns; CSV has a header and one line per run."""
+    path = tmp_path / "r.sqlite"
+    store = ResultStore(path)
+    spec = RunSpec("rect-grid", ("radio.k=1.15", "robot.firmware=rules"), 3)
+    store.add(spec, {"l_t": 0.1 + 0.2, "arrived": True, "min_clearance": None, "guide": "field"}, None, 1.5)
+    other = ResultStore(path)
+    (row,) = other.rows()
+    assert row["l_t"] == 0.1 + 0.2 and row["arrived"] is True and row["min_clearance"] is None
+    assert row["radio.k"] == 1.15 and row["robot.firmware"] == "rules" and row["seed"] == 3
+    assert row["status"] == "ok" and row["error"] is None and row["wall_seconds"] == 1.5
+    store.add(RunSpec("rect-grid", (), 4), None, "ValueError: no", 0.2)
+    assert other.done() == {spec.key(), RunSpec("rect-grid", (), 4).key()} and other.done(["ok"]) == {spec.key()}
+    assert [r["seed"] for r in other.rows(status="error")] == [4]
+    assert other.rows(**{"radio.k": 1.15})[0]["key"] == spec.key() and other.rows(**{"radio.k": "1.15"})
+    with pytest.raises(KeyError, match="no column 'radio.z'"):
+        other.rows(**{"radio.z": 1})
+    assert store.to_csv(tmp_path / "r.csv") == 2
+    lines = list(csv.DictReader(open(tmp_path / "r.csv")))
+    assert lines[0]["arrived"] == "true" and lines[0]["min_clearance"] == "" and lines[1]["error"] == "ValueError: no"
+    assert list(lines[0])[:5] == ["scenario", "overrides", "seed", "kind", "radio.k"]
+    mode = sqlite3.connect(path).execute("PRAGMA journal_mode").fetchone()[0]
+    assert mode == "wal"
+
+
+def test_store_refuses_what_is_not_a_store(tmp_path) -> None:
+    """A text file, a folder or an SQLite file of another format is refused by name, not overwritten."""
+    text = tmp_path / "notes.txt"
+    text.write_text("hello")
+    for path, needle in ((text, "not a motesim results store"), (tmp_path, "is a folder")):
+        with pytest.raises(SweepError, match=needle):
+            ResultStore(path)
+    foreign = tmp_path / "other.sqlite"
+    db = sqlite3.connect(foreign)
+    db.execute("CREATE TABLE meta (name TEXT PRIMARY KEY, value TEXT NOT NULL)")
+    db.execute("INSERT INTO meta VALUES ('format', 'something-else')")
+    db.commit()
+    with pytest.raises(SweepError, match="format 'something-else'"):
+        ResultStore(foreign)
+    assert text.read_text() == "hello"
+
+
+def test_rerun_skips_finished_runs_and_errors_are_recorded(tmp_path) -> None:
+    """A crashing run is stored with its message and the others go on; a rerun runs nothing; retry_errors reruns only
+    the failures; rows come back in spec order."""
+    specs = expand("rect-grid", GRID, [1, 2, 3], check=False)
+    store = ResultStore(tmp_path / "r.sqlite")
+    rows = run_sweep(specs, store, jobs=1, progress=False, runner=sweep_helpers.failing)
+    assert [(r["radio.k"], r["seed"]) for r in rows] == [(1, 1), (1, 2), (1, 3), (1.3, 1), (1.3, 2), (1.3, 3)]
+    bad = [r for r in rows if r["status"] == "error"]
+    assert [r["seed"] for r in bad] == [3, 3] and bad[0]["error"] == "ValueError: bad luck with seed 3"
+    sweep_helpers.CALLS.clear()
+    again = run_sweep(specs, store, jobs=1, progress=False, runner=sweep_helpers.counted)
+    assert sweep_helpers.CALLS == [] and [strip_timing(r) for r in again] == [strip_timing(r) for r in rows]
+    run_sweep(specs, store, jobs=1, progress=False, runner=sweep_helpers.counted, retry_errors=True)
+    assert [s.seed for s in sweep_helpers.CALLS] == [3, 3]
+    assert all(r["status"] == "ok" for r in store.rows())
+
+
+def test_a_runner_that_returns_no_row_is_an_error(tmp_path) -> None:
+    """A runner returning something other than a flat mapping is recorded as an error naming what it returned."""
+    (row,) = run_sweep([RunSpec("rect-grid")], ResultStore(tmp_path / "r.sqlite"), jobs=1, progress=False,
+                       runner=sweep_helpers.not_a_mapping)
+    assert row["status"] == "error" and "returned list" in row["error"]
+
+
+def test_a_worker_killing_run_is_isolated_and_the_rest_is_kept(tmp_path) -> None:
+    """On 2 worker processes a run that kills its worker (os._exit) is recorded as crashed after being retried alone;
+    every other run completes with the row it has in-process."""
+    specs = expand("rect-grid", GRID, [1, 2, 3, 4], check=False)
+    store = ResultStore(tmp_path / "r.sqlite")
+    rows = run_sweep(specs, store, jobs=2, progress=False, runner=sweep_helpers.killer)
+    crashed = [r for r in rows if r["status"] == "crashed"]
+    assert [(r["radio.k"], r["seed"]) for r in crashed] == [(1, 2), (1.3, 2)]
+    assert "killed its worker process 2 times" in crashed[0]["error"]
+    reference = run_sweep([s for s in specs if s.seed != 2], ResultStore(tmp_path / "ref.sqlite"), jobs=1,
+                          progress=False, runner=sweep_helpers.slow)
+    assert [strip_timing(r) for r in rows if r["seed"] != 2] == [strip_timing(r) for r in reference]
+
+
+def test_same_rows_whatever_the_executor_workers_or_order(tmp_path) -> None:
+    """In-process, 2 local workers in reverse order, and a Dask LocalCluster give identical rows for each spec."""
+    distributed = pytest.importorskip("distributed")
+    specs = expand("rect-grid", GRID, [1, 2, 3, 99], check=False)
+    serial = run_sweep(specs, ResultStore(tmp_path / "a.sqlite"), jobs=1, progress=False, runner=sweep_helpers.slow)
+    pooled = run_sweep(specs[::-1], ResultStore(tmp_path / "b.sqlite"), jobs=2, progress=False,
+                       runner=sweep_helpers.slow)[::-1]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        on_dask = run_sweep(specs, ResultStore(tmp_path / "c.sqlite"), scheduler=cluster.scheduler_address,
+                            progress=False, runner=sweep_helpers.slow)
+    assert [strip_timing(r) for r in serial] == [strip_timing(r) for r in pooled] == [strip_timing(r) for r in on_dask]
+    assert serial[-1]["oscillation"] is None  # non-finite floats are stored as None (strict JSON)
+
+
+def test_real_missions_match_across_executors(tmp_path) -> None:
+    """Real (short) missions give the same metrics in-process and on 2 worker processes."""
+    specs = expand("fire-building", {"robot.step": ["10", "15"]}, [1, 2], base=["run.max_time=40"])
+    serial = run_sweep(specs, ResultStore(tmp_path / "a.sqlite"), jobs=1, progress=False)
+    pooled = run_sweep(specs, ResultStore(tmp_path / "b.sqlite"), jobs=2, progress=False)
+    assert [strip_timing(r) for r in serial] == [strip_timing(r) for r in pooled]
+    assert all(r["status"] == "ok" and r["steps"] > 0 for r in serial)
+
+
+def test_executor_problems_are_clear_errors(tmp_path, monkeypatch) -> None:
+    """An unpicklable runner with workers, jobs and scheduler together, a bad jobs count, and Dask not installed are
+    SweepErrors that say what to do."""
+    store = ResultStore(tmp_path / "r.sqlite")
+    specs = [RunSpec("rect-grid")]
+    with pytest.raises(SweepError, match="define it at module level"):
+        run_sweep(specs, store, jobs=2, progress=False, runner=lambda spec: {})
+    with pytest.raises(SweepError, match="not both"):
+        run_sweep(specs, store, jobs=2, scheduler="tcp://127.0.0.1:1", progress=False, runner=sweep_helpers.fake)
+    with pytest.raises(SweepError, match="positive number"):
+        run_sweep(specs, store, jobs=0, progress=False, runner=sweep_helpers.fake)
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(SweepError, match=r"pip install 'motesim\[cluster\]'"):
+        run_sweep(specs, store, scheduler="tcp://127.0.0.1:1", progress=False, runner=sweep_helpers.fake)
+    assert len(store) == 0
+
+
+def test_summary_means_and_confidence_intervals() -> None:
+    """The 95 % CI is Student's t (n=4: 3.182 s/sqrt n); cells group by overrides, count arrivals and failures."""
+    estimate = mean_ci([1.0, 2.0, 3.0, 4.0, None])
+    assert estimate.n == 4 and estimate.mean == 2.5 and estimate.half_width == pytest.approx(2.0543, abs=1e-4)
+    assert mean_ci([5]).half_width is None and mean_ci([]).mean is None
+    rows = [{"scenario": "s", "kind": "mission", "overrides": "radio.k=1", "radio.k": 1, "status": "ok",
+             "arrived": i != 0, "l_t": float(i)} for i in range(3)]
+    rows.append(dict(rows[0], status="error", error="E: x", arrived=None, l_t=None))
+    (cell,) = summarize(rows)
+    assert (cell.n, cell.failed, cell.arrived, cell.params) == (4, 1, 2, {"radio.k": 1})
+    assert cell.estimates["l_t"].mean == 1.0 and cell.errors == ["E: x"]
