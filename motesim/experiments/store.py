@@ -8,7 +8,8 @@ or rewriting the file. The table is queryable from any SQLite client, and :meth:
 Table ``runs``: ``key`` (the spec's :meth:`~motesim.experiments.spec.RunSpec.key`), the spec's fields
 (``scenario``, ``overrides`` as JSON, ``seed``, ``kind``), ``params`` (each override key and its parsed value,
 JSON), ``status`` (``ok``, ``error``: the run raised; ``crashed``: it killed its worker), ``error`` (the message),
-``traceback``, ``metrics`` (the run's row, JSON), ``wall_seconds``, ``finished`` (UTC ISO time) and ``version``.
+``traceback``, ``metrics`` (the run's row, JSON), ``wall_seconds`` and ``cpu_seconds`` (the run's, measured in its
+worker), ``finished`` (UTC ISO time) and ``version``.
 SQL reaches into the JSON columns with ``json_extract(metrics, '$.l_t')``.
 """
 
@@ -28,7 +29,7 @@ from motesim.experiments.spec import RunSpec, SweepError
 STATUSES = ("ok", "error", "crashed")
 SPEC_COLUMNS = ("scenario", "overrides", "seed", "kind")
 RUN_COLUMNS = ("key", "status", "error")
-TIMING_COLUMNS = ("wall_seconds",)
+TIMING_COLUMNS = ("wall_seconds", "cpu_seconds")
 """Columns that differ between two runs of the same spec (how long it took); everything else is a function of the
 spec alone."""
 
@@ -45,6 +46,7 @@ CREATE TABLE IF NOT EXISTS runs (
     traceback TEXT,
     metrics TEXT NOT NULL,
     wall_seconds REAL NOT NULL,
+    cpu_seconds REAL,
     finished TEXT NOT NULL,
     version TEXT NOT NULL
 );
@@ -126,7 +128,8 @@ class ResultStore:
         return {key for (key,) in self._db.execute(f"SELECT key FROM runs WHERE status IN ({marks})", wanted)}
 
     def add(self, spec: RunSpec, row: Mapping[str, Any] | None, error: str | None, wall: float, *,
-            status: str | None = None, traceback: str | None = None, key: str | None = None) -> None:
+            status: str | None = None, traceback: str | None = None, key: str | None = None,
+            cpu: float | None = None) -> None:
         """Record one finished run in its own transaction (replacing an earlier record of the same spec): ``row``
         its metrics, or ``error`` its failure message (``status`` ``"error"``, or ``"crashed"`` for a run that killed
         its worker)."""
@@ -139,15 +142,15 @@ class ResultStore:
         metrics = clean_row(row or {})
         finished = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         values = (key or spec.key(), spec.scenario, json.dumps(list(spec.overrides)), spec.seed, spec.kind,
-                  json.dumps(spec.params()), status, error, traceback, json.dumps(metrics), float(wall), finished,
-                  __version__)
+                  json.dumps(spec.params()), status, error, traceback, json.dumps(metrics), float(wall),
+                  None if cpu is None else float(cpu), finished, __version__)
         with self._transaction():
-            self._db.execute("INSERT OR REPLACE INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)", values)
+            self._db.execute("INSERT OR REPLACE INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)", values)
         self._columns = None
 
     def _records(self, keys: Iterable[str] | None = None) -> list[dict[str, Any]]:
-        query = ("SELECT key, scenario, overrides, seed, kind, params, status, error, metrics, wall_seconds "
-                 "FROM runs")
+        query = ("SELECT key, scenario, overrides, seed, kind, params, status, error, metrics, wall_seconds, "
+                 "cpu_seconds FROM runs")
         if keys is None:
             cursor = self._db.execute(query + " ORDER BY rowid")
             records = cursor.fetchall()
@@ -162,8 +165,8 @@ class ResultStore:
 
     def rows(self, *, timing: bool = True, **where: Any) -> list[dict[str, Any]]:
         """Every recorded run as a flat dict (in the order first recorded): the spec's fields, each override key as
-        its own column (``"radio.k"``), ``key``, ``status``, ``error``, every metric, and ``wall_seconds`` unless
-        ``timing`` is false. ``where`` keeps the rows whose columns equal the values given, e.g.
+        its own column (``"radio.k"``), ``key``, ``status``, ``error``, every metric, and ``wall_seconds`` and
+        ``cpu_seconds`` unless ``timing`` is false. ``where`` keeps the rows whose columns equal the values given, e.g.
         ``rows(status="ok", seed=3)`` or ``rows(**{"radio.k": 1.3})``."""
         rows = self._records()
         if where:
@@ -218,13 +221,14 @@ class _Transaction:
 
 
 def _row(key: str, scenario: str, overrides: str, seed: int, kind: str, params: str, status: str,
-         error: str | None, metrics: str, wall: float) -> dict[str, Any]:
+         error: str | None, metrics: str, wall: float, cpu: float | None) -> dict[str, Any]:
     row = RunSpec(scenario, tuple(json.loads(overrides)), seed, kind).as_dict()
     row.update(json.loads(params))
     row.update({"key": key, "status": status, "error": error})
     for name, value in json.loads(metrics).items():
         row.setdefault(name, value)  # the spec's fields name the run, whatever the runner reports under those names
     row["wall_seconds"] = wall
+    row["cpu_seconds"] = cpu
     return row
 
 

@@ -14,6 +14,7 @@ scheduler (``distributed.scheduler.allowed-failures``) and then recorded as ``cr
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 import os
 import pickle
@@ -35,17 +36,19 @@ Runner = Callable[[RunSpec], Mapping[str, Any]]
 
 @dataclass(frozen=True)
 class Outcome:
-    """What a worker sends back for one run: the row, or the error message and traceback; the run's wall time."""
+    """What a worker sends back for one run: the row, or the error message and traceback; the run's wall and CPU
+    time."""
 
     row: dict[str, Any] | None
     error: str | None
     traceback: str | None
     wall: float
+    cpu: float | None = None
 
 
 def execute(runner: Runner, spec: RunSpec) -> Outcome:
     """Run ``runner(spec)`` and catch its failure; this is what runs in the worker."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     try:
         row = runner(spec)
         if not isinstance(row, Mapping):
@@ -53,8 +56,9 @@ def execute(runner: Runner, spec: RunSpec) -> Outcome:
         cleaned = clean_row(row)
     except (Exception, SystemExit) as exc:
         message = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-        return Outcome(None, message, traceback.format_exc(), time.perf_counter() - start)
-    return Outcome(cleaned, None, None, time.perf_counter() - start)
+        return Outcome(None, message, traceback.format_exc(), time.perf_counter() - start,
+                       time.process_time() - cpu)
+    return Outcome(cleaned, None, None, time.perf_counter() - start, time.process_time() - cpu)
 
 
 def default_runner() -> Runner:
@@ -97,23 +101,45 @@ def _worker_init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle; it stops the workers
 
 
+def _probe() -> int:
+    return os.getpid()
+
+
 class _LocalBackend(_Backend):
     def __init__(self, jobs: int) -> None:
         self.slots = jobs
         self.name = f"{jobs} local worker process{'es' if jobs > 1 else ''}"
-        # forkserver: workers are forked from a clean, single-threaded server (this process runs a progress thread)
-        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-        self._context = multiprocessing.get_context(method)
-        if method == "forkserver":
-            self._context.set_forkserver_preload(["motesim.experiments.runner"])
+        # fork (POSIX): workers start as copies of this process, so a script without an ``if __name__ ==
+        # "__main__"`` guard, or read from stdin, works as it does with jobs=1. The pool is started before the
+        # progress bar's thread, and the bar is paused while a broken pool is rebuilt.
+        methods = multiprocessing.get_all_start_methods()
+        self._context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        if self._context.get_start_method() == "spawn":
+            main_file = getattr(sys.modules.get("__main__"), "__file__", None)
+            if main_file is not None and not os.path.exists(main_file):
+                raise SweepError(f"worker processes cannot start from a main script that is not a file "
+                                 f"({main_file}): they re-import it; run the script from a file, or use jobs=1")
+        importlib.import_module("motesim.mission")  # imported once here rather than in every worker
         self.executor = self._new()
 
     def _new(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(self.slots, mp_context=self._context, initializer=_worker_init)
+        pool = ProcessPoolExecutor(self.slots, mp_context=self._context, initializer=_worker_init)
+        try:
+            pool.submit(_probe).result(timeout=120)
+        except (BrokenProcessPool, TimeoutError) as exc:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise SweepError(f"local worker processes could not start ({exc or type(exc).__name__}); "
+                             f"see the messages above, or run with jobs=1") from None
+        return pool
 
     def submit(self, runner: Runner, spec: RunSpec) -> Future[Outcome]:
         assert self.executor is not None
-        return self.executor.submit(execute, runner, spec)
+        try:
+            return self.executor.submit(execute, runner, spec)
+        except BrokenProcessPool as exc:  # broke since the last result was read: this spec is only a suspect
+            future: Future[Outcome] = Future()
+            future.set_exception(exc)
+            return future
 
     def rebuild(self) -> None:
         self.close(cancel=True)
@@ -125,7 +151,7 @@ class _LocalBackend(_Backend):
             return
         if cancel:
             # ProcessPoolExecutor cannot stop a running call; end its workers (they run nothing else of ours)
-            for process in list(getattr(pool, "_processes", {}).values()):
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
                 if process.is_alive():
                     process.terminate()
         pool.shutdown(wait=True, cancel_futures=cancel)
@@ -204,6 +230,13 @@ class _Progress:
     def __exit__(self, *exc: object) -> None:
         self._bar.stop()
 
+    def pause(self) -> None:
+        """Stop the refresh thread (so that worker processes can be forked safely)."""
+        self._bar.stop()
+
+    def resume(self) -> None:
+        self._bar.start()
+
     def advance(self, failed: bool) -> None:
         self.errors += failed
         label = f"[red]{self.errors} failed[/red]" if self.errors else ""
@@ -269,7 +302,7 @@ def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], st
 
     def record(key: str, spec: RunSpec, outcome: Outcome, status: str | None = None) -> None:
         store.add(spec, outcome.row, outcome.error, outcome.wall, status=status, traceback=outcome.traceback,
-                  key=key)
+                  key=key, cpu=outcome.cpu)
         bar.advance(outcome.error is not None)
 
     while queue or suspects or inflight:
@@ -313,7 +346,11 @@ def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], st
                 else:
                     suspects.append((key, spec))
             inflight.clear()
-            backend.rebuild()
+            bar.pause()
+            try:
+                backend.rebuild()
+            finally:
+                bar.resume()
 
 
 __all__ = ["Outcome", "default_jobs", "execute", "run_sweep"]
