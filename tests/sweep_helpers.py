@@ -53,3 +53,9 @@ def killer(spec: RunSpec) -> dict[str, Any]:
 def not_a_mapping(spec: RunSpec) -> Any:
     """Returns a list instead of a row."""
     return [spec.seed]
+
+
+def dawdle(spec: RunSpec) -> dict[str, Any]:
+    """:func:`fake` after 50 ms, so that a sweep is still running when a test kills it."""
+    time.sleep(0.05)
+    return fake(spec)

@@ -213,3 +213,52 @@ def test_summary_means_and_confidence_intervals() -> None:
     (cell,) = summarize(rows)
     assert (cell.n, cell.failed, cell.arrived, cell.params) == (4, 1, 2, {"radio.k": 1})
     assert cell.estimates["l_t"].mean == 1.0 and cell.errors == ["E: x"]
+
+
+KILLED_SWEEP = """
+import sys
+sys.path.insert(0, {tests!r})
+import sweep_helpers
+from motesim.experiments import ResultStore, expand, run_sweep
+specs = expand("rect-grid", {{"radio.k": ["1", "1.3"]}}, range(1, 41), check=False)
+run_sweep(specs, ResultStore({store!r}), jobs={jobs}, progress=False, runner=sweep_helpers.dawdle)
+"""
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_killed_sweep_loses_nothing_and_resumes(tmp_path, jobs) -> None:
+    """SIGKILL a sweep mid-way: every run it had finished is in the store, intact; the rerun does only the rest and
+    the rows equal those of an uninterrupted sweep."""
+    import os
+    import signal
+    import subprocess
+    import time
+    from pathlib import Path
+
+    store_path = tmp_path / "r.sqlite"
+    script = KILLED_SWEEP.format(tests=str(Path(__file__).parent), store=str(store_path), jobs=jobs)
+    process = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    deadline = time.monotonic() + 60
+    try:
+        while time.monotonic() < deadline and process.poll() is None:
+            if store_path.exists():
+                try:
+                    if len(ResultStore(store_path)) >= 5:
+                        break
+                except (SweepError, sqlite3.Error):
+                    pass
+            time.sleep(0.05)
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)  # the sweep and its workers, at once
+        process.wait()
+    store = ResultStore(store_path)
+    kept = store.rows()
+    assert 5 <= len(kept) < 80 and all(r["status"] == "ok" for r in kept)
+    specs = expand("rect-grid", GRID, range(1, 41), check=False)
+    sweep_helpers.CALLS.clear()
+    rows = run_sweep(specs, store, jobs=1, progress=False, runner=sweep_helpers.counted)
+    assert len(sweep_helpers.CALLS) == 80 - len(kept)
+    assert not {s.key() for s in sweep_helpers.CALLS} & {r["key"] for r in kept}
+    fresh = run_sweep(specs, ResultStore(tmp_path / "fresh.sqlite"), jobs=1, progress=False,
+                      runner=sweep_helpers.fake)
+    assert [strip_timing(r) for r in rows] == [strip_timing(r) for r in fresh]

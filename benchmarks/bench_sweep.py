@@ -1,0 +1,87 @@
+"""Benchmark: the same sweep of real missions on 1 worker (in-process) and on 2 worker processes, side by side.
+
+Each round runs the sweep once per worker count, interleaved, each into a fresh results store, and prints wall time,
+CPU time (the runs' own, measured in their workers, plus this process's), runs/s and the machine's load average; the
+speed-up is the ratio of median wall times (target: at least 1.8x on 2 workers). The rows of every configuration
+are checked identical (timing columns aside). On a shared machine the load average says how much of the 2 cores
+the benchmark could have: CPU/wall near the worker count means it had them.
+
+    python benchmarks/bench_sweep.py                      # rect-grid, radio.k = 1, 1.3, seeds 1-6: 12 runs, 3 rounds
+    python benchmarks/bench_sweep.py --seeds 8 --rounds 5 --workers 1 2 4
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGET = 1.8
+
+
+def measure(specs: list, jobs: int, folder: Path) -> tuple[float, float, list[dict]]:
+    from motesim.experiments import ResultStore, run_sweep, strip_timing
+
+    store = ResultStore(folder / f"jobs{jobs}-{time.perf_counter_ns()}.sqlite")
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    rows = run_sweep(specs, store, jobs=jobs, progress=False)
+    wall = time.perf_counter() - wall0
+    parent_cpu = time.process_time() - cpu0
+    worker_cpu = sum(row["cpu_seconds"] or 0.0 for row in rows) if jobs > 1 else 0.0
+    store.close()
+    return wall, parent_cpu + worker_cpu, [strip_timing(row) for row in rows]
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenario", default="rect-grid")
+    parser.add_argument("--grid", default="radio.k=1,1.3", help="one KEY=V1,V2 axis (default radio.k=1,1.3)")
+    parser.add_argument("--seeds", type=int, default=6, help="seeds per cell (default 6: 12 runs)")
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    args = parser.parse_args()
+
+    from motesim.experiments import expand
+
+    import motesim.mission  # noqa: F401  imported before timing, as the pool's parent does
+
+    key, values = args.grid.split("=", 1)
+    specs = expand(args.scenario, {key: values.split(",")}, range(1, args.seeds + 1))
+    print(f"sweep: {args.scenario} --grid {args.grid} --seeds {args.seeds}: {len(specs)} missions, "
+          f"{args.rounds} rounds, workers {args.workers}; {os.cpu_count()} cores, load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    walls: dict[int, list[float]] = {jobs: [] for jobs in args.workers}
+    reference = None
+    with tempfile.TemporaryDirectory() as tmp:
+        for round_ in range(1, args.rounds + 1):
+            for jobs in args.workers:
+                wall, cpu, rows = measure(specs, jobs, Path(tmp))
+                walls[jobs].append(wall)
+                if reference is None:
+                    reference = rows
+                elif rows != reference:
+                    print(f"ROWS DIFFER with {jobs} workers in round {round_}")
+                    return 1
+                print(f"round {round_}, {jobs} worker{'s' if jobs > 1 else ' '}: {wall:6.2f} s wall, {cpu:6.2f} s CPU "
+                      f"(CPU/wall {cpu / wall:.2f}), {len(specs) / wall:5.2f} runs/s; load "
+                      f"{os.getloadavg()[0]:.2f}")
+    base = statistics.median(walls[args.workers[0]])
+    ok = True
+    for jobs in args.workers[1:]:
+        speedup = base / statistics.median(walls[jobs])
+        best = min(walls[args.workers[0]]) / min(walls[jobs])
+        verdict = "meets" if jobs != 2 or speedup >= TARGET else "BELOW"
+        ok = ok and (jobs != 2 or speedup >= TARGET)
+        print(f"{jobs} workers vs {args.workers[0]}: speed-up {speedup:.2f}x (median wall), {best:.2f}x (best)"
+              + (f": {verdict} the {TARGET}x target" if jobs == 2 else ""))
+    print(f"rows identical across all runs: yes ({len(reference or [])} rows); load average now "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
