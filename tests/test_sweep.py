@@ -156,7 +156,7 @@ def test_a_worker_killing_run_is_isolated_and_the_rest_is_kept(tmp_path) -> None
     rows = run_sweep(specs, store, jobs=2, progress=False, runner=sweep_helpers.killer)
     crashed = [r for r in rows if r["status"] == "crashed"]
     assert [(r["radio.k"], r["seed"]) for r in crashed] == [(1, 2), (1.3, 2)]
-    assert "killed its worker process 2 times" in crashed[0]["error"]
+    assert "killed its worker 2 times" in crashed[0]["error"]
     reference = run_sweep([s for s in specs if s.seed != 2], ResultStore(tmp_path / "ref.sqlite"), jobs=1,
                           progress=False, runner=sweep_helpers.slow)
     assert [strip_timing(r) for r in rows if r["seed"] != 2] == [strip_timing(r) for r in reference]
@@ -262,3 +262,18 @@ def test_a_killed_sweep_loses_nothing_and_resumes(tmp_path, jobs) -> None:
     fresh = run_sweep(specs, ResultStore(tmp_path / "fresh.sqlite"), jobs=1, progress=False,
                       runner=sweep_helpers.fake)
     assert [strip_timing(r) for r in rows] == [strip_timing(r) for r in fresh]
+
+
+def test_a_run_that_kills_dask_workers_is_isolated(tmp_path) -> None:
+    """On a Dask cluster of worker processes, a run that kills its worker is recorded as crashed once Dask gives up
+    on it (KilledWorker) and it has been retried alone; the run queued beside it is not blamed."""
+    dask = pytest.importorskip("dask")
+    distributed = pytest.importorskip("distributed")
+    specs = expand("rect-grid", {"radio.k": ["1"]}, [1, 2, 3], check=False)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                      dashboard_address=None) as cluster:
+            rows = run_sweep(specs, ResultStore(tmp_path / "r.sqlite"), scheduler=cluster.scheduler_address,
+                             progress=False, runner=sweep_helpers.killer)
+    assert [(r["seed"], r["status"]) for r in rows] == [(1, "ok"), (2, "crashed"), (3, "ok")]
+    assert "KilledWorker" in rows[1]["error"]

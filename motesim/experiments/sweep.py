@@ -8,8 +8,9 @@ Each run's row is stored as soon as it finishes. Runs already in the store are s
 finished sweep only does what is missing. A run that raises is recorded with status ``error`` and its message; a run
 that kills its worker process (``os._exit``, a segfault, the OOM killer) breaks a local pool: the pool is rebuilt, the
 runs that were in flight are retried one at a time so the guilty one is found, and a run that kills its worker
-``max_crashes`` times on its own is recorded with status ``crashed``. On Dask a killed worker is retried by the
-scheduler (``distributed.scheduler.allowed-failures``) and then recorded as ``crashed``.
+``max_crashes`` times on its own is recorded with status ``crashed``. On Dask the scheduler first retries a task
+whose worker died (``distributed.scheduler.allowed-failures``); when it gives up (``KilledWorker``) the same
+one-at-a-time search follows.
 """
 
 from __future__ import annotations
@@ -292,6 +293,11 @@ def _check_picklable(runner: Runner) -> None:
                          f"processes ({exc}); define it at module level, or run with jobs=1") from None
 
 
+def _worker_died(exc: BaseException) -> bool:
+    """A local pool broken by a dead worker, or Dask giving up on a task whose workers died."""
+    return isinstance(exc, BrokenProcessPool) or type(exc).__name__ == "KilledWorker"
+
+
 def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], store: ResultStore, bar: _Progress,
            max_crashes: int) -> None:
     queue = deque(pending.items())
@@ -321,24 +327,21 @@ def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], st
             key, spec = inflight.pop(future)
             try:
                 record(key, spec, future.result())
-            except BrokenProcessPool as exc:
-                broken = True
-                if not alone:
+            except Exception as exc:
+                if not _worker_died(exc):
+                    raise SweepError(f"{backend.name} failed running {spec.label()}: "
+                                     f"{type(exc).__name__}: {exc}") from exc
+                broken = broken or isinstance(exc, BrokenProcessPool)
+                if not alone:  # any of the runs in flight may have done it: find out one at a time
                     suspects.append((key, spec))
                     continue
                 crashes[key] = crashes.get(key, 0) + 1
                 if crashes[key] < max_crashes:
                     suspects.append((key, spec))
                 else:
-                    message = (f"the run killed its worker process {crashes[key]} times when run alone "
-                               f"({exc or 'BrokenProcessPool'})")
+                    message = (f"the run killed its worker {crashes[key]} times when run alone "
+                               f"({type(exc).__name__}: {exc})")
                     record(key, spec, Outcome(None, message, None, 0.0), status="crashed")
-            except Exception as exc:
-                if type(exc).__name__ != "KilledWorker":  # Dask gave up on it after killing several workers
-                    raise SweepError(f"{backend.name} failed running {spec.label()}: "
-                                     f"{type(exc).__name__}: {exc}") from exc
-                record(key, spec, Outcome(None, f"the run killed its Dask worker(s): {exc}", None, 0.0),
-                       status="crashed")
         if broken:
             for future, (key, spec) in list(inflight.items()):
                 if future.done() and future.exception() is None:
