@@ -113,32 +113,50 @@ def _scenario_name(scenario: str) -> str:
     return Path(scenario).stem if _is_path(scenario) else scenario
 
 
-def _content_digest(scenario: str) -> str:
-    """sha256 of the scenario's text, plus that of the topology file it names (the run reads both)."""
-    digest = hashlib.sha256()
+_DIGESTS: dict[tuple[str, int, int], str] = {}
+"""sha256 of a file's bytes by (path, mtime_ns, size): keys of many specs read each file once."""
+
+
+def _file_digest(path: Path) -> str:
     try:
-        if _is_path(scenario):
-            path = Path(scenario)
-            text = path.read_text()
-        else:
-            path = None
-            text = (resources.files("motesim.scenarios") / f"{scenario}.toml").read_text()
-    except (OSError, UnicodeDecodeError):
-        return "unreadable"  # the run itself will report why; the key still differs from any readable content
-    digest.update(text.encode())
-    try:
-        topo_file = tomllib.loads(text).get("topology", {}).get("file", "")
-    except (tomllib.TOMLDecodeError, AttributeError):
-        topo_file = ""
-    if isinstance(topo_file, str) and topo_file:
-        topo = Path(topo_file)
-        if not topo.is_absolute() and path is not None:
-            topo = path.parent / topo
+        stat = path.stat()
+    except OSError:
+        return "unreadable"
+    signature = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    if signature not in _DIGESTS:
         try:
-            digest.update(b"\0topology\0" + topo.read_bytes())
+            _DIGESTS[signature] = hashlib.sha256(path.read_bytes()).hexdigest()
         except OSError:
-            digest.update(b"\0topology\0unreadable")
-    return digest.hexdigest()
+            return "unreadable"
+    return _DIGESTS[signature]
+
+
+def _topology_file(path: Path) -> Path | None:
+    """The topology file a scenario names (relative to the scenario's folder), if any."""
+    try:
+        topo = tomllib.loads(path.read_text()).get("topology", {}).get("file", "")
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, AttributeError):
+        return None
+    if not isinstance(topo, str) or not topo:
+        return None
+    return Path(topo) if Path(topo).is_absolute() else path.parent / topo
+
+
+_TOPOLOGY: dict[str, tuple[str, Path | None]] = {}
+
+
+def _content_digest(scenario: str) -> str:
+    """Digest of the scenario's text plus that of the topology file it names (the run reads both); an unreadable
+    file digests as ``unreadable`` (the run itself reports why)."""
+    if _is_path(scenario):
+        path = Path(scenario)
+    else:
+        path = Path(str(resources.files("motesim.scenarios") / f"{scenario}.toml"))
+    digest = _file_digest(path)
+    if _TOPOLOGY.get(str(path), ("",))[0] != digest:
+        _TOPOLOGY[str(path)] = (digest, _topology_file(path))
+    topology = _TOPOLOGY[str(path)][1]
+    return digest if topology is None else f"{digest}+{_file_digest(topology)}"
 
 
 def _check_value(scenario: str, base: Sequence[str], key: str, value: str) -> None:
