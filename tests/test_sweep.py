@@ -37,6 +37,7 @@ def test_expand_is_the_ordered_cross_product() -> None:
     ({"radio.k": "1.3"}, [1], (), "give a list of values"),
     ({"radio": ["1"]}, [1], (), "dotted path"),
     ({"radio.k": ["1"]}, [-1], (), "non-negative integers"),
+    ({"run.seed": ["1", "2"]}, [1], (), "run.seed cannot be set in a sweep"),
 ])
 def test_expand_refuses_a_bad_sweep(grid, seeds, base, needle) -> None:
     """Repeated values or seeds, no seeds, an axis also fixed, empty axes and bad keys are refused, saying which."""

@@ -185,6 +185,9 @@ def expand(scenario: str, grid: Mapping[str, Sequence[str]], seeds: Sequence[int
         repeated = sorted({s for s in seeds if seeds.count(s) > 1})
         raise SweepError(f"seed {repeated[0]} is listed twice; each seed runs once per cell")
     base_keys = [split_override(item)[0] for item in base]
+    if "run.seed" in (*base_keys, *grid):
+        raise SweepError("run.seed cannot be set in a sweep: each run's seed is its spec's; give the seeds instead "
+                         "(--seeds N --seed-start S)")
     if check:
         load(scenario, base)  # the scenario and the fixed overrides, before any grid value
     axes: list[list[str]] = []

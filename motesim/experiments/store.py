@@ -144,8 +144,11 @@ class ResultStore:
         values = (key or spec.key(), spec.scenario, json.dumps(list(spec.overrides)), spec.seed, spec.kind,
                   json.dumps(spec.params()), status, error, traceback, json.dumps(metrics), float(wall),
                   None if cpu is None else float(cpu), finished, __version__)
-        with self._transaction():
-            self._db.execute("INSERT OR REPLACE INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)", values)
+        try:
+            with self._transaction():
+                self._db.execute("INSERT OR REPLACE INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)", values)
+        except sqlite3.Error as exc:  # disk full, file removed or locked for too long: stop, keeping what is there
+            raise SweepError(f"{self.path}: cannot record the run {spec.label()}: {exc}") from None
         self._columns = None
 
     def _records(self, keys: Iterable[str] | None = None) -> list[dict[str, Any]]:
