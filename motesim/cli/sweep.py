@@ -31,7 +31,7 @@ def register(subparsers: Any) -> None:
                     "cores (or --jobs J worker processes, or a Dask cluster with --scheduler). Each run's metrics "
                     f"are stored as it finishes in DIR/{STORE_NAME} (SQLite) and exported to DIR/{CSV_NAME}; "
                     "running the same command again skips the runs already done (after a crash or Ctrl-C it "
-                    "resumes). Prints mean ± 95%% confidence interval per grid cell. Scenarios: "
+                    "resumes). Prints mean ± 95% confidence interval per grid cell. Scenarios: "
                     + ", ".join(packaged()),
         epilog="Example: motesim sweep rect-grid --grid radio.k=1,1.15,1.3 --seeds 20 --out sweeps/k")
     parser.add_argument("scenario", help="a packaged scenario name or a path to a .toml file")
