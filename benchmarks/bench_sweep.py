@@ -4,7 +4,8 @@ Each round runs the sweep once per worker count, interleaved, each into a fresh 
 CPU time (the runs' own, measured in their workers, plus this process's), runs/s and the machine's load average; the
 speed-up is the ratio of median wall times (target: at least 1.8x on 2 workers). The rows of every configuration
 are checked identical (timing columns aside). On a shared machine the load average says how much of the 2 cores
-the benchmark could have: CPU/wall near the worker count means it had them.
+the benchmark could have: CPU/wall near the worker count means it had them; "other processes" is the CPU the rest
+of the machine used meanwhile (from /proc/stat), "steal" what the hypervisor gave to other VMs.
 
     python benchmarks/bench_sweep.py                      # rect-grid, radio.k = 1, 1.3, seeds 1-6: 12 runs, 3 rounds
     python benchmarks/bench_sweep.py --seeds 8 --rounds 5 --workers 1 2 4
@@ -23,17 +24,35 @@ from pathlib import Path
 TARGET = 1.8
 
 
-def measure(specs: list, jobs: int, folder: Path) -> tuple[float, float, list[dict]]:
+def machine_cpu() -> tuple[float, float] | None:
+    """(busy, steal) CPU seconds of the whole machine so far, from /proc/stat (None elsewhere)."""
+    try:
+        fields = [int(x) for x in open("/proc/stat").readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    tick = os.sysconf("SC_CLK_TCK")
+    user, nice, system, idle, iowait, irq, softirq, steal = (fields + [0] * 8)[:8]
+    return (user + nice + system + irq + softirq) / tick, steal / tick
+
+
+def measure(specs: list, jobs: int, folder: Path) -> tuple[float, float, float, tuple[float, float] | None,
+                                                          list[dict]]:
     from motesim.experiments import ResultStore, run_sweep, strip_timing
 
     store = ResultStore(folder / f"jobs{jobs}-{time.perf_counter_ns()}.sqlite")
+    machine0 = machine_cpu()
     cpu0, wall0 = time.process_time(), time.perf_counter()
     rows = run_sweep(specs, store, jobs=jobs, progress=False)
     wall = time.perf_counter() - wall0
     parent_cpu = time.process_time() - cpu0
-    worker_cpu = sum(row["cpu_seconds"] or 0.0 for row in rows) if jobs > 1 else 0.0
+    machine1 = machine_cpu()
+    run_cpu = sum(row["cpu_seconds"] or 0.0 for row in rows)
+    ours = parent_cpu + (run_cpu if jobs > 1 else 0.0)
+    others = None
+    if machine0 is not None and machine1 is not None:
+        others = ((machine1[0] - machine0[0]) - ours) / wall, (machine1[1] - machine0[1]) / wall
     store.close()
-    return wall, parent_cpu + worker_cpu, [strip_timing(row) for row in rows]
+    return wall, ours, run_cpu / len(rows), others, [strip_timing(row) for row in rows]
 
 
 def main() -> int:
@@ -55,12 +74,14 @@ def main() -> int:
           f"{args.rounds} rounds, workers {args.workers}; {os.cpu_count()} cores, load average "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     walls: dict[int, list[float]] = {jobs: [] for jobs in args.workers}
+    per_run: dict[int, list[float]] = {jobs: [] for jobs in args.workers}
     reference = None
     with tempfile.TemporaryDirectory() as tmp:
         for round_ in range(1, args.rounds + 1):
             for jobs in args.workers:
-                wall, cpu, rows = measure(specs, jobs, Path(tmp))
+                wall, cpu, run_cpu, others, rows = measure(specs, jobs, Path(tmp))
                 walls[jobs].append(wall)
+                per_run[jobs].append(run_cpu)
                 if reference is None:
                     reference = rows
                 elif rows != reference:
@@ -68,7 +89,8 @@ def main() -> int:
                     return 1
                 print(f"round {round_}, {jobs} worker{'s' if jobs > 1 else ' '}: {wall:6.2f} s wall, {cpu:6.2f} s CPU "
                       f"(CPU/wall {cpu / wall:.2f}), {len(specs) / wall:5.2f} runs/s; load "
-                      f"{os.getloadavg()[0]:.2f}")
+                      f"{os.getloadavg()[0]:.2f}" + ("" if others is None else
+                      f", other processes used {max(others[0], 0.0):.2f} cores, steal {others[1]:.2f}"))
     base = statistics.median(walls[args.workers[0]])
     ok = True
     for jobs in args.workers[1:]:
@@ -78,6 +100,10 @@ def main() -> int:
         ok = ok and (jobs != 2 or speedup >= TARGET)
         print(f"{jobs} workers vs {args.workers[0]}: speed-up {speedup:.2f}x (median wall), {best:.2f}x (best)"
               + (f": {verdict} the {TARGET}x target" if jobs == 2 else ""))
+    print("CPU per run (median): " + ", ".join(f"{statistics.median(per_run[jobs]):.3f} s on {jobs} worker(s)"
+                                               for jobs in args.workers)
+          + " -- equal figures mean the pool adds no work per run; the wall speed-up is then bounded by the "
+            "cores the machine could give (CPU/wall above)")
     print(f"rows identical across all runs: yes ({len(reference or [])} rows); load average now "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     return 0 if ok else 1
