@@ -278,3 +278,13 @@ def test_a_run_that_kills_dask_workers_is_isolated(tmp_path) -> None:
                              progress=False, runner=sweep_helpers.killer)
     assert [(r["seed"], r["status"]) for r in rows] == [(1, "ok"), (2, "crashed"), (3, "ok")]
     assert "KilledWorker" in rows[1]["error"]
+
+
+def test_experiments_public_api_is_pinned() -> None:
+    """motesim.experiments exports exactly the sweep machinery's curated names."""
+    import motesim.experiments
+
+    assert set(motesim.experiments.__all__) == {
+        "KINDS", "STATUSES", "TIMING_COLUMNS", "ResultStore", "RunSpec", "SweepError", "default_jobs", "expand",
+        "mean_ci", "run_sweep", "strip_timing", "summarize"}
+    assert all(hasattr(motesim.experiments, name) for name in motesim.experiments.__all__)
