@@ -123,19 +123,21 @@ def run(args: argparse.Namespace) -> int:
     csv_path = args.csv or args.out / CSV_NAME
     if csv_path.is_dir():
         raise UsageError(f"motesim sweep: --csv {csv_path} is a folder, not a file")
+    store_path = args.out / STORE_NAME
+    keys = {spec.key() for spec in specs}
+    if args.dry_run and not store_path.exists():  # nothing is written by a dry run
+        print(dry_run_line(len(specs), len(seeds), len(keys), store_path))
+        return 0
     args.out.mkdir(parents=True, exist_ok=True)
     try:
-        store = ResultStore(args.out / STORE_NAME)
+        store = ResultStore(store_path)
     except SweepError as exc:
         raise UsageError(f"motesim sweep: {exc}") from None
     with store:
-        keys = {spec.key() for spec in specs}
         statuses = ("ok",) if args.retry_errors else ("ok", "error", "crashed")
         todo = len(keys - store.done(statuses))
         if args.dry_run:
-            count = len(specs) // len(seeds)
-            print(f"{len(specs)} runs ({count} grid cell{'s' * (count != 1)} x {len(seeds)} seeds): {todo} to do, "
-                  f"{len(keys) - todo} already in {store.path}")
+            print(dry_run_line(len(specs), len(seeds), todo, store_path))
             return 0
         start = time.perf_counter()
         try:
@@ -171,6 +173,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"motesim sweep: {failed} of {len(rows)} runs failed; e.g. {first['overrides'] or 'no overrides'} "
               f"seed {first['seed']}: {first['error']} (see the error column of {csv_path})", file=sys.stderr)
     return 0
+
+
+def dry_run_line(runs: int, seeds: int, todo: int, store: Path) -> str:
+    cells = runs // seeds
+    return (f"{runs} runs ({cells} grid cell{'s' * (cells != 1)} x {seeds} seeds): {todo} to do, {runs - todo} "
+            f"already in {store}")
 
 
 def print_summary(info: dict[str, Any], cells: list[Any]) -> None:

@@ -270,7 +270,7 @@ def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None 
     if pending:
         backend = _backend(jobs, scheduler)
         try:
-            if backend.executor is not None:
+            if isinstance(backend, _LocalBackend):  # Dask sends functions with cloudpickle, which takes lambdas too
                 _check_picklable(runner)
             with _Progress(progress, len(pending), unique - len(pending), backend.name) as bar:
                 _drive(backend, runner, pending, store, bar, max_crashes)
