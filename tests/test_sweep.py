@@ -178,11 +178,14 @@ def test_same_rows_whatever_the_executor_workers_or_order(tmp_path) -> None:
 
 
 def test_real_missions_match_across_executors(tmp_path) -> None:
-    """Real (short) missions give the same metrics in-process and on 2 worker processes."""
+    """Real (short) missions give the same metrics in-process, in-process in reverse order (after other runs in the
+    same process), and on 2 worker processes."""
     specs = expand("fire-building", {"robot.step": ["10", "15"]}, [1, 2], base=["run.max_time=40"])
     serial = run_sweep(specs, ResultStore(tmp_path / "a.sqlite"), jobs=1, progress=False)
+    backwards = run_sweep(specs[::-1], ResultStore(tmp_path / "c.sqlite"), jobs=1, progress=False)[::-1]
     pooled = run_sweep(specs, ResultStore(tmp_path / "b.sqlite"), jobs=2, progress=False)
-    assert [strip_timing(r) for r in serial] == [strip_timing(r) for r in pooled]
+    assert [strip_timing(r) for r in serial] == [strip_timing(r) for r in pooled] == [
+        strip_timing(r) for r in backwards]
     assert all(r["status"] == "ok" and r["steps"] > 0 for r in serial)
 
 
