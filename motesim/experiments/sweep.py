@@ -254,8 +254,8 @@ def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None 
 
     ``jobs``: worker processes (default: every core this process may use; 1 runs in this process, no pool);
     ``scheduler``: the address of a Dask distributed scheduler (``tcp://host:8786``) instead. ``runner`` maps a
-    spec to its row (default :func:`motesim.experiments.runner.run_spec`); for worker processes it must be
-    importable by name (a module-level function). ``retry_errors`` also reruns the runs recorded as ``error`` or
+    spec to its row (default :func:`motesim.experiments.runner.run_spec`); for worker processes it must pickle
+    (a module-level function, in a module or the main script). ``retry_errors`` also reruns the runs recorded as ``error`` or
     ``crashed``. Raises :class:`SweepError` if the executor cannot be used."""
     runner = runner or default_runner()
     if not isinstance(max_crashes, int) or max_crashes < 1:
@@ -326,7 +326,7 @@ def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], st
         for future in done:
             key, spec = inflight.pop(future)
             try:
-                record(key, spec, future.result())
+                outcome = future.result()
             except Exception as exc:
                 if not _worker_died(exc):
                     raise SweepError(f"{backend.name} failed running {spec.label()}: "
@@ -342,6 +342,8 @@ def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], st
                     message = (f"the run killed its worker {crashes[key]} times when run alone "
                                f"({type(exc).__name__}: {exc})")
                     record(key, spec, Outcome(None, message, None, 0.0), status="crashed")
+                continue
+            record(key, spec, outcome)
         if broken:
             for future, (key, spec) in list(inflight.items()):
                 if future.done() and future.exception() is None:
