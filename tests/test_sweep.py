@@ -291,3 +291,27 @@ def test_experiments_public_api_is_pinned() -> None:
         "KINDS", "STATUSES", "TIMING_COLUMNS", "ResultStore", "RunSpec", "SweepError", "default_jobs", "expand",
         "mean_ci", "run_sweep", "strip_timing", "summarize"}
     assert all(hasattr(motesim.experiments, name) for name in motesim.experiments.__all__)
+
+
+UNGUARDED_SCRIPT = """
+from motesim.experiments import ResultStore, expand, run_sweep
+
+def runner(spec):
+    return {{"double": 2 * spec.seed}}
+
+rows = run_sweep(expand("rect-grid", {{}}, [1, 2, 3, 4], check=False), ResultStore({store!r}), jobs=2,
+                 progress=False, runner=runner)
+print(sorted(row["double"] for row in rows))
+"""
+
+
+def test_a_plain_script_with_its_own_runner_runs_on_workers(tmp_path) -> None:
+    """A script with no ``if __name__ == "__main__"`` guard and a runner defined in it runs on 2 worker processes
+    (they are forked, not re-imported) and runs the sweep once."""
+    import subprocess
+
+    script = tmp_path / "sweep_me.py"
+    script.write_text(UNGUARDED_SCRIPT.format(store=str(tmp_path / "r.sqlite")))
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[2, 4, 6, 8]"
