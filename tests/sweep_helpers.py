@@ -59,3 +59,10 @@ def dawdle(spec: RunSpec) -> dict[str, Any]:
     """:func:`fake` after 50 ms, so that a sweep is still running when a test kills it."""
     time.sleep(0.05)
     return fake(spec)
+
+
+def sleepy(spec: RunSpec) -> dict[str, Any]:
+    """Sleeps 30 s for seed 2 (a run that hangs), else :func:`fake`."""
+    if spec.seed == 2:
+        time.sleep(30)
+    return fake(spec)

@@ -315,3 +315,20 @@ def test_a_plain_script_with_its_own_runner_runs_on_workers(tmp_path) -> None:
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[2, 4, 6, 8]"
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_run_past_its_time_limit_is_stopped_and_recorded(tmp_path, jobs) -> None:
+    """With a timeout, a hanging run is stopped inside its worker and recorded as an error saying so; the others
+    finish, and the worker goes on to serve them."""
+    import time
+
+    specs = expand("rect-grid", {}, [1, 2, 3, 4], check=False)
+    start = time.perf_counter()
+    rows = run_sweep(specs, ResultStore(tmp_path / "r.sqlite"), jobs=jobs, progress=False,
+                     runner=sweep_helpers.sleepy, timeout=0.5)
+    assert time.perf_counter() - start < 10
+    assert [r["status"] for r in rows] == ["ok", "error", "ok", "ok"]
+    assert rows[1]["error"] == "RunTimeout: stopped after 0.5 s of wall time"
+    with pytest.raises(SweepError, match="timeout must be a positive number"):
+        run_sweep(specs, ResultStore(tmp_path / "r.sqlite"), jobs=1, runner=sweep_helpers.fake, timeout=0)

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from motesim.cli.arguments import positive_int, seed
+from motesim.cli.arguments import positive_float, positive_int, seed
 from motesim.cli.errors import UsageError
 from motesim.experiments.spec import KINDS, SweepError, split_override
 from motesim.scenarios import ScenarioError, packaged
@@ -58,6 +58,8 @@ def register(subparsers: Any) -> None:
                         help=f"where to export this sweep's rows as CSV (default: DIR/{CSV_NAME})")
     parser.add_argument("--metrics", default=None, metavar="NAME,...",
                         help="metrics to summarise (default: l_t, l_r, ratio, messages, those the rows have)")
+    parser.add_argument("--timeout", type=positive_float, default=None, metavar="SECONDS",
+                        help="stop a run still going after SECONDS of wall time and record it as failed (local runs)")
     parser.add_argument("--retry-errors", action="store_true",
                         help="rerun the runs recorded as failed (error or crashed) instead of skipping them")
     parser.add_argument("--dry-run", action="store_true",
@@ -142,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
         start = time.perf_counter()
         try:
             rows = run_sweep(specs, store, jobs=args.jobs, scheduler=args.scheduler,
-                             progress=not args.no_progress, retry_errors=args.retry_errors)
+                             progress=not args.no_progress, retry_errors=args.retry_errors, timeout=args.timeout)
         except SweepError as exc:
             raise UsageError(f"motesim sweep: {exc}") from None
         except KeyboardInterrupt:

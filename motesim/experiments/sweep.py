@@ -16,11 +16,13 @@ one-at-a-time search follows.
 from __future__ import annotations
 
 import importlib
+import functools
 import multiprocessing
 import os
 import pickle
 import signal
 import sys
+import threading
 import time
 import traceback
 from collections import deque
@@ -47,19 +49,47 @@ class Outcome:
     cpu: float | None = None
 
 
-def execute(runner: Runner, spec: RunSpec) -> Outcome:
-    """Run ``runner(spec)`` and catch its failure; this is what runs in the worker."""
+class RunTimeout(Exception):
+    """A run went on past its time limit (raised inside the run, so the worker survives)."""
+
+
+def _alarm(signum: int, frame: Any) -> None:
+    raise RunTimeout("the run went on past its time limit")
+
+
+def execute(runner: Runner, spec: RunSpec, timeout: float | None = None) -> Outcome:
+    """Run ``runner(spec)`` and catch its failure; this is what runs in the worker. With ``timeout`` (seconds of
+    wall time; POSIX, in a process's main thread) a run still going then is stopped with :class:`RunTimeout`."""
+    timed = (timeout is not None and hasattr(signal, "setitimer")
+             and threading.current_thread() is threading.main_thread())
     start, cpu = time.perf_counter(), time.process_time()
+    previous = signal.signal(signal.SIGALRM, _alarm) if timed else None
     try:
-        row = runner(spec)
+        if timed and timeout is not None:
+            signal.setitimer(signal.ITIMER_REAL, timeout)
+        try:
+            row = runner(spec)
+        finally:
+            if timed:
+                signal.setitimer(signal.ITIMER_REAL, 0)
         if not isinstance(row, Mapping):
             raise TypeError(f"the runner returned {type(row).__name__}, not a mapping of metric names to values")
         cleaned = clean_row(row)
     except (Exception, SystemExit) as exc:
-        message = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        if isinstance(exc, RunTimeout):
+            message = f"RunTimeout: stopped after {timeout:g} s of wall time"
+        else:
+            message = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
         return Outcome(None, message, traceback.format_exc(), time.perf_counter() - start,
                        time.process_time() - cpu)
+    finally:
+        if timed:
+            signal.signal(signal.SIGALRM, previous)
     return Outcome(cleaned, None, None, time.perf_counter() - start, time.process_time() - cpu)
+
+
+Task = Callable[[RunSpec], Outcome]
+"""``execute`` bound to a runner and a time limit: what the backends send to their workers."""
 
 
 def default_runner() -> Runner:
@@ -86,9 +116,9 @@ class _Backend:
     slots = 1
     executor: Executor | None = None
 
-    def submit(self, runner: Runner, spec: RunSpec) -> Future[Outcome]:
+    def submit(self, task: Task, spec: RunSpec) -> Future[Outcome]:
         future: Future[Outcome] = Future()
-        future.set_result(execute(runner, spec))
+        future.set_result(task(spec))
         return future
 
     def rebuild(self) -> None:
@@ -133,10 +163,10 @@ class _LocalBackend(_Backend):
                              f"see the messages above, or run with jobs=1") from None
         return pool
 
-    def submit(self, runner: Runner, spec: RunSpec) -> Future[Outcome]:
+    def submit(self, task: Task, spec: RunSpec) -> Future[Outcome]:
         assert self.executor is not None
         try:
-            return self.executor.submit(execute, runner, spec)
+            return self.executor.submit(task, spec)
         except BrokenProcessPool as exc:  # broke since the last result was read: this spec is only a suspect
             future: Future[Outcome] = Future()
             future.set_exception(exc)
@@ -181,9 +211,9 @@ class _DaskBackend(_Backend):
         self.name = f"Dask cluster {address} ({len(workers)} workers, {self.slots} threads)"
         self.executor = self.client.get_executor(pure=False)
 
-    def submit(self, runner: Runner, spec: RunSpec) -> Future[Outcome]:
+    def submit(self, task: Task, spec: RunSpec) -> Future[Outcome]:
         assert self.executor is not None
-        return self.executor.submit(execute, runner, spec)
+        return self.executor.submit(task, spec)
 
     def close(self, cancel: bool = False) -> None:
         assert self.executor is not None
@@ -249,15 +279,20 @@ class _Progress:
 
 def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None = None, scheduler: str | None = None,
               progress: bool = True, runner: Runner | None = None, retry_errors: bool = False,
-              max_crashes: int = 2) -> list[dict[str, Any]]:
+              max_crashes: int = 2, timeout: float | None = None) -> list[dict[str, Any]]:
     """Run the ``specs`` not yet recorded in ``store`` and return the rows of all of them, in the order given.
 
     ``jobs``: worker processes (default: every core this process may use; 1 runs in this process, no pool);
     ``scheduler``: the address of a Dask distributed scheduler (``tcp://host:8786``) instead. ``runner`` maps a
     spec to its row (default :func:`motesim.experiments.runner.run_spec`); for worker processes it must pickle
     (a module-level function, in a module or the main script). ``retry_errors`` also reruns the runs recorded as ``error`` or
-    ``crashed``. Raises :class:`SweepError` if the executor cannot be used."""
+    ``crashed``. ``timeout`` stops a run still going after that many seconds of wall time and records it as an
+    error (in-process and on local workers; on Dask, runs in worker threads are not stopped). Raises
+    :class:`SweepError` if the executor cannot be used."""
     runner = runner or default_runner()
+    if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float))
+                                or not timeout > 0):
+        raise SweepError(f"timeout must be a positive number of seconds, got {timeout!r}")
     if not isinstance(max_crashes, int) or max_crashes < 1:
         raise SweepError(f"max_crashes must be a positive integer, got {max_crashes!r}")
     keys = [spec.key() for spec in specs]
@@ -273,7 +308,8 @@ def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None 
             if isinstance(backend, _LocalBackend):  # Dask sends functions with cloudpickle, which takes lambdas too
                 _check_picklable(runner)
             with _Progress(progress, len(pending), unique - len(pending), backend.name) as bar:
-                _drive(backend, runner, pending, store, bar, max_crashes)
+                _drive(backend, functools.partial(execute, runner, timeout=timeout), pending, store, bar,
+                       max_crashes)
         except BaseException:
             backend.close(cancel=True)
             raise
@@ -298,7 +334,7 @@ def _worker_died(exc: BaseException) -> bool:
     return isinstance(exc, BrokenProcessPool) or type(exc).__name__ == "KilledWorker"
 
 
-def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], store: ResultStore, bar: _Progress,
+def _drive(backend: _Backend, task: Task, pending: Mapping[str, RunSpec], store: ResultStore, bar: _Progress,
            max_crashes: int) -> None:
     queue = deque(pending.items())
     suspects: deque[tuple[str, RunSpec]] = deque()  # in flight when a pool broke: rerun one at a time
@@ -315,11 +351,11 @@ def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], st
         if suspects:
             if not inflight:
                 key, spec = suspects.popleft()
-                inflight[backend.submit(runner, spec)] = (key, spec)
+                inflight[backend.submit(task, spec)] = (key, spec)
         else:
             while queue and len(inflight) < window:
                 key, spec = queue.popleft()
-                inflight[backend.submit(runner, spec)] = (key, spec)
+                inflight[backend.submit(task, spec)] = (key, spec)
         alone = len(inflight) == 1
         done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
         broken = False
@@ -358,4 +394,4 @@ def _drive(backend: _Backend, runner: Runner, pending: Mapping[str, RunSpec], st
                 bar.resume()
 
 
-__all__ = ["Outcome", "default_jobs", "execute", "run_sweep"]
+__all__ = ["Outcome", "RunTimeout", "default_jobs", "execute", "run_sweep"]
