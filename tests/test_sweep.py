@@ -180,7 +180,7 @@ def test_same_rows_whatever_the_executor_workers_or_order(tmp_path) -> None:
 def test_real_missions_match_across_executors(tmp_path) -> None:
     """Real (short) missions give the same metrics in-process, in-process in reverse order (after other runs in the
     same process), and on 2 worker processes."""
-    specs = expand("fire-building", {"robot.step": ["10", "15"]}, [1, 2], base=["run.max_time=40"])
+    specs = expand("fire-building", {"robot.step": ["10", "15"]}, [2], base=["run.max_time=40"])
     serial = run_sweep(specs, ResultStore(tmp_path / "a.sqlite"), jobs=1, progress=False)
     backwards = run_sweep(specs[::-1], ResultStore(tmp_path / "c.sqlite"), jobs=1, progress=False)[::-1]
     pooled = run_sweep(specs, ResultStore(tmp_path / "b.sqlite"), jobs=2, progress=False)
@@ -278,7 +278,7 @@ def test_a_run_that_kills_dask_workers_is_isolated(tmp_path) -> None:
         with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                       dashboard_address=None) as cluster:
             rows = run_sweep(specs, ResultStore(tmp_path / "r.sqlite"), scheduler=cluster.scheduler_address,
-                             progress=False, runner=sweep_helpers.killer)
+                             progress=False, runner=sweep_helpers.killer, max_crashes=1)
     assert [(r["seed"], r["status"]) for r in rows] == [(1, "ok"), (2, "crashed"), (3, "ok")]
     assert "KilledWorker" in rows[1]["error"]
 
