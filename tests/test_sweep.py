@@ -332,3 +332,25 @@ def test_a_run_past_its_time_limit_is_stopped_and_recorded(tmp_path, jobs) -> No
     assert rows[1]["error"] == "RunTimeout: stopped after 0.5 s of wall time"
     with pytest.raises(SweepError, match="timeout must be a positive number"):
         run_sweep(specs, ResultStore(tmp_path / "r.sqlite"), jobs=1, runner=sweep_helpers.fake, timeout=0)
+
+
+def test_the_key_follows_the_code_that_computes_runs(tmp_path, monkeypatch) -> None:
+    """code_digest (part of every key) changes when a source file of the packages it covers changes, and only then."""
+    from motesim.experiments import spec as spec_module
+
+    package = tmp_path / "fakesim"
+    package.mkdir()
+    (package / "__init__.py").write_text("X = 1\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(spec_module, "_CODE_PACKAGES", ("fakesim",))
+    spec_module.code_digest.cache_clear()
+    try:
+        first = spec_module.code_digest()
+        spec_module.code_digest.cache_clear()
+        assert spec_module.code_digest() == first
+        key = RunSpec("rect-grid").key()
+        (package / "__init__.py").write_text("X = 2\n")
+        spec_module.code_digest.cache_clear()
+        assert spec_module.code_digest() != first and RunSpec("rect-grid").key() != key
+    finally:
+        spec_module.code_digest.cache_clear()

@@ -9,7 +9,9 @@ place.
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import importlib.util
 import itertools
 import json
 import re
@@ -78,9 +80,11 @@ class RunSpec:
             raise SweepError(f"RunSpec.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
 
     def key(self) -> str:
-        """A stable hash of everything that determines this run's result (hex, 32 characters)."""
+        """A stable hash of everything that determines this run's result (hex, 32 characters): the scenario's
+        content, the overrides, the seed, the kind, and the motesim version and :func:`code_digest`."""
         payload = {"scenario": _scenario_name(self.scenario), "content": _content_digest(self.scenario),
-                   "overrides": list(self.overrides), "seed": self.seed, "kind": self.kind, "version": __version__}
+                   "overrides": list(self.overrides), "seed": self.seed, "kind": self.kind, "version": __version__,
+                   "code": code_digest()}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:32]
 
@@ -103,6 +107,32 @@ class RunSpec:
         """Load the scenario with the overrides, raising :class:`~motesim.scenarios.ScenarioError` if it is
         unusable."""
         load(self.scenario, self.overrides)
+
+
+_CODE_PACKAGES = ("motesim", "firmware", "rules")
+_NOT_RESULT_CODE = ("motesim/cli/", "motesim/experiments/", "motesim/trace/", "motesim/testing/", "motesim/plot.py")
+"""Code that does not change a run's metrics: the command line, the sweep machinery (but for its runner), traces,
+the pytest plugin and the figures."""
+
+
+@functools.lru_cache(maxsize=1)
+def code_digest() -> str:
+    """sha256 (16 hex digits) of the source that computes a run: the simulator, firmware, rule files, packaged
+    data and scenarios, and ``motesim/experiments/runner.py``. Part of every :meth:`RunSpec.key`, so a fix to the
+    simulator makes the runs new, while edits to the CLI, the sweep machinery, traces or plotting do not."""
+    digest = hashlib.sha256()
+    for package in _CODE_PACKAGES:
+        spec = importlib.util.find_spec(package)
+        if spec is None or not spec.submodule_search_locations:
+            continue
+        root = Path(next(iter(spec.submodule_search_locations)))
+        for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
+            relative = f"{package}/{path.relative_to(root).as_posix()}"
+            if path.suffix in (".pyc", ".pyo") or (relative.startswith(_NOT_RESULT_CODE)
+                                                    and relative != "motesim/experiments/runner.py"):
+                continue
+            digest.update(relative.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
 
 
 def _is_path(scenario: str) -> bool:
@@ -221,4 +251,4 @@ def expand(scenario: str, grid: Mapping[str, Sequence[str]], seeds: Sequence[int
     return specs
 
 
-__all__ = ["KINDS", "RunSpec", "SweepError", "expand", "parse_value", "split_override"]
+__all__ = ["KINDS", "RunSpec", "SweepError", "code_digest", "expand", "parse_value", "split_override"]

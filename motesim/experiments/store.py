@@ -9,7 +9,8 @@ Table ``runs``: ``key`` (the spec's :meth:`~motesim.experiments.spec.RunSpec.key
 (``scenario``, ``overrides`` as JSON, ``seed``, ``kind``), ``params`` (each override key and its parsed value,
 JSON), ``status`` (``ok``, ``error``: the run raised; ``crashed``: it killed its worker), ``error`` (the message),
 ``traceback``, ``metrics`` (the run's row, JSON), ``wall_seconds`` and ``cpu_seconds`` (the run's, measured in its
-worker), ``finished`` (UTC ISO time) and ``version``.
+worker), ``finished`` (UTC ISO time) and ``version`` (motesim's, ``+`` the
+:func:`~motesim.experiments.spec.code_digest`).
 SQL reaches into the JSON columns with ``json_extract(metrics, '$.l_t')``.
 """
 
@@ -24,7 +25,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from motesim._version import __version__
-from motesim.experiments.spec import RunSpec, SweepError
+from motesim.experiments.spec import RunSpec, SweepError, code_digest
 
 STATUSES = ("ok", "error", "crashed")
 SPEC_COLUMNS = ("scenario", "overrides", "seed", "kind")
@@ -143,7 +144,7 @@ class ResultStore:
         finished = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         values = (key or spec.key(), spec.scenario, json.dumps(list(spec.overrides)), spec.seed, spec.kind,
                   json.dumps(spec.params()), status, error, traceback, json.dumps(metrics), float(wall),
-                  None if cpu is None else float(cpu), finished, __version__)
+                  None if cpu is None else float(cpu), finished, f"{__version__}+{code_digest()}")
         try:
             with self._transaction():
                 self._db.execute("INSERT OR REPLACE INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)", values)
