@@ -170,7 +170,8 @@ def test_same_rows_whatever_the_executor_workers_or_order(tmp_path) -> None:
     serial = run_sweep(specs, ResultStore(tmp_path / "a.sqlite"), jobs=1, progress=False, runner=sweep_helpers.slow)
     pooled = run_sweep(specs[::-1], ResultStore(tmp_path / "b.sqlite"), jobs=2, progress=False,
                        runner=sweep_helpers.slow)[::-1]
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
         on_dask = run_sweep(specs, ResultStore(tmp_path / "c.sqlite"), scheduler=cluster.scheduler_address,
                             progress=False, runner=sweep_helpers.slow)
     assert [strip_timing(r) for r in serial] == [strip_timing(r) for r in pooled] == [strip_timing(r) for r in on_dask]

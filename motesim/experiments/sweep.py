@@ -285,10 +285,11 @@ def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None 
     ``jobs``: worker processes (default: every core this process may use; 1 runs in this process, no pool);
     ``scheduler``: the address of a Dask distributed scheduler (``tcp://host:8786``) instead. ``runner`` maps a
     spec to its row (default :func:`motesim.experiments.runner.run_spec`); for worker processes it must pickle
-    (a module-level function, in a module or the main script). ``retry_errors`` also reruns the runs recorded as ``error`` or
-    ``crashed``. ``timeout`` stops a run still going after that many seconds of wall time and records it as an
-    error (in-process and on local workers; on Dask, runs in worker threads are not stopped). Raises
-    :class:`SweepError` if the executor cannot be used."""
+    (a module-level function, in a module or the main script). ``retry_errors`` also reruns the runs recorded as
+    ``error`` or ``crashed``. ``timeout`` stops a run still going after that many seconds of wall time and records
+    it as an error (in-process and on local workers; on Dask, runs in worker threads are not stopped). A run that
+    kills its worker ``max_crashes`` times when run alone is recorded as ``crashed``. Raises :class:`SweepError`
+    if the executor cannot be used."""
     runner = runner or default_runner()
     if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float))
                                 or not timeout > 0):
