@@ -355,3 +355,24 @@ def test_the_key_follows_the_code_that_computes_runs(tmp_path, monkeypatch) -> N
         assert spec_module.code_digest() != first and RunSpec("rect-grid").key() != key
     finally:
         spec_module.code_digest.cache_clear()
+
+
+def test_the_progress_bar_counts_runs_and_failures_on_a_terminal(tmp_path, monkeypatch) -> None:
+    """On a terminal the bar shows runs done of the total, the failures, the ETA and where the runs go; off a
+    terminal it prints nothing."""
+    import io
+
+    from rich.console import Console
+
+    from motesim.experiments import sweep as sweep_module
+
+    screen = io.StringIO()
+    monkeypatch.setattr(sweep_module, "_console", lambda: Console(file=screen, force_terminal=True, width=150))
+    specs = expand("rect-grid", GRID, [1, 2, 3], check=False)
+    run_sweep(specs, ResultStore(tmp_path / "a.sqlite"), jobs=1, runner=sweep_helpers.failing)
+    text = screen.getvalue()
+    assert "6/6" in text and "2 failed" in text and "ETA" in text and "in-process" in text
+    quiet = io.StringIO()
+    monkeypatch.setattr(sweep_module, "_console", lambda: Console(file=quiet, force_terminal=False))
+    run_sweep(specs, ResultStore(tmp_path / "b.sqlite"), jobs=1, runner=sweep_helpers.failing)
+    assert quiet.getvalue() == ""

@@ -236,16 +236,21 @@ def _backend(jobs: int | None, scheduler: str | None) -> _Backend:
 # --- progress --------------------------------------------------------------------------------------------------
 
 
+def _console() -> Any:
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
 class _Progress:
     """A rich progress bar on stderr (runs done / total, errors, elapsed, ETA), silent when stderr is not a
     terminal or ``enabled`` is false."""
 
     def __init__(self, enabled: bool, total: int, skipped: int, where: str) -> None:
-        from rich.console import Console
         from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
                                    TimeRemainingColumn)
 
-        console = Console(stderr=True)
+        console = _console()
         self.errors = 0
         self._bar = Progress(TextColumn("[bold]sweep[/bold]"), BarColumn(), MofNCompleteColumn(),
                              TextColumn("{task.fields[errors]}"), TimeElapsedColumn(), TextColumn("ETA"),
