@@ -18,6 +18,7 @@ COMMAND_MODULES = (
     "motesim.cli.check",
     "motesim.cli.replay",
     "motesim.cli.reproduce",
+    "motesim.cli.sweep",
 )
 
 
