@@ -91,38 +91,38 @@ def _degree(rows: Rows) -> list[Claim]:
     return out
 
 
-def _smooth(rows: Rows, grids: Sequence[str], shorter: bool) -> list[Claim]:
+def _smooth(rows: Rows, grids: Sequence[str], shorter: bool, name: str) -> list[Claim]:
     out = []
     for grid in grids:
         for k in K_VALUES:
             label = f"{grid} k={k}"
             if shorter:
-                out.append(Claim("fig9-10", f"our trajectories are constantly shorter than the routing path "
+                out.append(Claim(name, f"our trajectories are constantly shorter than the routing path "
                                             f"({grid}, k = {k})",
                                  C.paired_less(_col(rows, label, "l_t"), _col(rows, label, "l_r"),
                                                "l_t - l_r (ft)")))
-                out.append(Claim("fig9-10", f"... counted to the same end (l_t + distance left to the owner vs "
+                out.append(Claim(name, f"... counted to the same end (l_t + distance left to the owner vs "
                                             f"l_r; {grid}, k = {k})",
                                  C.paired_less(_col(rows, label, "l_t_owner"), _col(rows, label, "l_r"),
                                                "l_t_owner - l_r (ft)")))
-                out.append(Claim("fig9-10", f"... shorter than the shortest path over reliable links (ETX; {grid}, "
+                out.append(Claim(name, f"... shorter than the shortest path over reliable links (ETX; {grid}, "
                                             f"k = {k})",
                                  C.paired_less(_col(rows, label, "l_t_owner"), _col(rows, label, "l_etx"),
                                                "l_t_owner - l_etx (ft)")))
             else:
                 ratio = [v for v in _col(rows, label, "ratio").values() if v is not None]
-                out.append(Claim("fig11-12", f"in twisted corridors our trajectories are a little longer than the "
+                out.append(Claim(name, f"in twisted corridors our trajectories are a little longer than the "
                                              f"routing paths ({grid}, k = {k})",
                                  _little_longer(ratio)))
-                out.append(Claim("fig11-12", f"... and keep a decent distance from the obstacles ({grid}, k = {k})",
+                out.append(Claim(name, f"... and keep a decent distance from the obstacles ({grid}, k = {k})",
                                  C.paired_less(_col(rows, label, "route_clearance"),
                                                _col(rows, label, "min_clearance"),
                                                "routing-path clearance - trajectory clearance (ft)")))
         if shorter:
-            out.append(Claim("fig9-10", f"the routing path's length is sensitive to k ({grid}, k = 1.3 vs 1)",
+            out.append(Claim(name, f"the routing path's length is sensitive to k ({grid}, k = 1.3 vs 1)",
                              _differs(_col(rows, f"{grid} k=1.3", "l_r"), _col(rows, f"{grid} k=1.0", "l_r"),
                                       "l_r, k=1.3 - k=1 (ft)")))
-            out.append(Claim("fig9-10", f"our trajectories are not sensitive to k ({grid}, k = 1.3 vs 1)",
+            out.append(Claim(name, f"our trajectories are not sensitive to k ({grid}, k = 1.3 vs 1)",
                              C.equivalent(_col(rows, f"{grid} k=1.3", "l_t"), _col(rows, f"{grid} k=1.0", "l_t"),
                                           0.10, "l_t, k=1.3 - k=1 (ft)")))
     return out
@@ -244,6 +244,8 @@ def _flood(scn: str, *overrides: str) -> tuple[str, tuple[str, ...], str]:
 
 
 REFERENCE = ("robot.firmware=reference",)
+SPREAD = ("sensors.window_ms=512", "robot.collect=3.0")
+"""The ablation that closes the trajectory gap: replies to the robot's query spread over a longer window."""
 
 EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("fig3", "Fig. 3 -- the Pull rule and backward links",
@@ -254,13 +256,19 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                _degree, ("mean_degree",)),
     Experiment("fig9-10", "Figs. 9-10 -- trajectory vs routing path in rectangular fields",
                {f"{g} k={k}": _mission(g, f"radio.k={k}") for g in ("rect-grid", "rect-disturbed") for k in K_VALUES},
-               lambda rows: _smooth(rows, ("rect-grid", "rect-disturbed"), True),
+               lambda rows: _smooth(rows, ("rect-grid", "rect-disturbed"), True, "fig9-10"),
                ("l_t", "l_r", "ratio", "l_t_owner", "ratio_owner", "l_r_hop1", "l_etx", "final_distance",
                 "direction_error", "arrived"), panels=3),
+    Experiment("fig9-10-spread", "Figs. 9-10 with the replies spread (Propagate window 512 ms, collection 3 s)",
+               {f"{g} k={k}": _mission(g, f"radio.k={k}", *SPREAD) for g in ("rect-grid", "rect-disturbed")
+                for k in K_VALUES},
+               lambda rows: _smooth(rows, ("rect-grid", "rect-disturbed"), True, "fig9-10-spread"),
+               ("l_t", "l_r", "ratio", "l_t_owner", "ratio_owner", "l_etx", "direction_error", "lost_reliable",
+                "arrived"), panels=1),
     Experiment("fig11-12", "Figs. 11-12 -- twisted corridors",
                {f"{g} k={k}": _mission(g, f"radio.k={k}") for g in ("corridors-grid", "corridors-disturbed")
                 for k in K_VALUES},
-               lambda rows: _smooth(rows, ("corridors-grid", "corridors-disturbed"), False),
+               lambda rows: _smooth(rows, ("corridors-grid", "corridors-disturbed"), False, "fig11-12"),
                ("l_t", "l_r", "ratio", "min_clearance", "route_clearance", "arrived"), panels=3),
     Experiment("fig8", "Fig. 8 -- oscillation in narrow vs broad corridors",
                {"narrow": _mission("narrow-corridor"), "broad": _mission("broad-corridor")}, _fig8,
