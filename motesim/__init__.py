@@ -4,6 +4,7 @@ The curated public API is re-exported here; everything else is importable from i
 """
 
 from motesim._version import __version__
+from motesim.errors import MotesimError
 from motesim.kernel import TICKS_PER_SECOND, Kernel, Priority, SimulationError, seconds_to_ticks, ticks_to_seconds
 from motesim.mote import Mote
 from motesim.nesc import (
@@ -46,6 +47,7 @@ __all__ = [
     "Kernel",
     "Message",
     "Mote",
+    "MotesimError",
     "Priority",
     "RadioProfile",
     "Simulation",

@@ -12,8 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from motesim.errors import MotesimError
 
-class TopologyError(ValueError):
+
+class TopologyError(MotesimError, ValueError):
     """A topology file or parameter is unusable; the message names the file and line."""
 
 

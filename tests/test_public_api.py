@@ -7,7 +7,7 @@ import motesim
 PUBLIC = {
     "AM_BROADCAST_ADDR", "CC2420", "EBUSY", "ECANCEL", "ENOACK", "EOFF", "ESIZE", "FAIL", "MICA", "SUCCESS",
     "TICKS_PER_SECOND", "Component", "Configuration", "EmpiricalChannel", "Interface", "Kernel", "Message", "Mote",
-    "Priority", "RadioProfile", "Simulation", "SimulationError", "Status", "Topology", "TopologyError",
+    "MotesimError", "Priority", "RadioProfile", "Simulation", "SimulationError", "Status", "Topology", "TopologyError",
     "UnitDiskChannel", "Wiring", "WiringError", "__version__", "disturbed_grid", "grid", "seconds_to_ticks",
     "ticks_to_seconds", "uniform_random",
 }

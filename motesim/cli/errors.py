@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from motesim.errors import MotesimError
 
-class UsageError(Exception):
+
+class UsageError(MotesimError):
     """Bad input from the user (arguments, files). The message is printed as is, and the CLI exits with 2."""
-
-    exit_code = 2

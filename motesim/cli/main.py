@@ -1,14 +1,23 @@
-"""Entry point of the ``motesim`` console script."""
+"""Entry point of the ``motesim`` console script, and its exit-status contract.
+
+    0   success
+    1   problems found: ``motesim check`` found mistakes, ``motesim replay --verify`` found a difference
+    2   bad input or unusable arguments: a :class:`motesim.errors.MotesimError` (one paragraph on stderr)
+    70  internal error (EX_SOFTWARE): a bug in motesim; a short message asking to report it, the traceback with --debug
+    130 interrupted (Ctrl-C)
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
 import sys
+import traceback
 from typing import Sequence
 
 from motesim import __version__
 from motesim.cli.errors import UsageError
+from motesim.errors import EX_SOFTWARE, MotesimError
 
 # Each module registers one or more subcommands; add new ones here.
 COMMAND_MODULES = (
@@ -27,8 +36,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="motesim", description="Emulate TinyOS-style mote firmware for hybrid sensor networks.")
+    parser = _Parser(prog="motesim", description="Emulate TinyOS-style mote firmware for hybrid sensor networks.",
+                     epilog="Exit status: 0 success, 1 problems found (check, replay --verify), 2 bad input or "
+                            f"unusable arguments, {EX_SOFTWARE} internal error (please report it).")
     parser.add_argument("--version", action="version", version=f"motesim {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="print the traceback of an internal error (accepted anywhere on the command line)")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)
@@ -36,9 +49,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv  # accepted anywhere on the line, so that it can be added to any failing command
+    argv = [a for a in argv if a != "--debug"]
     try:
-        argv = list(sys.argv[1:] if argv is None else argv)
+        parser = build_parser()
         args = parser.parse_args(argv)
         args.argv = argv
         if not getattr(args, "handler", None):
@@ -46,14 +61,30 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
         result = args.handler(args)
         return int(result or 0)
-    except UsageError as exc:
-        print(str(exc), file=sys.stderr)
-        return exc.exit_code
     except KeyboardInterrupt:
         print("motesim: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:
         return 0
+    except MotesimError as exc:
+        if exc.exit_status == EX_SOFTWARE:
+            return _internal(exc, debug)
+        text = str(exc)
+        print(text if text.startswith("motesim") else f"motesim: {text}", file=sys.stderr)
+        return exc.exit_status
+    except Exception as exc:
+        return _internal(exc, debug)
+
+
+def _internal(exc: BaseException, debug: bool) -> int:
+    """Report a bug in motesim: never mistaken for bad input (2) or problems found (1)."""
+    if debug:
+        traceback.print_exception(exc, file=sys.stderr)
+    message = str(exc).splitlines()[0][:200] if str(exc) else ""
+    print(f"motesim: internal error: {type(exc).__name__}{': ' + message if message else ''}\n"
+          f"This is a bug in motesim {__version__}; please report it with the command line"
+          f"{'' if debug else ' and the traceback printed by --debug'}.", file=sys.stderr)
+    return EX_SOFTWARE
 
 
 if __name__ == "__main__":

@@ -13,13 +13,16 @@ from contextlib import contextmanager
 from enum import IntEnum
 from typing import Any, Callable, Iterator
 
+from motesim.errors import EX_SOFTWARE, MotesimError
 from motesim.kernel.bus import EventBus
 from motesim.kernel.clock import format_time
 from motesim.kernel.rng import RandomStreams
 
 
-class SimulationError(Exception):
+class SimulationError(MotesimError):
     """A misuse of the kernel (negative delay, scheduling in the past, running backwards)."""
+
+    exit_status = EX_SOFTWARE  # a programming error: in a motesim command, motesim's own
 
 
 class Priority(IntEnum):

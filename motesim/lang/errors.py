@@ -9,10 +9,11 @@ from __future__ import annotations
 import difflib
 from typing import Iterable, Sequence
 
+from motesim.errors import MotesimError
 from motesim.lang.ast import Span
 
 
-class RuleError(Exception):
+class RuleError(MotesimError):
     """A mistake in a rule file (or in how one is used), located by a span when it has one."""
 
     kind = "error"

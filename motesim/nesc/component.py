@@ -19,12 +19,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
+from motesim.errors import EX_SOFTWARE, MotesimError
+
 if TYPE_CHECKING:
     from motesim.mote import Mote
 
 
-class WiringError(Exception):
+class WiringError(MotesimError):
     """A configuration is wired wrongly: unwired or doubly wired used interface, type mismatch, unknown port."""
+
+    exit_status = EX_SOFTWARE  # a programming error: in a motesim command, motesim's own
 
 
 class Interface:

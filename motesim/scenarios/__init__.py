@@ -19,6 +19,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Iterable
 
+from motesim.errors import MotesimError
+
 DEFAULTS: dict[str, Any] = {
     "scenario": {"name": "", "description": "", "figure": ""},
     "run": {"seed": 1, "max_time": 900.0, "flood_start": 1.0},
@@ -61,7 +63,7 @@ POSITIVE = {"field.width", "field.height", "topology.spacing", "radio.k", "radio
             "robot.max_steps", "sensors.window_ms"}
 
 
-class ScenarioError(ValueError):
+class ScenarioError(MotesimError, ValueError):
     """A scenario file or override is unusable; the message names the file, line and key."""
 
 

@@ -30,6 +30,7 @@ from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Chunk, DataEnd, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import breakup_chunk
 
+from motesim.errors import MotesimError
 from motesim.events import TOPICS
 from motesim.trace.schema import LAYOUT_COLUMNS, batch_positions, batch_rows, rebuild, schema_field_kinds
 
@@ -40,7 +41,7 @@ _OPCODES = {int(op) for op in Opcode}
 _NAMES = {int(op): op.name.title().replace("_", "") for op in Opcode}
 
 
-class TraceError(Exception):
+class TraceError(MotesimError):
     """A file that cannot be read as a motesim trace; the message says why, in one paragraph."""
 
 

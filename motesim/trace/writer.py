@@ -33,6 +33,7 @@ from typing import IO, Any, Callable, Iterable
 
 from mcap.writer import CompressionType, IndexType, Writer
 
+from motesim.errors import MotesimError
 from motesim.trace import foxglove as fx
 from motesim.trace.schema import (
     LAYOUT_COLUMNS,
@@ -51,7 +52,7 @@ PIPE_SIZE = 1 << 20  # the pipe's buffer asked for (Linux's default ceiling for 
 COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 
 
-class TraceWriteError(RuntimeError):
+class TraceWriteError(MotesimError, RuntimeError):
     """The trace writer failed (its message says why, with the writer's traceback when it ran in a child)."""
 
 

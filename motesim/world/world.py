@@ -8,12 +8,14 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
 import numpy as np
 
+from motesim.errors import MotesimError
+
 if TYPE_CHECKING:
     from motesim.mote import Mote
     from motesim.simulation import Simulation
 
 
-class WorldError(ValueError):
+class WorldError(MotesimError, ValueError):
     """A world parameter is unusable (the message names it)."""
 
 
