@@ -390,13 +390,20 @@ class InlineLink:
     """Runs the writer in this process (each job passed through marshal, as to a child, so the file is the same)."""
 
     def __init__(self, path: str, compression: str, chunk_size: int, flush_period: int) -> None:
+        self._path = path
         self._writer = TraceWriter(path, compression, chunk_size, flush_period)
 
     def send(self, job: tuple[Any, ...], data: bytes | None = None) -> None:
-        self._writer.handle(marshal.loads(data if data is not None else marshal.dumps(job)))
+        try:
+            self._writer.handle(marshal.loads(data if data is not None else marshal.dumps(job)))
+        except OSError as exc:
+            raise TraceWriteError(_write_failure(self._path, exc)) from None
 
     def close(self, job: tuple[Any, ...]) -> Any:
-        return self._writer.handle(marshal.loads(marshal.dumps(job)))
+        try:
+            return self._writer.handle(marshal.loads(marshal.dumps(job)))
+        except OSError as exc:
+            raise TraceWriteError(_write_failure(self._path, exc)) from None
 
     def abandon(self) -> None:
         self._writer.abandon()
@@ -453,7 +460,7 @@ class BackgroundLink:
                 self._broken = exc
                 raise self._failure() from None
             return
-        with self._lock:
+        with self._lock:  # _failure() takes the lock (through _drain), so it is raised after the lock is released
             if not self._backlog:
                 try:
                     written = os.write(self._fd, frame)
@@ -461,12 +468,16 @@ class BackgroundLink:
                     written = 0
                 except OSError as exc:
                     self._broken = exc
-                    raise self._failure() from None
+                    written = -1
                 if written == len(frame):
                     return
-                frame = frame[written:]
-            self._backlog.append(frame)
-            self._wake.set()
+                if written >= 0:
+                    frame = frame[written:]
+            if self._broken is None:
+                self._backlog.append(frame)
+                self._wake.set()
+        if self._broken is not None:
+            raise self._failure() from None
 
     def _feed(self) -> None:
         """The thread: write the backlog as the pipe makes room, until closing with nothing left."""
@@ -528,6 +539,8 @@ class BackgroundLink:
             self._drain()
             _, err = self._process.communicate()
         text = (err or b"").decode("utf-8", "replace").strip()
+        if text.startswith("cannot write the trace") and "\n" not in text:
+            return TraceWriteError(text)
         return TraceWriteError(f"the trace writer failed (exit status {self._process.returncode})"
                                + (f":\n{text}" if text else ""))
 
@@ -542,6 +555,19 @@ def _child_environment() -> dict[str, str]:
 def serve(path: str, compression: str, chunk_size: int, flush_period: int) -> int:
     """The writer process's loop: carry out the jobs read from standard input until ``close`` (answered on standard
     output), or until the input ends (the recorder went away: keep what was written, leave no footer)."""
+    try:
+        return _serve(path, compression, chunk_size, flush_period)
+    except OSError as exc:  # disk full, file gone: one line for the recorder to pass on, not a traceback
+        print(_write_failure(path, exc), file=sys.stderr)
+        return 1
+
+
+def _write_failure(path: str, exc: OSError) -> str:
+    return (f"cannot write the trace {path}: {exc.strerror or exc}; the run was stopped (what reached the file is "
+            "readable with motesim replay)")
+
+
+def _serve(path: str, compression: str, chunk_size: int, flush_period: int) -> int:
     source, sink = sys.stdin.buffer, sys.stdout.buffer
     writer = TraceWriter(path, compression, chunk_size, flush_period)
     while True:
