@@ -21,10 +21,15 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from motesim.lang import check_file
+    from motesim.lang.program import rule_file_name_problem
 
     unreadable = []
     for name in args.files:
         path = Path(name)
+        problem = rule_file_name_problem(name)
+        if problem is not None:
+            unreadable.append(f"{name[:80]!r}: {problem}")
+            continue
         if not path.is_file():
             unreadable.append(f"{name}: no such file" if not path.exists() else f"{name}: not a file")
             continue

@@ -90,7 +90,12 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path]]:
 
     if args.rules:
         rule_files = list(args.rules)
+        from motesim.lang.program import rule_file_name_problem
+
         for path in rule_files:
+            problem = rule_file_name_problem(str(path))
+            if problem is not None:
+                raise UsageError(f"motesim flood: --rules {str(path)[:80]!r}: {problem}")
             if not path.is_file():
                 raise UsageError(f"motesim flood: rule file {path} does not exist")
     else:

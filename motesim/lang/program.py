@@ -209,7 +209,10 @@ class _Loader:
         self.errors: list[RuleError] = []
         self.broken: set[str] = set()
 
-    def read(self, path: str, stack: tuple[str, ...] = (), at: A.Import | None = None) -> _File | None:
+    def read(self, path: str, stack: tuple[str, ...] = (), at: A.Import | None = None,
+             confine: Path | None = None) -> _File | None:
+        """Read ``path`` and its imports; ``confine`` is the folder imports must stay in (the root file's)."""
+        confine = confine if confine is not None else Path(path).parent
         if path in stack:
             chain = " -> ".join(Path(p).name for p in stack[stack.index(path):] + (path,))
             self.errors.append(RuleImportError(f"import cycle: {chain}", at.span if at else None,
@@ -232,14 +235,15 @@ class _Loader:
         if tree is not None:
             for item in tree.items:
                 if isinstance(item, A.Import):
-                    target = _resolve(item.path, path)
+                    target, problem = _resolve(item.path, path, confine)
                     if target is None:
-                        self.errors.append(RuleImportError(f"imported file {item.path!r} not found", item.span,
+                        self.errors.append(RuleImportError(problem or f"imported file {item.path!r} not found",
+                                                           item.span, None if problem else
                                                            f"looked next to {_display(path)} and in {rules_dir()}"))
                         entry.imports.append((item, None))
                         continue
                     entry.imports.append((item, target))
-                    self.read(target, stack + (path,), item)
+                    self.read(target, stack + (path,), item, confine)
         return entry
 
 
@@ -250,12 +254,48 @@ def _display(path: str) -> str:
         return path
 
 
-def _resolve(name: str, importer: str) -> str | None:
-    for base in (Path(importer).parent, rules_dir()):
-        candidate = (base / name).resolve()
-        if candidate.is_file():
-            return str(candidate)
+MAX_PATH = 1024
+MAX_NAME = 255
+
+
+def rule_file_name_problem(name: str) -> str | None:
+    """Why ``name`` cannot be the name of a rule file (None when it can): rule files are ``*.rules``, and a name
+    with a NUL character or longer than the system allows is refused before any file is touched."""
+    if "\0" in name:
+        return "the file name contains a NUL character"
+    if len(name) > MAX_PATH or any(len(part) > MAX_NAME for part in name.split("/")):
+        return f"the file name is too long ({len(name)} characters)"
+    if not name.endswith(".rules"):
+        return "not a rule file (rule files are named NAME.rules)"
     return None
+
+
+def _resolve(name: str, importer: str, tree: Path) -> tuple[str | None, str | None]:
+    """The file an import names, looked up next to the importer and then in the shipped rules/, staying inside
+    ``tree`` (the root file's folder) or rules/; or None and why."""
+    problem = rule_file_name_problem(name)
+    if problem is not None:
+        return None, f"cannot import {_short(name)}: {problem}"
+    allowed = [tree.resolve(), rules_dir().resolve()]
+    outside = False
+    for base in (Path(importer).parent, rules_dir()):
+        try:
+            candidate = (base / name).resolve()
+            if not any(candidate.is_relative_to(root) for root in allowed):
+                outside = True
+                continue
+            if candidate.is_file():
+                return str(candidate), None
+        except (OSError, ValueError):
+            continue
+    if outside:
+        return None, (f"cannot import {_short(name)}: imports stay inside the folder of the file given "
+                      f"({_display(str(tree))}) and the shipped rules/ folder")
+    return None, None
+
+
+def _short(name: str) -> str:
+    return repr(name if len(name) <= 80 else name[:77] + "...")
 
 
 # ---- scopes ----------------------------------------------------------------------------------------------
@@ -772,7 +812,15 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     loader = _Loader()
     roots: list[str] = []
     for p in paths:
+        problem = rule_file_name_problem(str(p))
+        if problem is not None:
+            loader.errors.append(RuleImportError(f"cannot read {_short(str(p))}: {problem}"))
+            continue
         resolved = str(Path(p).resolve())
+        if not resolved.endswith(".rules"):  # a link named x.rules to some other file
+            loader.errors.append(RuleImportError(f"cannot read {_short(str(p))}: it links to {_short(resolved)}, "
+                                                 "which is not a rule file (rule files are named NAME.rules)"))
+            continue
         roots.append(resolved)
         loader.read(resolved)
     builder = _Builder(loader)
