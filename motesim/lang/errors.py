@@ -13,6 +13,9 @@ from motesim.errors import MotesimError
 from motesim.lang.ast import Span
 
 
+SHOWN = 100  # characters of the source line shown around the caret
+
+
 class RuleError(MotesimError):
     """A mistake in a rule file (or in how one is used), located by a span when it has one."""
 
@@ -30,9 +33,13 @@ class RuleError(MotesimError):
         where = f"{self.span}: " if self.span is not None else ""
         lines = [f"{where}{self.message}"]
         if self.source_line is not None and self.span is not None:
-            text = self.source_line.rstrip("\n").expandtabs(1)
-            lines.append(f"    {text}")
-            lines.append("    " + " " * max(0, self.span.column - 1) + "^")
+            text = self.source_line.rstrip("\r\n").expandtabs(1)
+            column = max(0, self.span.column - 1)
+            start = max(0, column - SHOWN // 2) if len(text) > SHOWN else 0  # a window of a long line
+            shown = text[start:start + SHOWN]
+            lead, tail = ("..." if start else ""), ("..." if start + SHOWN < len(text) else "")
+            lines.append(f"    {lead}{shown}{tail}")
+            lines.append("    " + " " * (len(lead) + column - start) + "^")
         if self.hint:
             lines.append(f"    hint: {self.hint}")
         return "\n".join(lines)
@@ -90,8 +97,12 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
 
 def attach_sources(errors: Iterable[RuleError], sources: dict[str, str]) -> None:
     """Fill in each error's source line from the texts of the files (by span file name)."""
+    split: dict[str, list[str]] = {}  # each file split once (a file may have thousands of errors)
     for error in errors:
         if error.span is not None and error.source_line is None and error.span.file in sources:
-            lines = sources[error.span.file].splitlines()
+            name = error.span.file
+            if name not in split:
+                split[name] = sources[name].split("\n")  # lines as the parser counts them
+            lines = split[name]
             if 0 < error.span.line <= len(lines):
                 error.source_line = lines[error.span.line - 1]

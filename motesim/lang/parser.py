@@ -8,12 +8,19 @@ listing every definition that failed, each with ``file:line:col``, the source li
 
 from __future__ import annotations
 
+import hashlib
+import math
+import os
 import re
+import stat
+import sys
+from dataclasses import replace
 from functools import lru_cache
 from importlib import resources
 from typing import Any
 
-from lark import Lark, Token, Transformer, v_args
+import lark
+from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from motesim.lang import ast as A
@@ -28,11 +35,33 @@ NUMBER_WORDS = {"zero": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5}
 
 @lru_cache(maxsize=1)
 def get_parser() -> Lark:
-    """The LALR parser, built once per process (and cached on disk by lark between processes)."""
+    """The LALR parser, built once per process (190 ms), and kept between processes by lark's cache (25 ms to
+    load) in a folder private to the user: loading lark's cache file can run code, so it is never in a shared
+    folder such as /tmp."""
     grammar = resources.files("motesim.lang").joinpath("rules.lark").read_text()
-    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False, cache=True)
+    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False,
+                cache=private_cache_file(grammar) or False)
 
 
+def private_cache_file(grammar: str) -> str | None:
+    """``$XDG_CACHE_HOME/motesim/rules-<versions>-<grammar hash>.lark`` (default ``~/.cache``), the folder made
+    with mode 0700; None (no cache) when that folder cannot be made or is not a real folder owned by this user and
+    closed to everyone else."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "motesim")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+        info = os.lstat(folder)
+    except (OSError, ValueError):
+        return None
+    if not stat.S_ISDIR(info.st_mode) or info.st_uid != os.getuid() or info.st_mode & 0o077:
+        return None
+    digest = hashlib.sha256(grammar.encode()).hexdigest()[:16]
+    name = f"rules-lark{lark.__version__}-py{sys.version_info[0]}{sys.version_info[1]}-{digest}.lark"
+    return os.path.join(folder, name)
+
+
+@lru_cache(maxsize=1)
 def _terminal_names() -> dict[str, str]:
     names: dict[str, str] = {}
     for terminal in get_parser().terminals:
@@ -50,13 +79,14 @@ class _ToAst(Transformer):  # type: ignore[type-arg]
     def __init__(self, filename: str) -> None:
         super().__init__()
         self.filename = filename
+        self.offset = 0  # lines before the definition being transformed (each is parsed on its own)
 
     def _span(self, meta: Any) -> A.Span:
         line = getattr(meta, "line", None)
-        return A.Span(self.filename, line or 1, getattr(meta, "column", 1) or 1)
+        return A.Span(self.filename, (line or 1) + self.offset, getattr(meta, "column", 1) or 1)
 
     def _tspan(self, token: Token) -> A.Span:
-        return A.Span(self.filename, token.line or 1, token.column or 1)
+        return A.Span(self.filename, (token.line or 1) + self.offset, token.column or 1)
 
     # ---- items -----------------------------------------------------------------------------------------
     def start(self, children: list[Any]) -> list[Any]:
@@ -441,13 +471,43 @@ def _hop(kind: str, subject: Any, n: int, rhs: Any, span: A.Span) -> A.Binary:
     return A.Binary(">=", subject, A.Binary("+", rhs, count, span), span)
 
 
+class _BadNumber(ValueError):
+    def __init__(self, message: str, token: Any) -> None:
+        super().__init__(message)
+        self.token = token
+
+
+MAX_LITERAL = 2**63  # integer literals beyond 64 bits are refused (and Python's int() refuses > 4300 digits)
+
+
 def _number(token: Any) -> int | float:
     if isinstance(token, (int, float)):
         return token
     text = str(token)
-    if text.startswith(("0x", "0X")):
-        return int(text, 16)
-    return float(text) if "." in text else int(text)
+    shown = text if len(text) <= 30 else text[:27] + "..."
+    try:
+        value: int | float = int(text, 16) if text.startswith(("0x", "0X")) else \
+            float(text) if "." in text or "e" in text.lower() else int(text)
+    except ValueError:
+        raise _BadNumber(f"the number {shown} cannot be represented ({len(text)} digits)", token) from None
+    if isinstance(value, float) and not math.isfinite(value):
+        raise _BadNumber(f"the number {shown} is out of range (larger than a double)", token)
+    if isinstance(value, int) and abs(value) >= MAX_LITERAL:
+        raise _BadNumber(f"the number {shown} is out of range (integer literals have at most 64 bits)", token)
+    return value
+
+
+MAX_DEPTH = 100
+
+
+def _depth(tree: Tree[Any]) -> int:
+    """The nesting depth of a parse tree, measured without recursion."""
+    deepest, stack = 0, [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in node.children if isinstance(child, Tree))
+    return deepest
 
 
 def _chunks(text: str) -> list[tuple[int, str]]:
@@ -466,10 +526,12 @@ def _chunks(text: str) -> list[tuple[int, str]]:
             finished = code.endswith(".")
         offset += len(line)
     pieces = []
+    line = 1
     for i, start in enumerate(starts):
         end = starts[i + 1] if i + 1 < len(starts) else len(text)
-        line = text.count("\n", 0, start) + 1
-        pieces.append((line, text[start:end]))
+        piece = text[start:end]
+        pieces.append((line, piece))
+        line += piece.count("\n")
     return pieces
 
 
@@ -537,18 +599,35 @@ def parse_partial(text: str, filename: str = "<string>") -> tuple[A.RuleFile, li
     items: list[A.Item] = []
     errors: list[RuleError] = []
     for first_line, piece in _chunks(text):
-        padded = "\n" * (first_line - 1) + piece
+        offset = first_line - 1  # lark counts lines from the piece's start; spans count from the file's
         try:
-            tree = parser.parse(padded)
+            tree = parser.parse(piece)
         except UnexpectedInput as exc:
-            error = _syntax_error(exc, filename, padded)
+            error = _syntax_error(exc, filename, piece)
+            if error.span is not None:
+                error.span = replace(error.span, line=error.span.line + offset)
             errors.append(error)
             continue
+        depth = _depth(tree)
+        if depth > MAX_DEPTH:  # later passes recurse over the tree: bound it here, with a message
+            errors.append(RuleSyntaxError(f"this definition is nested too deeply ({depth} levels; the limit is "
+                                          f"{MAX_DEPTH})", A.Span(filename, first_line, 1),
+                                          "split long sums and chains of operators with intermediate state"))
+            continue
+        builder.offset = offset
         try:
             items.extend(builder.transform(tree))
-        except VisitError as exc:  # a bug in the transformer must still not leak a lark traceback
-            errors.append(RuleSyntaxError(f"cannot read this definition ({exc.orig_exc})",
-                                          A.Span(filename, first_line, 1)))
+        except VisitError as exc:
+            if isinstance(exc.orig_exc, _BadNumber):
+                token = exc.orig_exc.token
+                line = (getattr(token, "line", None) or 1) + offset
+                errors.append(RuleSyntaxError(str(exc.orig_exc), A.Span(filename, line, getattr(token, "column", 1)
+                                                                        or 1)))
+            elif isinstance(exc.orig_exc, RuleError):
+                errors.append(exc.orig_exc)
+            else:  # a bug in the transformer must still not leak a lark traceback
+                errors.append(RuleSyntaxError(f"cannot read this definition ({exc.orig_exc})",
+                                              A.Span(filename, first_line, 1)))
     attach_sources(errors, {filename: text})
     return A.RuleFile(filename, tuple(items), A.Span(filename, 1, 1)), errors
 

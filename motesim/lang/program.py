@@ -11,6 +11,7 @@ of their first appearance.
 
 from __future__ import annotations
 
+import math
 import re
 import struct
 from dataclasses import dataclass, field
@@ -158,10 +159,14 @@ class Program:
                 if isinstance(a, A.Gradient) and isinstance(a.equation, str) and params.get(a.equation) not in (1, 2):
                     errors.append(RuleTypeError(f"parameter {a.equation} must be 1 or 2 (the paper's equations), "
                                                 f"got {params.get(a.equation)!r}", a.span))
+        sensors = {}
+        for name, s in self.sensors.items():
+            try:
+                sensors[name] = SensorSpec(name, sensor_period(s.period, params), s.period)
+            except RuleError as exc:
+                errors.append(exc)
         if errors:
             raise RuleErrors(errors)
-        sensors = {name: SensorSpec(name, None if s.period is None else int(constant(s.period, params)), s.period)
-                   for name, s in self.sensors.items()}
         return Program(self.files, self.states, self.messages, params, sensors, self.leds, self.rules,
                        self.sources)
 
@@ -183,8 +188,15 @@ def convert_parameter(value: Any, current: Any) -> Any:
             if not match:
                 raise RuleTypeError(f"cannot read parameter value {value!r}", None,
                                     "write a number with an optional unit (ms, s, ft), TRUE or FALSE")
-            number = float(match.group(1)) if "." in match.group(1) else int(match.group(1))
+            digits = match.group(1)
+            if len(digits) > 30:
+                raise RuleTypeError(f"parameter value {value[:30]!r}... is out of range ({len(digits)} digits)")
+            number = float(digits) if "." in digits else int(digits)
             value = number * UNIT_SCALE[match.group(2)]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise RuleTypeError(f"parameter value {value!r} is not a finite number")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**63:
+        raise RuleTypeError(f"parameter value {value!r} is out of range (at most 64 bits)")
     if isinstance(current, bool) != isinstance(value, bool):
         raise RuleTypeError(f"parameter value {value!r} is not of the parameter's kind ({type(current).__name__})")
     if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -806,6 +818,23 @@ def constant(e: A.Expr, params: Mapping[str, Any]) -> Any:
     raise RuleTypeError("this must be a constant (numbers and parameters only)", e.span)
 
 
+MAX_PERIOD = 2**32 - 1  # TinyOS timers count 32-bit binary milliseconds
+
+
+def sensor_period(expr: A.Expr | None, params: Mapping[str, Any]) -> int | None:
+    """A sensor's period in binary milliseconds (None: read once), checked: a constant from 1 ms to 2^32 - 1 ms."""
+    if expr is None:
+        return None
+    value = constant(expr, params)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RuleTypeError(f"the sensor period must be a finite time, got {value!r}", expr.span)
+    period = int(value)
+    if not 1 <= period <= MAX_PERIOD:
+        raise RuleTypeError(f"the sensor period must be from 1 ms to {MAX_PERIOD} ms (32-bit timer), got {value!r}",
+                            expr.span)
+    return period
+
+
 # ---- the program -----------------------------------------------------------------------------------------
 def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple[Program | None, list[RuleError],
                                                                                  dict[str, str]]:
@@ -909,8 +938,12 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
                      for name, (d, _) in messages.items()}
     sensor_specs = {}
     for name, (d, _) in sensors.items():
-        period = None if d.period is None else int(constant(d.period, param_values))
-        sensor_specs[name] = SensorSpec(name, period, d.period)
+        try:
+            sensor_specs[name] = SensorSpec(name, sensor_period(d.period, param_values), d.period)
+        except RuleError as exc:
+            errors.append(exc)
+    if errors:
+        return None, errors, sources
     program = Program([_display(r) for r in roots], states, message_types, param_values, sensor_specs,
                       leds[0][0].variable if leds else None, rules, sources)
     return program, errors, sources
