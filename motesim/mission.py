@@ -251,6 +251,11 @@ class Mission:
         for node_id, x, y in self.topology:
             self.sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache))
         r = scenario.section("robot")
+        if self.world.is_impassable(r["x"], r["y"]):
+            raise ScenarioError(f"robot.x, robot.y = ({r['x']:g}, {r['y']:g}) is in impassable space (inside a fire "
+                                "or a solid obstacle): the robot must start where it may stand")
+        if not self.static_ids:
+            raise ScenarioError("the topology has no static sensor left (all excluded?)")
         robot_id = r["id"] if r["id"] >= 0 else max(self.static_ids) + 1
         if robot_id in self.sim.motes:
             raise ScenarioError(f"robot.id {robot_id} is already a static sensor's id")

@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import Callable
 
 
 def positive_int(text: str) -> int:
+    if len(text) > 30:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {len(text)} characters")
     try:
         value = int(text)
     except ValueError:
@@ -38,6 +41,8 @@ def seconds(text: str) -> float:
 
 
 def seed(text: str) -> int:
+    if len(text) > 30:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {len(text)} characters")
     try:
         value = int(text)
     except ValueError:
@@ -45,3 +50,15 @@ def seed(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {value}")
     return value
+
+
+def at_most(kind: Callable[[str], int | float], limit: float, what: str) -> Callable[[str], int | float]:
+    """``kind`` (one of the types above) refusing values above ``limit``, named by ``what``."""
+    def parse(text: str) -> int | float:
+        value = kind(text)
+        if value > limit:
+            raise argparse.ArgumentTypeError(f"at most {limit:g} {what}, got {text[:40]}")
+        return value
+
+    parse.__name__ = kind.__name__
+    return parse

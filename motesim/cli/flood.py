@@ -6,7 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any, Callable
 
-from motesim.cli.arguments import positive_float, positive_int, seed
+from motesim.cli.arguments import at_most, positive_float, positive_int, seed
+from motesim.scenarios import MAX_MOTES
 from motesim.cli.errors import UsageError
 from motesim.radio.channel import EmpiricalChannel
 from motesim.radio.profiles import PROFILES
@@ -21,11 +22,11 @@ def register(subparsers: Any) -> None:
                     "coverage, mean node degree, radio counters, time to converge, backward links and agreement "
                     "with the true BFS hop distance. Defaults: the paper's 10 x 10 grid at 10 ft spacing, k = 1, "
                     "TOSSIM 1.x's mica radio, the paper's rule files (Table I + Table II's Pull).")
-    parser.add_argument("--motes", type=positive_int, default=100, help="number of motes (default 100)")
+    parser.add_argument("--motes", type=at_most(positive_int, MAX_MOTES, "motes (16-bit addresses)"), default=100, help="number of motes (default 100)")
     parser.add_argument("--topology", default="grid",
                         help="grid, disturbed-grid, random, or a file of 'id x y' lines in feet (default grid)")
-    parser.add_argument("--spacing", type=positive_float, default=10.0, help="grid spacing in feet (default 10)")
-    parser.add_argument("--k", type=positive_float, default=1.0,
+    parser.add_argument("--spacing", type=at_most(positive_float, 1e5, "ft"), default=10.0, help="grid spacing in feet (default 10)")
+    parser.add_argument("--k", type=at_most(positive_float, 1e3, "(range scaling)"), default=1.0,
                         help="range scaling factor k (the paper uses 1, 1.15, 1.3; default 1)")
     parser.add_argument("--seed", type=seed, default=1, help="random seed fixing the whole run (default 1)")
     parser.add_argument("--profile", default="mica", help=f"radio profile: {', '.join(sorted(PROFILES))} (default mica)")
@@ -38,11 +39,11 @@ def register(subparsers: Any) -> None:
                           help="run the hand-written FloodAppC instead of rule files (the reference baseline)")
     firmware.add_argument("--pull", action=argparse.BooleanOptionalAction, default=True,
                           help="include Table II's Pull rule (default: yes; --no-pull runs Table I alone)")
-    firmware.add_argument("--window", type=positive_int, default=128,
-                          help="Propagate's backoff window in binary milliseconds (default 128)")
+    firmware.add_argument("--window", type=at_most(positive_int, 65535, "ms"), default=None,
+                          help="Propagate's backoff window in binary milliseconds (default 128, or the rule files' own window)")
     firmware.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                           help="override a rule-file parameter, e.g. --param window=256ms (repeatable)")
-    parser.add_argument("--limit", type=positive_float, default=120.0,
+    parser.add_argument("--limit", type=at_most(positive_float, 1e7, "simulated seconds"), default=120.0,
                         help="stop after this many simulated seconds if the network is still busy (default 120)")
     parser.add_argument("--doi", type=float, default=0.0,
                         help="degree of radio irregularity, RIM style (0 = isotropic; default 0)")
@@ -84,7 +85,8 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path]]:
             raise UsageError("motesim flood: --hand runs the hand-written firmware; it takes no --rules or --param")
         from firmware.flood import FloodAppC
 
-        return (lambda: FloodAppC(window_ms=args.window, pull=args.pull)), []
+        window = 128 if args.window is None else args.window
+        return (lambda: FloodAppC(window_ms=window, pull=args.pull)), []
     from firmware.rule_sensor import RuleSensorAppC
     from motesim.lang import RuleErrors, load_program, paper_rules
 
@@ -100,7 +102,10 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path]]:
                 raise UsageError(f"motesim flood: rule file {path} does not exist")
     else:
         rule_files = paper_rules("wavefront", "pull") if args.pull else paper_rules("wavefront")
-    overrides: dict[str, Any] = {"window": f"{args.window} ms"}
+    # the shipped files' window is set to --window's default; a file of one's own keeps its window unless given
+    overrides: dict[str, Any] = {}
+    if args.window is not None or not args.rules:
+        overrides["window"] = f"{128 if args.window is None else args.window} ms"
     for item in args.param:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
@@ -110,7 +115,23 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path]]:
         program = load_program(rule_files, overrides)
     except RuleErrors as exc:
         raise UsageError(f"motesim flood: the rule files have problems:\n{exc}") from None
+    robot_only = _robot_actions(program)
+    if robot_only:
+        raise UsageError(f"motesim flood: the rule files are robot firmware (rule {robot_only} moves or senses like "
+                         "the robot); the flood runs static sensors: use motesim run for robots")
     return (lambda: RuleSensorAppC(program)), rule_files
+
+
+def _robot_actions(program: Any) -> str | None:
+    """The first rule of ``program`` with an action only a robot can take (a motor, gradient or escape), or None."""
+    from motesim.lang import ast as A
+    from motesim.lang.program import _walk_actions
+
+    for spec in program.rules:
+        if any(isinstance(a, (A.MoveStep, A.StopMotor, A.Gradient, A.EscapeVector))
+               for a in _walk_actions(spec.rule.actions)):
+            return str(spec.name)
+    return None
 
 
 def _start_trace(sim: Any, args: argparse.Namespace, rule_files: list[Path]) -> Any:

@@ -62,9 +62,10 @@ def run(args: argparse.Namespace) -> int:
         mission = Mission(scenario, args.seed)
     except ScenarioError as exc:
         raise UsageError(f"motesim run: {exc}") from None
-    if args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"motesim run: --out {args.out} is a file, not a folder")
+    _check_out(args.out)
     stem = f"{scenario.name}-seed{mission.seed}"
+    if Path(stem).name != stem or stem.startswith("."):  # load() checks names; this keeps outputs in --out anyway
+        raise UsageError(f"motesim run: scenario name {scenario.name!r} cannot name a file in --out")
     if args.trace is None and not args.no_trace:
         args.out.mkdir(parents=True, exist_ok=True)
         args.trace = args.out / f"{stem}.mcap"
@@ -105,6 +106,16 @@ def run(args: argparse.Namespace) -> int:
     else:
         print_table(metrics, wall, figure, None if recorder is None else args.trace)
     return 0
+
+
+def _check_out(out: Path) -> None:
+    """--out must be a folder or creatable as one: no file on the way (``--out file.txt/sub``)."""
+    for folder in (out, *out.parents):
+        if folder.exists():
+            if not folder.is_dir():
+                what = "is a file" if folder == out else f"lies below the file {folder}"
+                raise UsageError(f"motesim run: --out {out} {what}, not a folder")
+            break
 
 
 def _json_default(value: Any) -> Any:

@@ -63,6 +63,38 @@ POSITIVE = {"field.width", "field.height", "topology.spacing", "radio.k", "radio
             "robot.max_steps", "sensors.window_ms"}
 
 
+FEET = 1e5  # 19 miles: beyond any sensor field
+SECONDS = 1e7  # 116 days of simulated time
+ABSOLUTE_ZERO = -273.15  # degrees Celsius
+MAX_MOTES = 65534  # 16-bit AM addresses, 0xFFFF being broadcast
+RANGES: dict[str, tuple[float, float]] = {  # inclusive bounds of numeric keys (list items by their generic key)
+    "run.max_time": (0.0, SECONDS), "run.flood_start": (0.0, SECONDS), "run.seed": (0, 2**63 - 1),
+    "field.width": (0.0, FEET), "field.height": (0.0, FEET),
+    "topology.columns": (1, MAX_MOTES), "topology.rows": (1, MAX_MOTES), "topology.spacing": (0.0, FEET),
+    "radio.k": (1e-3, 1e3), "radio.radius": (0.0, FEET), "radio.doi": (0.0, 0.999),
+    "sensors.window_ms": (1, 2**16 - 1),
+    "phenomenon.x": (-FEET, FEET), "phenomenon.y": (-FEET, FEET), "phenomenon.owner": (-1, MAX_MOTES),
+    "robot.id": (-1, MAX_MOTES), "robot.x": (-FEET, FEET), "robot.y": (-FEET, FEET),
+    "robot.heading": (-36000.0, 36000.0), "robot.step": (1e-3, FEET), "robot.escape_step": (1e-3, FEET),
+    "robot.alert": (ABSOLUTE_ZERO, 1e6), "robot.speed": (1e-3, FEET), "robot.increment": (1e-3, FEET),
+    "robot.link_step": (1e-3, FEET), "robot.aoa_error": (0.0, 360.0), "robot.detector_error": (0.0, 360.0),
+    "robot.thermometer_error": (0.0, 1e6), "robot.converge": (1e-3, SECONDS), "robot.collect": (1e-3, SECONDS),
+    "robot.sample": (1e-3, SECONDS), "robot.max_steps": (1, 10**6), "robot.stray_step": (0, 10**6),
+    "robot.stray_x": (-FEET, FEET), "robot.stray_y": (-FEET, FEET),
+    "navigation.band_width": (0.0, FEET),
+    "world.ambient": (ABSOLUTE_ZERO, 1e6), "world.impassable": (ABSOLUTE_ZERO, 1e6),
+    "world.fires.x": (-FEET, FEET), "world.fires.y": (-FEET, FEET), "world.fires.peak": (ABSOLUTE_ZERO, 1e6),
+    "world.fires.scale": (1e-3, FEET),
+    "world.obstacles.x0": (-FEET, FEET), "world.obstacles.y0": (-FEET, FEET), "world.obstacles.x1": (-FEET, FEET),
+    "world.obstacles.y1": (-FEET, FEET), "world.obstacles.x": (-FEET, FEET), "world.obstacles.y": (-FEET, FEET),
+    "world.obstacles.r": (0.0, FEET), "world.obstacles.temperature": (ABSOLUTE_ZERO, 1e6),
+    "world.obstacles.scale": (1e-3, FEET),
+    "world.walls.x0": (-FEET, FEET), "world.walls.y0": (-FEET, FEET), "world.walls.x1": (-FEET, FEET),
+    "world.walls.y1": (-FEET, FEET),
+}
+NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+\-]{0,99}")  # a scenario name is a file stem in --out
+
+
 class ScenarioError(MotesimError, ValueError):
     """A scenario file or override is unusable; the message names the file, line and key."""
 
@@ -122,6 +154,8 @@ _TOML_POS = re.compile(r"\(at line (\d+), column (\d+)\)")
 def parse_text(text: str, source: str = "<string>") -> dict[str, Any]:
     try:
         return tomllib.loads(text)
+    except RecursionError:
+        raise ScenarioError(f"{source}: the TOML is nested too deeply to read") from None
     except tomllib.TOMLDecodeError as exc:
         message = str(exc)
         match = _TOML_POS.search(message)
@@ -131,6 +165,8 @@ def parse_text(text: str, source: str = "<string>") -> dict[str, Any]:
         else:
             where = source
         raise ScenarioError(f"{where}: TOML syntax error: {message}") from None
+    except ValueError as exc:  # tomllib: an integer of more than 4300 digits
+        raise ScenarioError(f"{source}: unreadable value: {str(exc)[:120]}") from None
 
 
 def _line_of(text: str, key: str) -> int | None:
@@ -167,7 +203,36 @@ def _check_value(path: str, default: Any, value: Any) -> Any:
         raise ScenarioError(f"{path} must be one of {', '.join(map(str, CHOICES[path]))}, got {value!r}")
     if path in POSITIVE and isinstance(value, (int, float)) and value <= 0:
         raise ScenarioError(f"{path} must be positive, got {value!r}")
+    bounds = RANGES.get(re.sub(r"\.\d+(?=\.|$)", "", path))
+    if bounds is not None and not isinstance(value, bool) and isinstance(value, (int, float)):
+        low, high = bounds
+        if not low <= value <= high:
+            unit = " (°C: not below absolute zero)" if low == ABSOLUTE_ZERO else ""
+            raise ScenarioError(f"{path} must be from {low:g} to {high:g}{unit}, got {value!r}")
+    if path == "topology.exclude":
+        _check_exclude(value)
+    elif re.fullmatch(r"world\.obstacles\.\d+\.points", path):
+        value = _check_points(path, value)
     return value
+
+
+def _check_exclude(value: list[Any]) -> None:
+    for item in value:
+        if isinstance(item, bool) or not isinstance(item, int) or not 0 <= item <= MAX_MOTES:
+            raise ScenarioError(f"topology.exclude lists mote ids (integers from 0 to {MAX_MOTES}), got {item!r}")
+
+
+def _check_points(path: str, value: list[Any]) -> list[list[float]]:
+    points = []
+    for i, point in enumerate(value):
+        if not isinstance(point, list) or len(point) != 2 or any(
+                isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) or abs(c) > FEET
+                for c in point):
+            raise ScenarioError(f"{path}.{i} must be a point [x, y] of two finite numbers (feet), got {point!r}")
+        points.append([float(point[0]), float(point[1])])
+    if value and len(points) < 3:
+        raise ScenarioError(f"{path} needs at least 3 points, got {len(points)}")
+    return points
 
 
 def _merge(path: str, defaults: dict[str, Any], given: Any, text: str, source: str) -> dict[str, Any]:
@@ -211,8 +276,12 @@ def _parse_override(item: str) -> tuple[str, Any]:
     raw = raw.strip()
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
+    except RecursionError:
+        raise ScenarioError(f"--set {key}: the value is nested too deeply to read") from None
     except tomllib.TOMLDecodeError:
         value = raw  # a bare word is a string: --set robot.firmware=rules
+    except ValueError:  # tomllib: an integer of more than 4300 digits
+        raise ScenarioError(f"--set {key}: the value has too many digits ({len(raw)} characters)") from None
     return key, value
 
 
@@ -266,10 +335,22 @@ def from_dict(raw: dict[str, Any], name: str = "custom", source: str = "<dict>",
         key, value = _parse_override(item)
         _apply_override(data, key, value)
         applied.append(item)
-    _cross_check(data)
+    try:
+        _cross_check(data)
+    except ScenarioError as exc:  # name what the value came from: the --set if one set it, else the file
+        culprit = next((item for item in reversed(applied) if item.split("=", 1)[0].strip() in str(exc)), None)
+        where = f"--set {culprit}" if culprit else source
+        raise ScenarioError(f"{where}: {exc}") from None
     if not data["scenario"]["name"]:
         data["scenario"]["name"] = name
-    return Scenario(data["scenario"]["name"], data, source, applied)
+    scenario_name = data["scenario"]["name"]
+    if not NAME.fullmatch(scenario_name) or set(scenario_name) == {"."}:
+        culprit = next((item for item in reversed(applied) if item.split("=", 1)[0].strip() == "scenario.name"),
+                       None)
+        where = f"--set {culprit}" if culprit else source
+        raise ScenarioError(f"{where}: scenario.name {scenario_name[:100]!r} cannot name the output files: use "
+                            "letters, digits, '_', '-', '.' and '+' (at most 100, no '/')")
+    return Scenario(scenario_name, data, source, applied)
 
 
 def _cross_check(data: dict[str, Any]) -> None:
@@ -283,6 +364,15 @@ def _cross_check(data: dict[str, Any]) -> None:
         raise ScenarioError("robot.aoa_error, robot.detector_error and robot.thermometer_error must be >= 0")
     if data["run"]["seed"] < 0:
         raise ScenarioError(f"run.seed must be a non-negative integer, got {data['run']['seed']!r}")
+    if topo["kind"] != "file" and topo["columns"] * topo["rows"] > MAX_MOTES:
+        raise ScenarioError(f"topology.columns x topology.rows = {topo['columns'] * topo['rows']} motes: at most "
+                            f"{MAX_MOTES} (16-bit addresses)")
+    field_ = data["field"]
+    for what in ("robot", "phenomenon"):
+        x, y = data[what]["x"], data[what]["y"]
+        if not (0.0 <= x <= field_["width"] and 0.0 <= y <= field_["height"]):
+            raise ScenarioError(f"{what}.x, {what}.y = ({x:g}, {y:g}) is outside the field (0..{field_['width']:g} x "
+                                f"0..{field_['height']:g} ft)")
     world = data["world"]
     if world["impassable"] <= world["ambient"]:
         raise ScenarioError("world.impassable must exceed world.ambient")

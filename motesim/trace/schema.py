@@ -252,8 +252,13 @@ def _pair(value: dict[str, Any]) -> dict[str, Any]:
 
 
 # -- codecs --------------------------------------------------------------------------------------------------
+_CONTAINERS = (list, tuple, dict)
+
+
 def _identical(a: Any, b: Any) -> bool:
     """Same value, same type, same sign of zero: what a run may merge without changing a decoded record."""
+    if type(a) in _CONTAINERS:  # [0, False] == [0, 0]: compare what would be written
+        return type(a) is type(b) and dumps_text(a) == dumps_text(b)
     return type(a) is type(b) and a == b and (type(a) is not float or math.copysign(1.0, a) == math.copysign(1.0, b))
 
 
@@ -341,6 +346,8 @@ _MEMOS: dict[type, _TextMemo] = {
 def _uniform(column: Sequence[Any]) -> bool:
     """True when every value of a non-empty column is the same value (same type, same sign of zero)."""
     first = column[0]
+    if type(first) in _CONTAINERS:
+        return all(_identical(first, v) for v in column)
     return column.count(first) == len(column) and (first is None or type(first) is str or len(set(map(type, column))) == 1) \
         and not (first == 0.0 and type(first) is float and len({math.copysign(1.0, v) for v in column}) > 1)
 
