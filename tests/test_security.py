@@ -82,3 +82,90 @@ def test_check_refuses_non_rule_files(tmp_path: Path, capsys: pytest.CaptureFixt
     assert "hunter2" not in captured.out + captured.err and "not a rule file" in captured.err
     assert main(["check", "a\0b.rules"]) == 2
     assert main(["check", "y" * 5000 + ".rules"]) == 2
+
+
+def _retrace(source: Path, out: Path, spec: object, argv: list[str] | None = None) -> None:
+    """Copy a trace with its run spec (and optionally its stored command line) replaced: a crafted file."""
+    import json
+
+    from mcap.writer import CompressionType, Writer
+
+    from motesim.trace import open_trace
+
+    trace = open_trace(source)
+    with out.open("wb") as stream:
+        writer = Writer(stream, compression=CompressionType.NONE)
+        writer.start(profile=trace.profile, library=trace.library)
+        for name, data in trace.metadata:
+            data = dict(data)
+            if name == "motesim.spec":
+                data["spec"] = json.dumps(spec)
+            if name == "motesim.run" and argv is not None:
+                data["argv"] = json.dumps(argv)
+            writer.add_metadata(name, data)
+        for item in trace.attachments:
+            writer.add_attachment(0, item.log_time, item.name, item.media_type, item.data)
+        ids = {}
+        for channel in trace.channels.values():
+            sid = writer.register_schema(channel.schema_name, "jsonschema", json.dumps(channel.schema).encode())
+            ids[channel.id] = writer.register_channel(channel.topic, "json", sid, channel.metadata)
+        for message in trace.raw:
+            writer.add_message(ids[message.channel_id], message.log_time, message.data, message.publish_time,
+                               message.sequence)
+        writer.finish()
+
+
+@pytest.fixture(scope="module")
+def small_flood(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A traced 16-mote flood."""
+    path = tmp_path_factory.mktemp("flood") / "flood.mcap"
+    assert main(["flood", "--motes", "16", "--seed", "3", "--limit", "10", "--trace", str(path)]) == 0
+    return path
+
+
+def test_verify_never_runs_the_stored_command_line(small_flood: Path, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """A trace whose stored argv asks for a figure in a folder of its choosing is re-run from its spec only:
+    identical, and nothing is written there."""
+    target = tmp_path / "chosen"
+    target.mkdir()
+    crafted = tmp_path / "crafted.mcap"
+    from motesim.trace import open_trace
+
+    _retrace(small_flood, crafted, open_trace(small_flood).spec,
+             ["run", "--out", str(target), "--trace", str(target / "t.mcap")])
+    assert main(["replay", "--verify", str(crafted)]) == 0
+    assert "OK: identical" in capsys.readouterr().out
+    assert list(target.iterdir()) == []
+
+
+@pytest.mark.parametrize("spec", [
+    {"command": "shell", "options": {}},
+    {"command": "flood", "options": {"out": "/tmp"}},
+    {"command": "run", "options": {"scenario": "../../etc/passwd", "seed": 1, "overrides": [],
+                                   "trace_omit_noise": False}},
+    {"command": "run", "options": {"scenario": "-h", "seed": 1, "overrides": [], "trace_omit_noise": False}},
+    {"command": "run", "options": {"scenario": "fire-building", "seed": "1; rm -rf /", "overrides": [],
+                                   "trace_omit_noise": False}},
+    {"command": "run", "options": {"scenario": "fire-building", "seed": 1, "overrides": ["a\nb"],
+                                   "trace_omit_noise": False}},
+    "not an object",
+])
+def test_verify_refuses_an_unusable_spec(small_flood: Path, tmp_path: Path, spec: object,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    """Unknown commands or options, paths instead of names, non-integers and multi-line texts in the run spec make
+    --verify refuse the file (exit 2) before anything runs."""
+    crafted = tmp_path / "crafted.mcap"
+    _retrace(small_flood, crafted, spec)
+    assert main(["replay", "--verify", str(crafted)]) == 2
+    assert "run spec" in capsys.readouterr().err
+
+
+def test_shipped_inputs_are_named_package_relative(small_flood: Path) -> None:
+    """The shipped rule files are stored as motesim/rules/NAME.rules with their hash, never as absolute paths (so
+    the same run writes the same trace in any checkout)."""
+    from motesim.trace import open_trace
+
+    inputs = open_trace(small_flood).inputs
+    assert {e["given"] for e in inputs} == {"motesim/rules/wavefront.rules", "motesim/rules/pull.rules"}
+    assert all(e["name"].startswith("input/motesim/rules/") and len(e["sha256"]) == 64 for e in inputs)

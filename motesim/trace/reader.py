@@ -181,6 +181,17 @@ class Trace:
         return {k: _loads(v) for k, v in self.meta("motesim.extra").items()}
 
     @property
+    def spec(self) -> Any:
+        """The run spec that ``replay --verify`` re-runs (None for traces recorded without one); unvalidated."""
+        text = self.meta("motesim.spec").get("spec")
+        if not text:
+            return None
+        try:
+            return json.loads(text)
+        except ValueError:
+            raise CorruptTrace(f"{self.path}: the run spec is not valid JSON") from None
+
+    @property
     def inputs(self) -> list[dict[str, Any]]:
         text = self.meta("motesim.inputs").get("files")
         return json.loads(text) if text else []

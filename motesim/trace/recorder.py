@@ -219,7 +219,7 @@ class Recorder:
                  inputs: Iterable[str | os.PathLike[str]] = (), metadata: Mapping[str, Any] | None = None,
                  world: Any = None, omit_noise: bool = False, flush_every: float = 1.0, window: float = 0.25,
                  chunk_size: int = DEFAULT_CHUNK_SIZE, compression: str | None = None,
-                 background: bool | None = None) -> None:
+                 background: bool | None = None, spec: Mapping[str, Any] | None = None) -> None:
         if flush_every <= 0:
             raise ValueError(f"flush_every must be positive, got {flush_every!r}")
         if window <= 0:
@@ -228,6 +228,7 @@ class Recorder:
         self.path = Path(path)
         self._kernel = sim.kernel
         self.argv = [str(a) for a in (argv or ())]
+        self.spec = dict(spec) if spec is not None else None
         self.omit_noise = bool(omit_noise)
         self.compression = compression or compression_available()
         if self.compression not in COMPRESSION:
@@ -283,6 +284,8 @@ class Recorder:
         metadata: list[Any] = [("motesim.run", run)]
         if extra:
             metadata.append(("motesim.extra", {str(k): dumps(v).decode() for k, v in extra.items()}))
+        if self.spec is not None:  # what replay --verify re-runs (see motesim.trace.cli.run_spec)
+            metadata.append(("motesim.spec", {"spec": dumps(self.spec).decode()}))
         attachments = []
         files = []
         names = _attachment_names(inputs)
@@ -295,7 +298,7 @@ class Recorder:
             except UnicodeDecodeError:
                 media = "application/octet-stream"
             attachments.append((name, media, data))
-            files.append({"name": name, "given": str(given), "argv_index": _argv_positions(self.argv, given),
+            files.append({"name": name, "given": _shown_name(given), "argv_index": _argv_positions(self.argv, given),
                           "sha256": hashlib.sha256(data).hexdigest(), "size": len(data)})
         metadata.append(("motesim.inputs", {"files": json.dumps(files)}))
         return metadata, attachments
@@ -481,20 +484,43 @@ def _plain_batch(batch: tuple[Any, ...]) -> tuple[Any, ...]:
     return key, first, last, at, plain
 
 
+def _shipped(path: Path) -> str | None:
+    """``motesim/rules/wavefront.rules`` for a file shipped with motesim (rule files, scenarios), else None: a
+    name that is the same in every checkout and installation, so that traces do not depend on where motesim is."""
+    from motesim.lang import rules_dir
+
+    resolved = path.resolve()
+    for prefix, folder in (("motesim/rules", rules_dir()), ("motesim", Path(__file__).resolve().parents[1])):
+        folder = folder.resolve()
+        if resolved.is_relative_to(folder):
+            return f"{prefix}/{resolved.relative_to(folder).as_posix()}"
+    return None
+
+
+def _shown_name(path: Path) -> str:
+    """The input's name as stored in the trace: package-relative for shipped files, else as given."""
+    return _shipped(path) or str(path)
+
+
 def _attachment_names(inputs: Sequence[Path]) -> list[str]:
-    """Relative names for the input files: relative to the working directory for files under it, else to the
-    deepest folder the other files share (so files that refer to each other keep their relative layout)."""
+    """Relative names for the input files: package-relative (``motesim/rules/...``) for files shipped with motesim,
+    relative to the working directory for files under it, else to the deepest folder the other files share (so
+    files that refer to each other keep their relative layout)."""
     for given in inputs:
         if not given.is_file():
             raise FileNotFoundError(f"trace input {given} is not a file")
     cwd = Path.cwd().resolve()
     resolved = [p.resolve() for p in inputs]
-    outside = [p.parent for p in resolved if not p.is_relative_to(cwd)]
+    shipped = [_shipped(p) for p in resolved]
+    outside = [p.parent for p, s in zip(resolved, shipped) if s is None and not p.is_relative_to(cwd)]
     common = Path(os.path.commonpath([str(p) for p in outside])) if outside else cwd
     names: list[str] = []
-    for path in resolved:
-        rel = path.relative_to(cwd) if path.is_relative_to(cwd) else path.relative_to(common)
-        name = rel.as_posix()
+    for path, label in zip(resolved, shipped):
+        if label is not None:
+            name = label
+        else:
+            rel = path.relative_to(cwd) if path.is_relative_to(cwd) else path.relative_to(common)
+            name = rel.as_posix()
         while name in names:  # two inputs at one relative name (different roots): keep both
             name = f"_{name}"
         names.append(name)

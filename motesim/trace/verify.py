@@ -1,13 +1,15 @@
 """``motesim replay --verify``: run the recorded command again from what the trace holds and compare.
 
-The trace stores the command line (``args.argv``) and the bytes of every input file. Verification writes the inputs
-back into a temporary folder (keeping their relative layout), points the command line's input arguments at those
-copies and its ``--trace`` at a temporary file, runs ``motesim.cli.main.main(argv)`` in-process with that folder as
-the working directory (so relative outputs of the command land there), and compares the two traces message by
-message: topic, simulated log time and the exact JSON bytes. The first difference is reported with the record and
-the field that differ. The final metrics are compared too.
+The trace stores a run spec (the command and the options that decide the run, see :mod:`motesim.trace.cli`) and
+the bytes of every input file. Verification writes the inputs back into a temporary folder (keeping their relative
+layout), checks every value of the spec and builds the command line from it (inputs pointing at the copies,
+outputs and ``--trace`` in the temporary folder), runs ``motesim.cli.main.main(argv)`` in-process with that folder
+as the working directory, and compares the two traces message by message: topic, simulated log time and the exact
+JSON bytes. The first difference is reported with the record and the field that differ. The final metrics are
+compared too.
 
-Only verify traces you trust: the stored command line is run as a motesim command.
+The stored command line (``argv``) is shown by ``replay`` but never run: a crafted trace can only choose values the
+commands accept for options that decide the run, never where anything is written.
 """
 
 from __future__ import annotations
@@ -45,40 +47,38 @@ def _default_runner(argv: Sequence[str]) -> int:
 
 
 def rerun_argv(trace: Trace, folder: Path, trace_out: Path) -> list[str]:
-    """The recorded command line with inputs re-created under ``folder`` and ``--trace`` set to ``trace_out``."""
-    argv = trace.argv
-    if not argv:
-        raise TraceError(f"{trace.path}: the trace holds no command line, so it cannot be re-run (was it recorded "
-                         "through the Python API rather than a motesim command?)")
-    argv = list(argv)
+    """The command line that re-runs the trace's run spec, with its inputs re-created under ``folder``, its
+    outputs in ``folder`` and ``--trace`` set to ``trace_out``. The spec is checked value by value
+    (:func:`motesim.trace.cli.spec_argv`); the stored command line itself is never run."""
+    from motesim.trace.cli import spec_argv
+
+    spec = trace.spec
+    if spec is None:
+        raise TraceError(f"{trace.path}: the trace holds no run spec, so it cannot be re-run (was it recorded "
+                         "through the Python API, or by a motesim older than the run spec?)")
+    files: dict[str, Path] = {}
     for entry in trace.inputs:
         name = str(entry.get("name", ""))
         attachment = trace.attachment(name)
         if attachment is None:
-            raise CorruptTrace(f"{trace.path}: the input {entry.get('given')!r} is listed but its attachment "
-                               f"{name!r} is missing")
+            raise CorruptTrace(f"{trace.path}: the input {str(entry.get('given'))[:80]!r} is listed but its "
+                               f"attachment {name[:80]!r} is missing")
         rel = PurePosixPath(name.removeprefix("input/"))
-        if rel.is_absolute() or ".." in rel.parts or not rel.parts:
-            raise CorruptTrace(f"{trace.path}: refusing the input attachment name {name!r} (it leaves the folder)")
+        if not name.startswith("input/") or rel.is_absolute() or ".." in rel.parts or not rel.parts \
+                or "\0" in name or len(name) > 1000:
+            raise CorruptTrace(f"{trace.path}: refusing the input attachment name {name[:80]!r} (it leaves the "
+                               "folder)")
         target = folder / "inputs" / Path(*rel.parts)
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_bytes(attachment.data)
-        for index, prefix in entry.get("argv_index") or []:
-            if not isinstance(index, int) or not 0 <= index < len(argv):
-                raise CorruptTrace(f"{trace.path}: the input {name!r} points at argument {index!r} of the command line")
-            argv[index] = f"{prefix}{target}"
-    found = False
-    for i, arg in enumerate(argv):
-        if arg == "--trace" and i + 1 < len(argv):
-            argv[i + 1] = str(trace_out)
-            found = True
-        elif arg.startswith("--trace="):
-            argv[i] = f"--trace={trace_out}"
-            found = True
-    if not found:
-        raise TraceError(f"{trace.path}: the stored command line has no --trace option, so a re-run would not "
-                         "record anything to compare")
-    return argv
+        files[name] = target
+    try:
+        argv = spec_argv(spec, files)
+    except ValueError as exc:
+        raise CorruptTrace(f"{trace.path}: {exc}; refusing to re-run it") from None
+    if argv[0] == "run":
+        argv += ["--out", str(folder / "out"), "--no-plot"]
+    return argv + ["--trace", str(trace_out)]
 
 
 def verify(path: str | os.PathLike[str], runner: Runner | None = None) -> VerifyResult:
@@ -98,8 +98,6 @@ def verify(path: str | os.PathLike[str], runner: Runner | None = None) -> Verify
                     status = runner(argv)
                 except SystemExit as exc:  # a command that exits by itself
                     status = exc.code if isinstance(exc.code, int) else 1
-                except Exception as exc:  # a crash of the re-run is a difference, reported as such
-                    return VerifyResult(False, f"the re-run raised {type(exc).__name__}: {exc}", original=original)
         finally:
             os.chdir(cwd)
         if status != 0:
