@@ -445,8 +445,13 @@ def parse_trace(data: bytes, path: str | os.PathLike[str] = "<bytes>") -> Trace:
                 trace.metadata.append((record.name, dict(record.metadata)))
             elif isinstance(record, Attachment):
                 trace.attachments.append(TraceAttachment(record.name, record.media_type, record.data, record.log_time))
+            elif isinstance(record, DataEnd):
+                if record.data_section_crc and zlib.crc32(data[:pos]) != record.data_section_crc:
+                    problem = (f"the data section (bytes 0 to {pos}) fails the CRC-32 its DataEnd record holds: the "
+                               "file was damaged after it was written")
             elif isinstance(record, Footer):
                 footer = True
+                problem = problem or _summary_problem(data, pos, record)
         pos = end
         if trace is not None:
             trace.bytes_read = pos
@@ -455,6 +460,10 @@ def parse_trace(data: bytes, path: str | os.PathLike[str] = "<bytes>") -> Trace:
                 problem = "the file ends after its footer without the closing magic bytes"
             else:
                 trace.bytes_read = pos + 8  # type: ignore[union-attr]
+                if size > pos + 8:
+                    more = "another trace" if data[pos + 8:pos + 16] == MAGIC else "garbage"
+                    raise CorruptTrace(f"{path}: corrupt: {size - pos - 8} bytes of {more} follow the end of the "
+                                       f"trace (byte {pos + 8}); a trace is one MCAP file")
             break
     if trace is None:
         raise EmptyTrace(f"{path}: an MCAP file with no complete header record ({size} bytes): nothing to read")
@@ -466,6 +475,21 @@ def parse_trace(data: bytes, path: str | os.PathLike[str] = "<bytes>") -> Trace:
     for message in trace.raw:
         trace.channel_of(message)
     return trace
+
+
+def _summary_problem(data: bytes, footer_at: int, footer: Footer) -> str | None:
+    """Check the summary section (the bytes from ``summary_start`` to the footer) against the footer's CRC-32, as
+    the MCAP specification defines it; None when it matches or the writer stored none."""
+    if not footer.summary_crc:
+        return None
+    start = footer.summary_start or footer_at
+    if not 8 <= start <= footer_at:
+        return f"the footer points its summary at byte {start}, outside the file's summary section"
+    crc = zlib.crc32(data[footer_at:footer_at + 25], zlib.crc32(data[start:footer_at]))
+    if crc != footer.summary_crc:
+        return (f"the summary section (bytes {start} to {footer_at}) fails its CRC-32 check: the file was damaged "
+                "after it was written (the messages before it read fine)")
+    return None
 
 
 def _parse(opcode: int, body: bytes) -> list[Any]:
