@@ -210,7 +210,7 @@ class _Compiler:
             else:
                 dest = self.expr(a.dest, rule)  # type: ignore[arg-type]
             name = a.message
-            return lambda eng, loc: eng.send(name, int(dest(eng, loc)), values(eng, loc))
+            return lambda eng, loc: eng.send(name, _address(dest(eng, loc)), values(eng, loc))
         if isinstance(a, A.Activate):
             target = a.rule
             return lambda eng, loc: eng.activate(target)
@@ -463,6 +463,7 @@ class RuleEngineC(Component):
         self._heat_waiter: tuple[_Instance, int] | None = None
         self._converging: list[_Instance] = []
         self.sent: deque[tuple[float, str, int, tuple[Any, ...]]] = deque(maxlen=10000)  # for tests and scripts
+        self.refused: deque[tuple[float, str, int, tuple[Any, ...], str]] = deque(maxlen=10000)  # (..., status)
         for name in self.program.messages:
             self._msgs[name] = Message(mote.sim.data_length)
             self._busy[name] = False
@@ -730,17 +731,22 @@ class RuleEngineC(Component):
         payload = self.program.messages[name].encode(values)
         if self._busy[name]:
             return ("send", name, dest, payload, tuple(values))
-        self.sent.append((self.mote.sim.now, name, dest, tuple(values)))
-        self._transmit(name, dest, payload)
+        self._transmit(name, dest, payload, tuple(values))
         return None
 
-    def _transmit(self, name: str, dest: int, payload: bytes) -> None:
+    def _transmit(self, name: str, dest: int, payload: bytes, values: tuple[Any, ...]) -> None:
+        """AMSend.send; only an accepted send is recorded as sent (a radio still off answers EOFF, an address
+        outside 16 bits EINVAL: the message is dropped, as a TinyOS application ignoring the status would)."""
         msg = self._msgs[name]
         sender = getattr(self, f"Send_{name}")
         view = sender.getPayload(msg, len(payload))
         view[:] = payload
-        if sender.send(dest, msg, len(payload)) == SUCCESS:
+        status = sender.send(dest, msg, len(payload))
+        if status == SUCCESS:
             self._busy[name] = True
+            self.sent.append((self.mote.sim.now, name, dest, values))
+        else:
+            self.refused.append((self.mote.sim.now, name, dest, values, _name(status)))
 
     def _sent(self, name: str, msg: Message, error: Status) -> None:
         """AMSend.sendDone: the sender is free; a rule waiting to send goes next."""
@@ -749,11 +755,17 @@ class RuleEngineC(Component):
         while queue:
             inst, gen, dest, payload, values = queue.pop(0)
             if inst.gen == gen and inst.waiting == "send":
-                self.sent.append((self.mote.sim.now, name, dest, values))
-                self._transmit(name, dest, payload)
+                self._transmit(name, dest, payload, values)
                 inst.waiting = None
                 self._run(inst)
                 break
+
+
+def _address(value: Any) -> int:
+    """A computed destination as an integer; NaN and infinities are no address (-1: the send fails with EINVAL)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return -1
+    return int(value)
 
 
 def _name(status: Any) -> str:

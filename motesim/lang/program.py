@@ -68,16 +68,18 @@ class MessageType:
         return self.layout.size
 
     def encode(self, values: Sequence[Any]) -> bytes:
-        packed = []
+        """The payload: integers saturate to int16 / int32 (NaN sends 0), doubles beyond float32 become +-inf."""
+        packed: list[int | float] = []
         for f, v in zip(self.fields, values):
             if f.type == "integer":
-                packed.append(max(-0x8000, min(0x7FFF, int(v))))
+                packed.append(_saturate(v, 0x7FFF))
             elif f.type == "long":
-                packed.append(max(-0x80000000, min(0x7FFFFFFF, int(v))))
+                packed.append(_saturate(v, 0x7FFFFFFF))
             elif f.type == "bool":
                 packed.append(1 if v else 0)
             else:
-                packed.append(float(v))
+                x = float(v)
+                packed.append(x if not math.isfinite(x) or abs(x) <= FLOAT32_MAX else math.copysign(math.inf, x))
         return self.layout.pack(*packed)
 
     def decode(self, payload: bytes | memoryview) -> tuple[Any, ...]:
@@ -85,6 +87,16 @@ class MessageType:
         if not any(f.type == "bool" for f in self.fields):
             return values  # type: ignore[no-any-return]
         return tuple(bool(v) if f.type == "bool" else v for f, v in zip(self.fields, values))
+
+
+FLOAT32_MAX = 3.4028234663852886e38
+INT_RANGES = {"integer": (-0x8000, 0x7FFF), "long": (-0x80000000, 0x7FFFFFFF)}
+
+
+def _saturate(value: Any, high: int) -> int:
+    if isinstance(value, float) and not math.isfinite(value):
+        return 0 if math.isnan(value) else high if value > 0 else -high - 1
+    return max(-high - 1, min(high, int(value)))
 
 
 @dataclass(frozen=True)
@@ -669,6 +681,9 @@ def _check_action(c: _Checker, a: A.Action, locals_: dict[str, str], receive: A.
         if not isinstance(a.dest, str):
             if c.expr(a.dest, locals_, receive) not in ("int", "any"):
                 c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
+            elif isinstance(a.dest, A.Num) and not 0 <= a.dest.value <= 0xFFFF:
+                c.err(RuleTypeError, f"mote {a.dest.value} is not an address: mote ids are 16-bit (0..65535)",
+                      a.dest.span, "a send to a computed address outside 0..65535 fails at run time with EINVAL")
     elif isinstance(a, A.Activate):
         if a.rule not in scope.rules:
             c.err(RuleNameError, f"unknown rule {a.rule} in activate", a.span,
@@ -767,6 +782,11 @@ def _check_definitions(entry: _File, scope: _Scope, errors: list[RuleError]) -> 
                 c = _Checker(scope, errors)
                 t = c.expr(item.init, {}, None)
                 c.assignable({"integer": "int", "long": "int"}.get(item.type.kind, item.type.kind), t, item.init.span)
+                bounds = INT_RANGES.get(item.type.kind)
+                if bounds is not None and isinstance(item.init, A.Num) and not bounds[0] <= item.init.value <= bounds[1]:
+                    errors.append(RuleTypeError(f"{item.init.value} does not fit in {item.type.kind} "
+                                                f"({bounds[0]}..{bounds[1]})", item.init.span,
+                                                "use long (32 bits) or double for larger values"))
         elif isinstance(item, A.SensorDef) and item.period is not None:
             _Checker(scope, errors).expr(item.period, {}, None)
         elif isinstance(item, A.LedsDisplay):

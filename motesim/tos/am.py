@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from motesim.events import SendDone
 from motesim.kernel.core import Priority
-from motesim.nesc import EBUSY, ECANCEL, EOFF, ESIZE, FAIL, SUCCESS, Component, Status
+from motesim.nesc import EBUSY, ECANCEL, EINVAL, EOFF, ESIZE, FAIL, SUCCESS, Component, Status
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH, Message
 from motesim.tos.interfaces import AMPacket, AMSend, Packet, PacketAcknowledgements, Receive, SplitControl
 
@@ -120,6 +120,8 @@ class ActiveMessageC(_PacketCommands, Component):
     def enqueue(self, sender: Any, addr: int, msg: Message, length: int, am_type: int) -> Status:
         if length > self.mote.sim.data_length or length < 0:
             return ESIZE
+        if not 0 <= addr <= 0xFFFF:  # am_addr_t is 16 bits; a C caller could not even express this address
+            return EINVAL
         if addr == self.mote.id:
             self._stamp(msg, addr, length, am_type)
             self.mote.schedule(0, self._loopback, sender, msg, priority=_TASK)

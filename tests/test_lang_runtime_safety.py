@@ -1,0 +1,58 @@
+"""Rule programs that pass the checker do not crash at run time: bad unicast addresses fail with EINVAL, failed
+sends are not recorded as sent, integer constants are checked against their width."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from motesim.lang import check_file
+
+PING = "message ping <integer value> as AM type 0x30.\ninteger parent := -1.\nlong far := 70000.\n"
+
+
+@pytest.mark.parametrize("dest", ["parent", "far"])
+def test_unicast_to_an_invalid_address_fails_with_einval(rule_mote, dest: str) -> None:
+    """`send 1 ping to neighbor parent` with parent = -1 (the usual "no parent yet"), or to 70000, is refused by
+    AMSend with EINVAL: the mote runs on, and the send is listed as refused, not as sent."""
+    mote = rule_mote(PING + f"defrule Go : boot => send 1 ping to neighbor {dest}.\n")
+    mote.run(1.0)
+    assert not mote.engine.sent
+    assert [r[4] for r in mote.engine.refused] == ["EINVAL"]
+
+
+@pytest.mark.parametrize("dest", ["65536", "70000"])
+def test_constant_invalid_addresses_are_checker_errors(tmp_path: Path, dest: str) -> None:
+    """A constant destination outside 0..65535 is a type error at its column."""
+    path = tmp_path / "a.rules"
+    path.write_text(PING + f"defrule Go : boot => send 1 ping to neighbor {dest}.\n")
+    errors = check_file(path)
+    assert len(errors) == 1 and "16-bit" in errors[0].message
+
+
+def test_integer_constants_must_fit_16_bits(tmp_path: Path) -> None:
+    """`integer x := 70000.` does not fit the documented 16 bits: listed; `long` takes it."""
+    path = tmp_path / "a.rules"
+    path.write_text("integer x := 70000.\nlong y := 70000.\ninteger z := -32768.\n")
+    errors = check_file(path)
+    assert len(errors) == 1 and "does not fit in integer" in errors[0].message and errors[0].span.line == 1
+
+
+def test_huge_values_are_saturated_on_the_air(rule_mote) -> None:
+    """A double beyond float32 and an integer beyond int16 are sent saturated (inf, 32767), not a struct error."""
+    huge = " * ".join(["big"] * 9)  # 30000^9 = 2e40, beyond float32
+    source = ("message m <integer a> as AM type 0x31.\nmessage d <double b> as AM type 0x32.\n"
+              "integer big := 30000.\n"
+              f"defrule Go : become an event owner => send big * 4 m to vicinity; send {huge} d to vicinity.\n")
+    mote = rule_mote(source)
+    mote.run(0.5).owner().run(1.0)
+    assert [s[1] for s in mote.engine.sent] == ["m", "d"] and not mote.engine.refused
+
+
+def test_a_send_before_the_radio_started_is_not_recorded_as_sent(rule_mote) -> None:
+    """A boot rule's send runs before the radio's startDone: AMSend answers EOFF, and the engine lists it as
+    refused (with EOFF), not as sent."""
+    mote = rule_mote("message m <integer a> as AM type 0x31.\ndefrule Go : boot => send 1 m to vicinity.\n")
+    mote.run(1.0)
+    assert not mote.engine.sent and [r[4] for r in mote.engine.refused] == ["EOFF"]
