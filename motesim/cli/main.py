@@ -13,7 +13,7 @@ import argparse
 import importlib
 import sys
 import traceback
-from typing import Sequence
+from typing import NoReturn, Sequence
 
 from motesim import __version__
 from motesim.cli.errors import UsageError
@@ -30,7 +30,7 @@ COMMAND_MODULES = (
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's own errors: keep exit status 2, one paragraph
+    def error(self, message: str) -> NoReturn:  # argparse's own errors: keep exit status 2, one paragraph
         self.print_usage(sys.stderr)
         raise UsageError(f"{self.prog}: error: {message}")
 

@@ -525,13 +525,13 @@ def _chunks(text: str) -> list[tuple[int, str]]:
         if code:
             finished = code.endswith(".")
         offset += len(line)
-    pieces = []
-    line = 1
+    pieces: list[tuple[int, str]] = []
+    first_line = 1
     for i, start in enumerate(starts):
         end = starts[i + 1] if i + 1 < len(starts) else len(text)
         piece = text[start:end]
-        pieces.append((line, piece))
-        line += piece.count("\n")
+        pieces.append((first_line, piece))
+        first_line += piece.count("\n")
     return pieces
 
 
@@ -539,6 +539,7 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
     names = _terminal_names()
     line = getattr(exc, "line", None) or 1
     column = getattr(exc, "column", None) or 1
+    hint: str | None
     if isinstance(exc, UnexpectedCharacters):
         char = exc.char
         if char in UNICODE_OPERATORS:
@@ -553,7 +554,8 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
     shown = [names[e] for e in expected if e in names] + [e.lower() for e in expected if e not in names
                                                           and not e.startswith("__")]
     is_end = token is None or token.type == "$END"
-    if is_end:
+    hint = None
+    if token is None or is_end:
         text_before = piece.rstrip()  # point just after the last text of the definition
         line = text_before.count("\n") + 1
         column = len(text_before.rsplit("\n", 1)[-1]) + 1
@@ -562,7 +564,6 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
         what = f"unexpected {names.get(token.type, repr(str(token))) if token.type != 'NAME' else repr(str(token))}"
         if token.type != "NAME" and names.get(token.type) is None:
             what = f"unexpected {str(token)!r}"
-    hint = None
     if "DOT" in expected and (is_end or (token is not None and DEFINITION_START.match(str(token)))):
         hint = "'.' missing at the end of the definition"
     elif token is not None and str(token) == "=" and any(names.get(e) == "':='" for e in expected):

@@ -153,6 +153,9 @@ class Component:
     def __repr__(self) -> str:
         return f"<{self.label} on mote {self.mote.id}>"
 
+    if TYPE_CHECKING:  # the ports named in provides/uses are attributes set in __init__ (Port objects)
+        def __getattr__(self, name: str) -> Any: ...
+
 
 Module = Component
 

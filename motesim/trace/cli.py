@@ -133,7 +133,7 @@ def spec_argv(spec: Any, files: Mapping[str, Path]) -> list[str]:
     unknown = sorted(set(options) - set(kinds))
     if unknown:
         raise ValueError(f"the run spec has options {command} does not take: {', '.join(map(str, unknown))[:100]}")
-    argv = [command]
+    argv: list[str] = [str(command)]
     for dest, kind in kinds.items():
         value = options.get(dest)
         flag = FLAGS.get(dest, "--" + dest.replace("_", "-"))
