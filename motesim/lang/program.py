@@ -68,16 +68,18 @@ class MessageType:
         return self.layout.size
 
     def encode(self, values: Sequence[Any]) -> bytes:
-        packed = []
+        """The payload: integers saturate to int16 / int32 (NaN sends 0), doubles beyond float32 become +-inf."""
+        packed: list[int | float] = []
         for f, v in zip(self.fields, values):
             if f.type == "integer":
-                packed.append(max(-0x8000, min(0x7FFF, int(v))))
+                packed.append(_saturate(v, 0x7FFF))
             elif f.type == "long":
-                packed.append(max(-0x80000000, min(0x7FFFFFFF, int(v))))
+                packed.append(_saturate(v, 0x7FFFFFFF))
             elif f.type == "bool":
                 packed.append(1 if v else 0)
             else:
-                packed.append(float(v))
+                x = float(v)
+                packed.append(x if not math.isfinite(x) or abs(x) <= FLOAT32_MAX else math.copysign(math.inf, x))
         return self.layout.pack(*packed)
 
     def out_of_range(self, values: Sequence[Any]) -> str | None:
@@ -97,6 +99,16 @@ class MessageType:
         if not any(f.type == "bool" for f in self.fields):
             return values  # type: ignore[no-any-return]
         return tuple(bool(v) if f.type == "bool" else v for f, v in zip(self.fields, values))
+
+
+FLOAT32_MAX = 3.4028234663852886e38
+INT_RANGES = {"integer": (-0x8000, 0x7FFF), "long": (-0x80000000, 0x7FFFFFFF)}
+
+
+def _saturate(value: Any, high: int) -> int:
+    if isinstance(value, float) and not math.isfinite(value):
+        return 0 if math.isnan(value) else high if value > 0 else -high - 1
+    return max(-high - 1, min(high, int(value)))
 
 
 @dataclass(frozen=True)
@@ -171,10 +183,14 @@ class Program:
                 if isinstance(a, A.Gradient) and isinstance(a.equation, str) and params.get(a.equation) not in (1, 2):
                     errors.append(RuleTypeError(f"parameter {a.equation} must be 1 or 2 (the paper's equations), "
                                                 f"got {params.get(a.equation)!r}", a.span))
+        sensors = {}
+        for name, s in self.sensors.items():
+            try:
+                sensors[name] = SensorSpec(name, sensor_period(s.period, params), s.period)
+            except RuleError as exc:
+                errors.append(exc)
         if errors:
             raise RuleErrors(errors)
-        sensors = {name: SensorSpec(name, None if s.period is None else int(constant(s.period, params)), s.period)
-                   for name, s in self.sensors.items()}
         return Program(self.files, self.states, self.messages, params, sensors, self.leds, self.rules,
                        self.sources)
 
@@ -196,8 +212,15 @@ def convert_parameter(value: Any, current: Any) -> Any:
             if not match:
                 raise RuleTypeError(f"cannot read parameter value {value!r}", None,
                                     "write a number with an optional unit (ms, s, ft), TRUE or FALSE")
-            number = float(match.group(1)) if "." in match.group(1) else int(match.group(1))
+            digits = match.group(1)
+            if len(digits) > 30:
+                raise RuleTypeError(f"parameter value {value[:30]!r}... is out of range ({len(digits)} digits)")
+            number = float(digits) if "." in digits else int(digits)
             value = number * UNIT_SCALE[match.group(2)]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise RuleTypeError(f"parameter value {value!r} is not a finite number")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**63:
+        raise RuleTypeError(f"parameter value {value!r} is out of range (at most 64 bits)")
     if isinstance(current, bool) != isinstance(value, bool):
         raise RuleTypeError(f"parameter value {value!r} is not of the parameter's kind ({type(current).__name__})")
     if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -222,7 +245,10 @@ class _Loader:
         self.errors: list[RuleError] = []
         self.broken: set[str] = set()
 
-    def read(self, path: str, stack: tuple[str, ...] = (), at: A.Import | None = None) -> _File | None:
+    def read(self, path: str, stack: tuple[str, ...] = (), at: A.Import | None = None,
+             confine: Path | None = None) -> _File | None:
+        """Read ``path`` and its imports; ``confine`` is the folder imports must stay in (the root file's)."""
+        confine = confine if confine is not None else Path(path).parent
         if path in stack:
             chain = " -> ".join(Path(p).name for p in stack[stack.index(path):] + (path,))
             self.errors.append(RuleImportError(f"import cycle: {chain}", at.span if at else None,
@@ -245,14 +271,15 @@ class _Loader:
         if tree is not None:
             for item in tree.items:
                 if isinstance(item, A.Import):
-                    target = _resolve(item.path, path)
+                    target, problem = _resolve(item.path, path, confine)
                     if target is None:
-                        self.errors.append(RuleImportError(f"imported file {item.path!r} not found", item.span,
+                        self.errors.append(RuleImportError(problem or f"imported file {item.path!r} not found",
+                                                           item.span, None if problem else
                                                            f"looked next to {_display(path)} and in {rules_dir()}"))
                         entry.imports.append((item, None))
                         continue
                     entry.imports.append((item, target))
-                    self.read(target, stack + (path,), item)
+                    self.read(target, stack + (path,), item, confine)
         return entry
 
 
@@ -263,12 +290,48 @@ def _display(path: str) -> str:
         return path
 
 
-def _resolve(name: str, importer: str) -> str | None:
-    for base in (Path(importer).parent, rules_dir()):
-        candidate = (base / name).resolve()
-        if candidate.is_file():
-            return str(candidate)
+MAX_PATH = 1024
+MAX_NAME = 255
+
+
+def rule_file_name_problem(name: str) -> str | None:
+    """Why ``name`` cannot be the name of a rule file (None when it can): rule files are ``*.rules``, and a name
+    with a NUL character or longer than the system allows is refused before any file is touched."""
+    if "\0" in name:
+        return "the file name contains a NUL character"
+    if len(name) > MAX_PATH or any(len(part) > MAX_NAME for part in name.split("/")):
+        return f"the file name is too long ({len(name)} characters)"
+    if not name.endswith(".rules"):
+        return "not a rule file (rule files are named NAME.rules)"
     return None
+
+
+def _resolve(name: str, importer: str, tree: Path) -> tuple[str | None, str | None]:
+    """The file an import names, looked up next to the importer and then in the shipped rules/, staying inside
+    ``tree`` (the root file's folder) or rules/; or None and why."""
+    problem = rule_file_name_problem(name)
+    if problem is not None:
+        return None, f"cannot import {_short(name)}: {problem}"
+    allowed = [tree.resolve(), rules_dir().resolve()]
+    outside = False
+    for base in (Path(importer).parent, rules_dir()):
+        try:
+            candidate = (base / name).resolve()
+            if not any(candidate.is_relative_to(root) for root in allowed):
+                outside = True
+                continue
+            if candidate.is_file():
+                return str(candidate), None
+        except (OSError, ValueError):
+            continue
+    if outside:
+        return None, (f"cannot import {_short(name)}: imports stay inside the folder of the file given "
+                      f"({_display(str(tree))}) and the shipped rules/ folder")
+    return None, None
+
+
+def _short(name: str) -> str:
+    return repr(name if len(name) <= 80 else name[:77] + "...")
 
 
 # ---- scopes ----------------------------------------------------------------------------------------------
@@ -630,6 +693,9 @@ def _check_action(c: _Checker, a: A.Action, locals_: dict[str, str], receive: A.
         if not isinstance(a.dest, str):
             if c.expr(a.dest, locals_, receive) not in ("int", "any"):
                 c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
+            elif isinstance(a.dest, A.Num) and not 0 <= a.dest.value <= 0xFFFF:
+                c.err(RuleTypeError, f"mote {a.dest.value} is not an address: mote ids are 16-bit (0..65535)",
+                      a.dest.span, "a send to a computed address outside 0..65535 fails at run time with EINVAL")
     elif isinstance(a, A.Activate):
         if a.rule not in scope.rules:
             c.err(RuleNameError, f"unknown rule {a.rule} in activate", a.span,
@@ -757,6 +823,11 @@ def _check_definitions(entry: _File, scope: _Scope, errors: list[RuleError]) -> 
                 c = _Checker(scope, errors)
                 t = c.expr(item.init, {}, None)
                 c.assignable({"integer": "int", "long": "int"}.get(item.type.kind, item.type.kind), t, item.init.span)
+                bounds = INT_RANGES.get(item.type.kind)
+                if bounds is not None and isinstance(item.init, A.Num) and not bounds[0] <= item.init.value <= bounds[1]:
+                    errors.append(RuleTypeError(f"{item.init.value} does not fit in {item.type.kind} "
+                                                f"({bounds[0]}..{bounds[1]})", item.init.span,
+                                                "use long (32 bits) or double for larger values"))
         elif isinstance(item, A.SensorDef) and item.period is not None:
             _Checker(scope, errors).expr(item.period, {}, None)
         elif isinstance(item, A.LedsDisplay):
@@ -808,13 +879,38 @@ def constant(e: A.Expr, params: Mapping[str, Any]) -> Any:
     raise RuleTypeError("this must be a constant (numbers and parameters only)", e.span)
 
 
+MAX_PERIOD = 2**32 - 1  # TinyOS timers count 32-bit binary milliseconds
+
+
+def sensor_period(expr: A.Expr | None, params: Mapping[str, Any]) -> int | None:
+    """A sensor's period in binary milliseconds (None: read once), checked: a constant from 1 ms to 2^32 - 1 ms."""
+    if expr is None:
+        return None
+    value = constant(expr, params)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RuleTypeError(f"the sensor period must be a finite time, got {value!r}", expr.span)
+    period = int(value)
+    if not 1 <= period <= MAX_PERIOD:
+        raise RuleTypeError(f"the sensor period must be from 1 ms to {MAX_PERIOD} ms (32-bit timer), got {value!r}",
+                            expr.span)
+    return period
+
+
 # ---- the program -----------------------------------------------------------------------------------------
 def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple[Program | None, list[RuleError],
                                                                                  dict[str, str]]:
     loader = _Loader()
     roots: list[str] = []
     for p in paths:
+        problem = rule_file_name_problem(str(p))
+        if problem is not None:
+            loader.errors.append(RuleImportError(f"cannot read {_short(str(p))}: {problem}"))
+            continue
         resolved = str(Path(p).resolve())
+        if not resolved.endswith(".rules"):  # a link named x.rules to some other file
+            loader.errors.append(RuleImportError(f"cannot read {_short(str(p))}: it links to {_short(resolved)}, "
+                                                 "which is not a rule file (rule files are named NAME.rules)"))
+            continue
         roots.append(resolved)
         loader.read(resolved)
     builder = _Builder(loader)
@@ -903,8 +999,12 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
                      for name, (d, _) in messages.items()}
     sensor_specs = {}
     for name, (d, _) in sensors.items():
-        period = None if d.period is None else int(constant(d.period, param_values))
-        sensor_specs[name] = SensorSpec(name, period, d.period)
+        try:
+            sensor_specs[name] = SensorSpec(name, sensor_period(d.period, param_values), d.period)
+        except RuleError as exc:
+            errors.append(exc)
+    if errors:
+        return None, errors, sources
     program = Program([_display(r) for r in roots], states, message_types, param_values, sensor_specs,
                       leds[0][0].variable if leds else None, rules, sources)
     return program, errors, sources

@@ -145,6 +145,11 @@ def _build(scenario: Scenario, seed: int | None) -> Built:
     for node_id, x, y in topology:
         sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache))
     r = scenario.section("robot")
+    if world.is_impassable(r["x"], r["y"]):
+        raise ScenarioError(f"robot.x, robot.y = ({r['x']:g}, {r['y']:g}) is in impassable space (inside a fire "
+                            "or a solid obstacle): the robot must start where it may stand")
+    if not static_ids:
+        raise ScenarioError("the topology has no static sensor left (all excluded?)")
     robot_id = r["id"] if r["id"] >= 0 else max(static_ids) + 1
     if robot_id in sim.motes:
         raise ScenarioError(f"robot.id {robot_id} is already a static sensor's id")

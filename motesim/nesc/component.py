@@ -19,12 +19,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
+from motesim.errors import EX_SOFTWARE, MotesimError
+
 if TYPE_CHECKING:
     from motesim.mote import Mote
 
 
-class WiringError(Exception):
+class WiringError(MotesimError):
     """A configuration is wired wrongly: unwired or doubly wired used interface, type mismatch, unknown port."""
+
+    exit_status = EX_SOFTWARE  # a programming error: in a motesim command, motesim's own
 
 
 class Interface:
@@ -148,6 +152,9 @@ class Component:
 
     def __repr__(self) -> str:
         return f"<{self.label} on mote {self.mote.id}>"
+
+    if TYPE_CHECKING:  # the ports named in provides/uses are attributes set in __init__ (Port objects)
+        def __getattr__(self, name: str) -> Any: ...
 
 
 Module = Component
