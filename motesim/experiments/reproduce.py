@@ -322,14 +322,17 @@ def reproduce(out: Path, seeds: int = 20, jobs: int | None = None, scheduler: st
     for e in chosen:
         data = by_experiment.get(e.name, {})
         report.claims.extend(e.judge(data))
-        report.tables[e.name] = [(label, {m: C.mean_interval([_num(v) for v in _col(data, label, m).values()
-                                                              if _num(v) is not None]) for m in e.metrics})
-                                 for label in e.conditions]
+        report.tables[e.name] = [(label, {m: C.mean_interval(_numbers(_col(data, label, m).values()))
+                                          for m in e.metrics}) for label in e.conditions]
         if figures:
             report.figures[e.name] = _figures(e, data, out)
     write_markdown(report, chosen, out / "report.md")
     write_html(report, chosen, out / "report.html")
     return report
+
+
+def _numbers(values: Any) -> list[float]:
+    return [v for v in map(_num, values) if v is not None]
 
 
 def _num(value: Any) -> float | None:

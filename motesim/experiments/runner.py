@@ -13,19 +13,17 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from motesim.kernel.clock import ticks_to_seconds
 
-
-class SpecLike(Protocol):
-    scenario: str
-    overrides: tuple[str, ...]
-    seed: int
-    kind: str
+if TYPE_CHECKING:
+    from motesim.experiments.spec import RunSpec
 
 
-def run_spec(spec: SpecLike) -> dict[str, Any]:
+def run_spec(spec: "RunSpec") -> dict[str, Any]:
     """Run one spec; its row (see the module docstring). Bad scenarios raise :class:`ScenarioError`."""
     if spec.kind == "mission":
         return mission_row(spec)
@@ -40,7 +38,7 @@ def _scalar(value: Any) -> Any:
     return value
 
 
-def mission_row(spec: SpecLike) -> dict[str, Any]:
+def mission_row(spec: "RunSpec") -> dict[str, Any]:
     from motesim.mission import Mission
     from motesim.scenarios import load
 
@@ -52,7 +50,7 @@ def mission_row(spec: SpecLike) -> dict[str, Any]:
     return row
 
 
-def flood_row(spec: SpecLike) -> dict[str, Any]:
+def flood_row(spec: "RunSpec") -> dict[str, Any]:
     from motesim.flood import backward_links, hopcount_report, run_flood
     from motesim.mission.build import build_field
     from motesim.scenarios import load
@@ -68,9 +66,9 @@ def flood_row(spec: SpecLike) -> dict[str, Any]:
     sim.bus.subscribe("mote.state", changed)
     start = scenario["run.flood_start"]
     result = run_flood(sim, owner, start=start, limit=scenario["run.max_time"])
-    on = [m for m in sim if m.on]
+    on = [m for m in sim.motes.values() if m.on]
     report = hopcount_report(sim, owner)
-    degree = sim.channel.degree(0.5)
+    degree = np.asarray(getattr(sim.channel, "degree")(0.5))
     powered = [m.index for m in on]
     converge = None if last_change[0] is None else max(0.0, ticks_to_seconds(last_change[0]) - start)
     stats = sim.stats()

@@ -160,8 +160,9 @@ def etx_path(built: Built, obs: MissionObserver, min_prr: float = 0.1) -> list[t
     n = len(sim.motes)
     fwd = np.zeros((n, n))
     fwd[src, dst] = prr
-    powered = np.array([m.on or not sim._started for m in sim], dtype=bool)
-    static = np.zeros(n, dtype=bool)
+    motes = sorted(sim.motes.values(), key=lambda m: m.index)
+    powered = np.array([m.on or not sim._started for m in motes], dtype=np.bool_)
+    static = np.zeros(n, dtype=np.bool_)
     for node_id in built.static_ids:
         static[sim.motes[node_id].index] = True
     ok = (fwd >= min_prr) & (fwd.T >= min_prr) & (powered & static)[:, None] & (powered & static)[None, :]
@@ -172,7 +173,7 @@ def etx_path(built: Built, obs: MissionObserver, min_prr: float = 0.1) -> list[t
     dist, pred = dijkstra(graph, indices=start, return_predecessors=True)
     if not math.isfinite(dist[goal]):
         return None
-    ids = [m.id for m in sim]
+    ids = [m.id for m in motes]
     chain = [goal]
     while chain[-1] != start:
         chain.append(int(pred[chain[-1]]))
@@ -253,7 +254,8 @@ def measure(built: Built, obs: MissionObserver) -> Metrics:
     out = sum(1 for s in steps if not s.covered) + (0 if not steps or obs.covered() else 1)
     final = math.hypot(robot.x - ox, robot.y - oy)
     mission_start = ticks_to_seconds(obs.start_time) if obs.start_time is not None else None
-    tta = ticks_to_seconds(obs.end_time - obs.start_time) if obs.arrived and obs.start_time is not None else None
+    tta = ticks_to_seconds(obs.end_time - obs.start_time) \
+        if obs.arrived and obs.start_time is not None and obs.end_time is not None else None
     from motesim.mission.firmware import robot_firmware_name
 
     return Metrics(

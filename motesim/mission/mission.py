@@ -36,8 +36,12 @@ class Mission:
             self.robot.on_step(self._maybe_stray)
         if scenario["robot.guide_range"] > 0:
             limit = scenario["robot.guide_range"]
-            self.sim.bus.subscribe("mote.boot", lambda rec: rec.mote == self.robot.id and
-                                   self._install_guide_range(limit))
+
+            def on_boot(rec: Any) -> None:
+                if rec.mote == self.robot.id:
+                    self._install_guide_range(limit)
+
+            self.sim.bus.subscribe("mote.boot", on_boot)
 
     def _install_guide_range(self, limit: float) -> None:
         """The ``robot.guide_range`` ablation: the robot hears only sensors within ``limit`` feet (an oracle)."""
