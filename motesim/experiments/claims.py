@@ -89,7 +89,17 @@ def paired_less(a: dict[int, float | None], b: dict[int, float | None], what: st
         return Verdict(REPRODUCED, rule, figure)
     if d.low > 0:
         return Verdict(REFUTED, rule, figure + " -- the opposite holds")
-    return Verdict(INCONCLUSIVE, rule, figure + " -- the interval contains 0")
+    return Verdict(INCONCLUSIVE, rule, figure + " -- the interval contains 0" + seeds_needed(d))
+
+
+def seeds_needed(d: Interval) -> str:
+    """How many seeds would narrow the interval to exclude 0 if the observed mean and spread held: the interval's
+    half-width shrinks as 1/sqrt(n)."""
+    if d.mean is None or d.low is None or d.high is None or d.mean == 0:
+        return ""
+    half = (d.high - d.low) / 2
+    needed = math.ceil(d.n * (half / abs(d.mean)) ** 2) + 1
+    return f"; about {needed} seeds would decide it if this mean difference is real"
 
 
 def equivalent(a: dict[int, float | None], b: dict[int, float | None], margin: float, what: str) -> Verdict:

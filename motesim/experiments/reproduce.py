@@ -327,6 +327,7 @@ def reproduce(out: Path, seeds: int = 20, jobs: int | None = None, scheduler: st
         if figures:
             report.figures[e.name] = _figures(e, data, out)
     write_markdown(report, chosen, out / "report.md")
+    (out / "claims.md").write_text("\n".join(condensed_table(report.claims)) + "\n")
     write_html(report, chosen, out / "report.html")
     return report
 
@@ -414,6 +415,24 @@ def claims_table(claims: Sequence[Claim]) -> list[str]:
     for c in claims:
         lines.append(f"| {c.experiment} | {c.paper} | {c.verdict.figure} | **{c.verdict.verdict}** | "
                      f"{c.verdict.rule} |")
+    return lines
+
+
+def condensed_table(claims: Sequence[Claim]) -> list[str]:
+    """The claims table folded by claim: one row per statement, the verdict of each condition (the claim's last
+    parenthesis: grid and k) side by side. ``motesim reproduce`` writes it as ``claims.md``; the README shows it."""
+    import re
+
+    families: dict[tuple[str, str], list[tuple[str, Claim]]] = {}
+    for c in claims:
+        match = re.fullmatch(r"(.*?)\s*\(([^()]*(?:\([^()]*\)[^()]*)*)\)", c.paper)
+        head, condition = (match.group(1), match.group(2)) if match and c.paper.endswith(")") else (c.paper, "")
+        families.setdefault((c.experiment, head), []).append((condition, c))
+    short = {C.REPRODUCED: "reproduced", C.REFUTED: "**refuted**", C.INCONCLUSIVE: "inconclusive"}
+    lines = ["| experiment | claim | verdicts (condition: verdict) |", "|---|---|---|"]
+    for (experiment, head), items in families.items():
+        cells = "; ".join(f"{cond + ': ' if cond else ''}{short[c.verdict.verdict]}" for cond, c in items)
+        lines.append(f"| {experiment} | {head} | {cells} |")
     return lines
 
 
