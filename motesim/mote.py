@@ -19,7 +19,6 @@ from motesim.kernel.clock import format_time
 from motesim.kernel.core import Event, Priority, SimulationError
 from motesim.nesc import FAIL, SUCCESS, Status
 from motesim.nesc.component import Component, Configuration, Wiring
-from motesim.radio.radio import Radio
 
 if TYPE_CHECKING:
     from motesim.simulation import Simulation
@@ -55,7 +54,7 @@ class Mote:
         self.state: dict[str, Any] = {}
         self.parents: dict[str, int | None] = {}
         self.tags: dict[str, Any] = {}
-        self.radio = Radio(self, index, sim.medium, sim.profile)
+        self.radio = sim.medium.make_radio(self, index)
         bus = sim.kernel.bus
         self._dbg_topic = bus.topic("mote.dbg", DebugLine)
         self._leds_topic = bus.topic("mote.leds", LedsChanged)

@@ -32,7 +32,8 @@ class Simulation:
 
     def __init__(self, seed: int = 0, channel: ChannelModel | None = None, profile: str | RadioProfile = "mica",
                  *, data_length: int = TOSH_DATA_LENGTH, timer_hz: int = 1024, am_group: int = DEFAULT_AM_GROUP,
-                 boot_spread: float = 0.0) -> None:
+                 boot_spread: float = 0.0, medium: Callable[[Kernel, ChannelModel, RadioProfile], Any] | None = None
+                 ) -> None:
         if timer_hz <= 0 or TICKS_PER_SECOND % timer_hz:
             raise ValueError(f"timer_hz must divide {TICKS_PER_SECOND}, got {timer_hz}")
         if not 0 < data_length <= 114:
@@ -41,7 +42,8 @@ class Simulation:
         self.bus = self.kernel.bus
         self.profile = profile_named(profile) if isinstance(profile, str) else profile
         self.channel: ChannelModel = channel if channel is not None else EmpiricalChannel()
-        self.medium = Medium(self.kernel, self.channel, self.profile)
+        # the radio seam (docs/radio.md): a medium makes each mote's radio; default TOSSIM 1.x's bit-error air
+        self.medium = (medium or Medium)(self.kernel, self.channel, self.profile)
         self.data_length = data_length
         self.timer_tick = TICKS_PER_SECOND // timer_hz
         self.am_group = am_group

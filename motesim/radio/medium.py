@@ -25,6 +25,7 @@ from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.profiles import RadioProfile
 
 if TYPE_CHECKING:
+    from motesim.mote import Mote
     from motesim.radio.radio import Radio
 
 
@@ -284,6 +285,12 @@ class Medium:
         self._rx_topic.publish_many(Columns(PacketReception, n, same, each))
 
     # -- bookkeeping ---------------------------------------------------------------------------------------
+    def make_radio(self, mote: "Mote", index: int) -> "Radio":
+        """The radio of a new mote (the medium contract, docs/radio.md): mica or CC2420 CSMA over this air."""
+        from motesim.radio.radio import Radio
+
+        return Radio(mote, index, self, self.profile)
+
     def set_radio_on(self, index: int, on: bool) -> None:
         self.radio_on[index] = on
 
