@@ -1,0 +1,75 @@
+"""The TOSSIM 2 driver of issue 11's measurement: RadioCountToLeds on 15-15-medium-mica2-grid.txt, meyer-heavy.
+
+Written as a TOSSIM 2 user writes it; only the import line differs from the script run against the real TOSSIM 2.
+Usage: python benchmarks/tossim2_driver.py SEED READINGS SECONDS [MOTES]  (prints sends, receptions, events)
+"""
+
+import io
+import os
+import random
+import sys
+import time
+
+from tossim_compat.TOSSIM import *  # the real script: from TOSSIM import *
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DATA = os.path.join(HERE, "..", "..", "shared", "data")
+
+
+class Counter(io.TextIOBase):
+    """A dbg stream that counts lines by content."""
+
+    def __init__(self):
+        self.sent = 0
+        self.received = 0
+        self.lines = 0
+
+    def write(self, s):
+        self.lines += 1
+        if s.endswith("packet sent.\n"):
+            self.sent += 1
+        elif "Received packet" in s:
+            self.received += 1
+        return len(s)
+
+
+def main(seed, readings, seconds, motes=225, topo="15-15-medium-mica2-grid.txt"):
+    t0 = time.process_time()
+    t = Tossim([], app="RadioCountToLeds")
+    t.randomSeed(seed)
+    r = t.radio()
+    out = Counter()
+    t.addChannel("RadioCountToLedsC", out)
+    rng = random.Random(seed)
+    for line in open(os.path.join(DATA, "tossim-topologies", topo)):
+        s = line.split()
+        if s and s[0] == "gain" and int(s[1]) < motes and int(s[2]) < motes:
+            r.add(int(s[1]), int(s[2]), float(s[3]))
+    noise = []
+    for line in open(os.path.join(DATA, "tossim-noise", "meyer-heavy.txt")):
+        v = line.strip()
+        if v:
+            noise.append(int(v))
+        if len(noise) >= readings:
+            break
+    t_noise = time.process_time()
+    for i in range(motes):
+        m = t.getNode(i)
+        for v in noise:
+            m.addNoiseTraceReading(v)
+        m.createNoiseModel()
+        m.bootAtTime(int(rng.random() * t.ticksPerSecond()))
+    t_built = time.process_time()
+    end = seconds * t.ticksPerSecond()
+    events = 0
+    while t.time() < end and t.runNextEvent():
+        events += 1
+    t1 = time.process_time()
+    return {"sent": out.sent, "received": out.received, "per_send": out.received / max(1, out.sent),
+            "events": events, "cpu": t1 - t0, "cpu_noise_build": t_built - t_noise,
+            "stats": t.simulation.stats()}
+
+
+if __name__ == "__main__":
+    args = [int(a) for a in sys.argv[1:]]
+    print(main(*args))

@@ -1,0 +1,185 @@
+"""tinyos-main's applications ported as configurations: Blink, RadioCountToLeds and the tutorial's BlinkToRadio.
+
+Same timers (TMilli is binary: ``startPeriodic(250)`` is 250/1024 s), the same AM types and nx (big-endian)
+payloads, and the same ``dbg`` strings on the same channels as the nesC sources at tinyos-main c4fcab7
+(``apps/Blink/BlinkC.nc``, ``apps/RadioCountToLeds/RadioCountToLedsC.nc``,
+``apps/tutorials/BlinkToRadio/BlinkToRadioC.nc``). Component state a TOSSIM script reads with
+``getVariable("RadioCountToLedsC.counter")`` is the component's attribute of that name.
+"""
+
+from __future__ import annotations
+
+import struct
+
+from motesim.kernel.clock import format_time
+from motesim.nesc import SUCCESS, Component, Configuration, Status, Wiring
+from motesim.radio.message import AM_BROADCAST_ADDR, Message
+from motesim.tos import (AMReceiverC, AMSend, AMSenderC, ActiveMessageC, Boot, Leds, LedsC, MainC, Receive,
+                         SplitControl, Timer, TimerMilliC)
+
+AM_RADIO_COUNT_MSG = 6
+AM_BLINKTORADIO = 6
+TIMER_PERIOD_MILLI = 250
+_U16 = struct.Struct(">H")        # nx_uint16_t
+_BLINK_TO_RADIO = struct.Struct(">HH")  # nodeid, counter
+
+
+def _set_leds(leds: Leds, value: int) -> None:
+    (leds.led0On if value & 1 else leds.led0Off)()
+    (leds.led1On if value & 2 else leds.led1Off)()
+    (leds.led2On if value & 4 else leds.led2Off)()
+
+
+class BlinkC(Component):
+    """apps/Blink: timers at 250, 500 and 1000 binary ms toggle LEDs 0, 1 and 2."""
+
+    uses = {"Boot": Boot, "Timer0": Timer, "Timer1": Timer, "Timer2": Timer, "Leds": Leds}
+
+    def Boot_booted(self) -> None:
+        self.Timer0.startPeriodic(250)
+        self.Timer1.startPeriodic(500)
+        self.Timer2.startPeriodic(1000)
+
+    def Timer0_fired(self) -> None:
+        self.mote.dbg("BlinkC", f"Timer 0 fired @ {format_time(self.mote.kernel.now)}.\n")
+        self.Leds.led0Toggle()
+
+    def Timer1_fired(self) -> None:
+        self.mote.dbg("BlinkC", f"Timer 1 fired @ {format_time(self.mote.kernel.now)} \n")
+        self.Leds.led1Toggle()
+
+    def Timer2_fired(self) -> None:
+        self.mote.dbg("BlinkC", f"Timer 2 fired @ {format_time(self.mote.kernel.now)}.\n")
+        self.Leds.led2Toggle()
+
+
+class BlinkAppC(Configuration):
+    def wire(self, w: Wiring) -> None:
+        app = w.new(BlinkC)
+        w.connect(app.Boot, w.singleton(MainC).Boot)
+        for name in ("Timer0", "Timer1", "Timer2"):
+            w.connect(app.port(name), w.new(TimerMilliC).Timer)
+        w.connect(app.Leds, w.singleton(LedsC).Leds)
+
+
+class RadioCountToLedsC(Component):
+    """apps/RadioCountToLeds: every 250 binary ms count up and broadcast the counter; show received counters."""
+
+    uses = {"Boot": Boot, "AMControl": SplitControl, "AMSend": AMSend, "Receive": Receive,
+            "MilliTimer": Timer, "Leds": Leds}
+
+    def __init__(self, mote, label: str | None = None) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(mote, label)
+        self.packet = Message(mote.sim.data_length)
+        self.locked = False
+        self.counter = 0
+
+    def Boot_booted(self) -> None:
+        self.AMControl.start()
+
+    def AMControl_startDone(self, err: Status) -> None:
+        if err == SUCCESS:
+            self.MilliTimer.startPeriodic(250)
+        else:
+            self.AMControl.start()
+
+    def AMControl_stopDone(self, err: Status) -> None:
+        pass
+
+    def MilliTimer_fired(self) -> None:
+        self.counter = (self.counter + 1) & 0xFFFF
+        self.mote.dbg("RadioCountToLedsC", f"RadioCountToLedsC: timer fired, counter is {self.counter}.\n")
+        if self.locked:
+            return
+        payload = self.AMSend.getPayload(self.packet, 2)
+        if payload is None:
+            return
+        _U16.pack_into(payload, 0, self.counter)
+        if self.AMSend.send(AM_BROADCAST_ADDR, self.packet, 2) == SUCCESS:
+            self.mote.dbg("RadioCountToLedsC", "RadioCountToLedsC: packet sent.\n")
+            self.locked = True
+
+    def Receive_receive(self, msg: Message, payload: memoryview, length: int) -> Message:
+        self.mote.dbg("RadioCountToLedsC", f"Received packet of length {length}.\n")
+        if length != 2:
+            return msg
+        _set_leds(self.Leds, _U16.unpack_from(payload)[0])
+        return msg
+
+    def AMSend_sendDone(self, msg: Message, error: Status) -> None:
+        if msg is self.packet:
+            self.locked = False
+
+
+class RadioCountToLedsAppC(Configuration):
+    def wire(self, w: Wiring) -> None:
+        app = w.new(RadioCountToLedsC)
+        w.connect(app.Boot, w.singleton(MainC).Boot)
+        w.connect(app.AMControl, w.singleton(ActiveMessageC).SplitControl)
+        w.connect(app.AMSend, w.new(AMSenderC, AM_RADIO_COUNT_MSG).AMSend)
+        w.connect(app.Receive, w.new(AMReceiverC, AM_RADIO_COUNT_MSG).Receive)
+        w.connect(app.MilliTimer, w.new(TimerMilliC).Timer)
+        w.connect(app.Leds, w.singleton(LedsC).Leds)
+
+
+class BlinkToRadioC(Component):
+    """apps/tutorials/BlinkToRadio: broadcast (node id, counter) every 250 binary ms; show received counters."""
+
+    uses = {"Boot": Boot, "AMControl": SplitControl, "AMSend": AMSend, "Receive": Receive, "Timer0": Timer,
+            "Leds": Leds}
+
+    def __init__(self, mote, label: str | None = None) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(mote, label)
+        self.pkt = Message(mote.sim.data_length)
+        self.busy = False
+        self.counter = 0
+
+    def Boot_booted(self) -> None:
+        self.AMControl.start()
+
+    def AMControl_startDone(self, err: Status) -> None:
+        if err == SUCCESS:
+            self.Timer0.startPeriodic(TIMER_PERIOD_MILLI)
+        else:
+            self.AMControl.start()
+
+    def AMControl_stopDone(self, err: Status) -> None:
+        pass
+
+    def Timer0_fired(self) -> None:
+        self.counter = (self.counter + 1) & 0xFFFF
+        if self.busy:
+            return
+        payload = self.AMSend.getPayload(self.pkt, _BLINK_TO_RADIO.size)
+        if payload is None:
+            return
+        _BLINK_TO_RADIO.pack_into(payload, 0, self.mote.id & 0xFFFF, self.counter)
+        if self.AMSend.send(AM_BROADCAST_ADDR, self.pkt, _BLINK_TO_RADIO.size) == SUCCESS:
+            self.busy = True
+
+    def AMSend_sendDone(self, msg: Message, err: Status) -> None:
+        if msg is self.pkt:
+            self.busy = False
+
+    def Receive_receive(self, msg: Message, payload: memoryview, length: int) -> Message:
+        if length == _BLINK_TO_RADIO.size:
+            _set_leds(self.Leds, _BLINK_TO_RADIO.unpack_from(payload)[1])
+        return msg
+
+
+class BlinkToRadioAppC(Configuration):
+    def wire(self, w: Wiring) -> None:
+        app = w.new(BlinkToRadioC)
+        w.connect(app.Boot, w.singleton(MainC).Boot)
+        w.connect(app.AMControl, w.singleton(ActiveMessageC).SplitControl)
+        w.connect(app.AMSend, w.new(AMSenderC, AM_BLINKTORADIO).AMSend)
+        w.connect(app.Receive, w.new(AMReceiverC, AM_BLINKTORADIO).Receive)
+        w.connect(app.Timer0, w.new(TimerMilliC).Timer)
+        w.connect(app.Leds, w.singleton(LedsC).Leds)
+
+
+APPS: dict[str, type[Configuration]] = {
+    "Blink": BlinkAppC,
+    "RadioCountToLeds": RadioCountToLedsAppC,
+    "BlinkToRadio": BlinkToRadioAppC,
+}

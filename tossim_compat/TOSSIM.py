@@ -1,0 +1,509 @@
+"""TOSSIM 2's Python module (tinyos-main ``tos/lib/tossim/tossim.i``) over motesim's gain radio and CPM noise.
+
+A TOSSIM 2 driver script runs with only its import line changed::
+
+    from tossim_compat.TOSSIM import *      # instead of: from TOSSIM import *
+    t = Tossim([])
+    r = t.radio()
+    ...
+
+The application is the one TOSSIM users expect: ``Tossim(..., app=NAME)`` if given, else the environment variable
+``MOTESIM_APP`` (``MOTESIM_APP=RadioCountToLeds``), else the name of the directory the driver runs in (as
+``make micaz sim`` builds the directory's app). Known apps: :data:`firmware.tinyos_main.APPS`.
+
+Differences from the real TOSSIM 2, on purpose: the random seed defaults to ``MOTESIM_SEED`` or 0 (TOSSIM seeds
+from the clock), so one seed fixes a run; there is no ``TOSSIM_MAX_NODES`` cap; motes must all exist (by
+``getNode``, ``radio().add`` or ``bootAtTime``) before the first event runs, and noise models be created by then.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import time as _time
+from typing import IO, Any
+
+import numpy as np
+
+from motesim.kernel.clock import TICKS_PER_SECOND, format_time
+from motesim.kernel.core import Priority
+from motesim.radio.message import AM_BROADCAST_ADDR, FCF_DEFAULT, TINYOS_NETWORK, TOSH_DATA_LENGTH
+from motesim.radio.tossim2.gain import CsmaParams, GainLinks, GainMedium
+from motesim.radio.tossim2.noise import NoiseModel, model_for
+from motesim.simulation import Simulation
+
+__all__ = ["MAC", "Mote", "Packet", "Radio", "Throttle", "Tossim", "Variable"]
+
+_NO_SUCH_VARIABLE = "<no such variable>"
+
+
+class TossimError(RuntimeError):
+    """A use of the TOSSIM API that motesim cannot honour (named in the message)."""
+
+
+def _choose_app(app: str | None) -> tuple[str, Any]:
+    from firmware.tinyos_main import APPS
+
+    name = app or os.environ.get("MOTESIM_APP") or os.path.basename(os.getcwd())
+    if name not in APPS:
+        known = ", ".join(sorted(APPS))
+        how = "app=" if app else ("MOTESIM_APP" if os.environ.get("MOTESIM_APP") else "the current directory")
+        raise TossimError(f"No application {name!r} (from {how}); known applications: {known}. "
+                          f"Run the driver in a directory named after one, or set MOTESIM_APP=RadioCountToLeds")
+    return name, APPS[name]
+
+
+class Variable:
+    """A component variable of one mote (``Mote.getVariable("RadioCountToLedsC.counter")``)."""
+
+    def __init__(self, tossim: "Tossim", node: int, name: str) -> None:
+        self._tossim = tossim
+        self._node = node
+        self.name = name
+
+    def getData(self) -> Any:
+        """The variable's current value (int for integers and booleans, bytes for buffers), or TOSSIM's
+        ``"<no such variable>"``."""
+        component, _, attr = self.name.partition(".")
+        sim = self._tossim._sim
+        mote = sim.motes.get(self._node) if sim is not None else None
+        wiring = mote.wiring if mote is not None else None
+        if wiring is None:
+            return _NO_SUCH_VARIABLE if not self._tossim._declares(component, attr) else 0
+        for c in wiring.components:
+            if type(c).__name__ == component and hasattr(c, attr) and not attr.startswith("_"):
+                value = getattr(c, attr)
+                if isinstance(value, bool):
+                    return int(value)
+                if hasattr(value, "buffer"):
+                    return bytes(value.buffer)
+                return value
+        return _NO_SUCH_VARIABLE
+
+
+class Mote:
+    """One node (``Tossim.getNode(id)``)."""
+
+    def __init__(self, tossim: "Tossim", node: int) -> None:
+        self._t = tossim
+        self._id = node
+        self._euid = node
+        self._boot: int | None = None
+        self._readings: list[int] = []
+        self._model: NoiseModel | None = None
+        self._variables: dict[str, Variable] = {}
+
+    def id(self) -> int:
+        return self._id
+
+    def euid(self) -> int:
+        return self._euid
+
+    def setEuid(self, euid: int) -> None:
+        self._euid = int(euid)
+
+    def setID(self, node: int) -> None:
+        raise TossimError(f"setID({node}): motesim fixes a node's id when getNode creates it")
+
+    def bootTime(self) -> int:
+        return self._boot if self._boot is not None else 0
+
+    def bootAtTime(self, when: int) -> None:
+        """Boot the mote at tick ``when`` (10^10 per second)."""
+        ticks = int(when)
+        if ticks < 0:
+            raise ValueError(f"bootAtTime({when!r}): negative time")
+        self._boot = ticks
+        if self._t._sim is not None:
+            self._t._schedule_boot(self._id, ticks)
+
+    def _mote(self) -> Any:
+        sim = self._t._sim
+        return sim.motes.get(self._id) if sim is not None else None
+
+    def isOn(self) -> bool:
+        m = self._mote()
+        return bool(m is not None and m.on)
+
+    def turnOff(self) -> None:
+        m = self._mote()
+        if m is not None:
+            m.turn_off()
+
+    def turnOn(self) -> None:
+        """Power the mote on now: it boots afresh."""
+        m = self._mote()
+        if m is None:
+            self._boot = self._t.time()
+            if self._t._sim is not None:
+                raise TossimError(f"turnOn: node {self._id} was not known when the simulation started")
+            return
+        m.power_on()
+
+    def addNoiseTraceReading(self, val: int) -> None:
+        """Append one noise reading (integer dBm) to this mote's trace."""
+        self._readings.append(val)
+
+    def createNoiseModel(self) -> None:
+        """Build this mote's CPM model from its readings (shared with every mote that has the same readings)."""
+        if self._t._sim is not None:
+            raise TossimError(f"createNoiseModel on node {self._id} after the simulation started: motesim builds "
+                              "every mote's noise before the first event; create all models before runNextEvent")
+        try:
+            self._model = model_for(np.array(self._readings, dtype=np.int64))
+        except (ValueError, OverflowError) as err:
+            raise ValueError(f"node {self._id}: {err}") from None
+        self._readings = []
+
+    def generateNoise(self, when: int) -> int:
+        """The noise (dBm) at millisecond ``when`` on this mote's chain (``sim_noise_generate``); starts the
+        simulation if it has not started."""
+        self._t._start()
+        medium = self._t._medium
+        assert medium is not None and medium.bank is not None
+        return medium.bank.noise_one(medium.index_of[self._id], int(when))
+
+    def getVariable(self, name: str) -> Variable:
+        var = self._variables.get(name)
+        if var is None:
+            var = self._variables[name] = Variable(self._t, self._id, name)
+        return var
+
+
+class Radio:
+    """The gain table (``Tossim.radio()``)."""
+
+    def __init__(self, tossim: "Tossim") -> None:
+        self._t = tossim
+        self._sensitivity = 4.0
+
+    def add(self, src: int, dest: int, value: float) -> None:
+        self._t._links.add(int(src), int(dest), value)
+        self._t._node(int(src))
+        self._t._node(int(dest))
+
+    def gain(self, src: int, dest: int) -> float:
+        return self._t._links.gain(src, dest)
+
+    def connected(self, src: int, dest: int) -> bool:
+        return self._t._links.connected(src, dest)
+
+    def remove(self, src: int, dest: int) -> None:
+        self._t._links.remove(src, dest)
+
+    def setNoise(self, node: int, mean: float, range: float) -> None:  # noqa: A002 - TOSSIM's name
+        """The gain model's noise floor; kept but unused with CPM noise, as in TOSSIM's CpmModelC."""
+        self._t._noise_floor[int(node)] = (float(mean), float(range))
+
+    def setSensitivity(self, sensitivity: float) -> None:
+        """Kept but unused: CpmModelC has no sensitivity cut-off."""
+        self._sensitivity = float(sensitivity)
+
+    def sensitivity(self) -> float:
+        return self._sensitivity
+
+    def threshold(self, node: int | None = None) -> float:
+        """The clear-channel threshold (dBm; CpmModelC's ``clearThreshold``, -72 by default)."""
+        return self._t._thresholds.get(node, self._t._thresholds.get(None, -72.0))
+
+    def setThreshold(self, value: float, node: int | None = None) -> None:
+        if self._t._sim is not None:
+            raise TossimError("setThreshold after the simulation started")
+        self._t._thresholds[node] = float(value)
+
+
+class MAC:
+    """CSMA parameters (``Tossim.mac()``), ``sim_csma.h``'s defaults."""
+
+    def __init__(self, csma: CsmaParams) -> None:
+        self._c = csma
+
+    def initHigh(self) -> int: return self._c.init_high
+    def initLow(self) -> int: return self._c.init_low
+    def high(self) -> int: return self._c.high
+    def low(self) -> int: return self._c.low
+    def symbolsPerSec(self) -> int: return self._c.symbols_per_sec
+    def bitsPerSymbol(self) -> int: return self._c.bits_per_symbol
+    def preambleLength(self) -> int: return self._c.preamble_length
+    def exponentBase(self) -> int: return self._c.exponent_base
+    def maxIterations(self) -> int: return self._c.max_iterations
+    def minFreeSamples(self) -> int: return self._c.min_free_samples
+    def rxtxDelay(self) -> int: return self._c.rxtx_delay
+    def ackTime(self) -> int: return self._c.ack_time
+
+    def _set(self, field: str, val: int, low: int = 0) -> None:
+        v = int(val)
+        if v < low:
+            raise ValueError(f"MAC {field} must be at least {low}, got {val!r}")
+        setattr(self._c, field, v)
+
+    def setInitHigh(self, val: int) -> None: self._set("init_high", val, self._c.init_low + 1)
+    def setInitLow(self, val: int) -> None: self._set("init_low", val)
+    def setHigh(self, val: int) -> None: self._set("high", val, self._c.low + 1)
+    def setLow(self, val: int) -> None: self._set("low", val)
+    def setSymbolsPerSec(self, val: int) -> None: self._set("symbols_per_sec", val, 1)
+    def setBitsPerSymbol(self, val: int) -> None: self._set("bits_per_symbol", val, 1)
+    setBitsBerSymbol = setBitsPerSymbol  # TOSSIM's own spelling
+    def setPreambleLength(self, val: int) -> None: self._set("preamble_length", val)
+    def setExponentBase(self, val: int) -> None: self._set("exponent_base", val, 1)
+    def setMaxIterations(self, val: int) -> None: self._set("max_iterations", val)
+    def setMinFreeSamples(self, val: int) -> None: self._set("min_free_samples", val, 1)
+    def setRxtxDelay(self, val: int) -> None: self._set("rxtx_delay", val)
+    def setAckTime(self, val: int) -> None: self._set("ack_time", val)
+
+
+class Packet:
+    """An AM packet to inject (``Tossim.newPacket()``), delivered as if it had arrived by radio."""
+
+    def __init__(self, tossim: "Tossim") -> None:
+        self._t = tossim
+        self._src = 0
+        self._dest = AM_BROADCAST_ADDR
+        self._type = 0
+        self._data = b""
+        self._length = 0
+        self._strength = 0
+        self._dsn = 0
+
+    def setSource(self, src: int) -> None: self._src = int(src) & 0xFFFF
+    def source(self) -> int: return self._src
+    def setDestination(self, dest: int) -> None: self._dest = int(dest) & 0xFFFF
+    def destination(self) -> int: return self._dest
+    def setType(self, am_type: int) -> None: self._type = int(am_type) & 0xFF
+    def type(self) -> int: return self._type
+    def setDsn(self, dsn: int) -> None: self._dsn = int(dsn) & 0xFF
+    def dsn(self) -> int: return self._dsn
+    def setStrength(self, strength: int) -> None: self._strength = int(strength)
+    def maxLength(self) -> int: return TOSH_DATA_LENGTH
+
+    def setLength(self, length: int) -> None:
+        if not 0 <= int(length) <= TOSH_DATA_LENGTH:
+            raise ValueError(f"Packet length must be 0..{TOSH_DATA_LENGTH}, got {length!r}")
+        self._length = int(length)
+
+    def length(self) -> int: return self._length
+
+    def setData(self, data: bytes | bytearray | str | list[int]) -> None:
+        raw = data.encode("latin-1") if isinstance(data, str) else bytes(data)
+        self._data = raw[:TOSH_DATA_LENGTH]
+        self._length = len(self._data)
+
+    def data(self) -> bytes:
+        return self._data + bytes(TOSH_DATA_LENGTH - len(self._data))
+
+    def _frame(self, group: int) -> bytes:
+        payload = (self._data + bytes(TOSH_DATA_LENGTH))[:self._length]
+        body = bytes([11 + self._length + 2]) + FCF_DEFAULT.to_bytes(2, "little") + bytes([self._dsn]) \
+            + group.to_bytes(2, "little") + self._dest.to_bytes(2, "little") + self._src.to_bytes(2, "little") \
+            + bytes([TINYOS_NETWORK, self._type]) + payload
+        import binascii
+        return body + binascii.crc_hqx(body[1:], 0).to_bytes(2, "little")
+
+    def deliver(self, node: int, when: int) -> None:
+        """Deliver to ``node`` at tick ``when`` (now if in the past)."""
+        self._t._start()
+        sim = self._t._sim
+        assert sim is not None
+        mote = sim.motes.get(int(node))
+        if mote is None:
+            raise TossimError(f"deliver: no node {node} in the simulation")
+        frame = self._frame(sim.am_group)
+        at = max(int(when), sim.kernel.now)
+        sim.kernel.schedule_at(at, self._arrive, mote, frame, priority=Priority.RADIO)
+
+    def deliverNow(self, node: int) -> None:
+        self.deliver(node, self._t.time())
+
+    @staticmethod
+    def _arrive(mote: Any, frame: bytes) -> None:
+        handler = mote.radio.on_receive
+        if mote.on and handler is not None:
+            handler(frame, -1, 0.0, None)
+
+
+class Tossim:
+    """The simulation (``Tossim([])``). See the module docstring for how the application is chosen."""
+
+    def __init__(self, variables: Any = None, app: str | None = None) -> None:
+        self.app_name, self._app = _choose_app(app)
+        self._links = GainLinks()
+        self._csma = CsmaParams()
+        self._nodes: dict[int, Mote] = {}
+        self._channels: dict[str, list[IO[str]]] = {}
+        self._noise_floor: dict[int, tuple[float, float]] = {}
+        self._thresholds: dict[int | None, float] = {}
+        self._seed = int(os.environ.get("MOTESIM_SEED", "0"))
+        self._sim: Simulation | None = None
+        self._medium: GainMedium | None = None
+        self._time = 0
+        self._current = 0
+        self._radio = Radio(self)
+        self._mac = MAC(self._csma)
+        self._variables = list(variables or [])
+
+    def init(self) -> None:
+        pass
+
+    def _declares(self, component: str, attr: str) -> bool:
+        from firmware import tinyos_main
+
+        cls = getattr(tinyos_main, component, None)
+        return cls is not None and attr in getattr(cls, "__init__").__code__.co_names
+
+    def _node(self, node: int) -> Mote:
+        mote = self._nodes.get(node)
+        if mote is None:
+            if not 0 <= node < 0xFFFF:
+                raise ValueError(f"Node id must be 0..65534, got {node}")
+            if self._sim is not None:
+                raise TossimError(f"node {node} is new, but the simulation has started: motesim needs every node "
+                                  "(getNode, radio().add, bootAtTime) before the first runNextEvent")
+            mote = self._nodes[node] = Mote(self, node)
+        return mote
+
+    # -- time ----------------------------------------------------------------------------------------------
+    def time(self) -> int:
+        return self._sim.kernel.now if self._sim is not None else self._time
+
+    def ticksPerSecond(self) -> int:
+        return TICKS_PER_SECOND
+
+    def timeStr(self) -> str:
+        return format_time(self.time())
+
+    def setTime(self, when: int) -> None:
+        if self._sim is not None:
+            if int(when) < self._sim.kernel.now:
+                raise TossimError(f"setTime({when}): cannot go back from {self._sim.kernel.now}")
+            self._sim.kernel.now = int(when)
+        else:
+            self._time = int(when)
+
+    def randomSeed(self, seed: int) -> None:
+        if self._sim is not None:
+            raise TossimError("randomSeed after the simulation started: seed it before the first event")
+        self._seed = int(seed)
+
+    # -- nodes ---------------------------------------------------------------------------------------------
+    def getNode(self, node: int) -> Mote:
+        return self._node(int(node))
+
+    def currentNode(self) -> Mote:
+        return self._node(self._current)
+
+    def setCurrentNode(self, node: int) -> None:
+        self._current = int(node)
+
+    def radio(self) -> Radio:
+        return self._radio
+
+    def mac(self) -> MAC:
+        return self._mac
+
+    def newPacket(self) -> Packet:
+        return Packet(self)
+
+    # -- dbg -----------------------------------------------------------------------------------------------
+    def addChannel(self, channel: str, stream: IO[str]) -> None:
+        """Print dbg lines of ``channel`` to ``stream`` as TOSSIM does: ``H:M:S.ns DEBUG (id): text``."""
+        for name in str(channel).split(","):
+            self._channels.setdefault(name, []).append(stream)
+            if self._sim is not None:
+                self._sim.add_channel(name, stream)
+
+    def removeChannel(self, channel: str, stream: IO[str]) -> bool:
+        streams = self._channels.get(channel, [])
+        if stream not in streams:
+            return False
+        streams.remove(stream)
+        if self._sim is not None:
+            self._sim.remove_channel(channel, stream)
+        return True
+
+    # -- running -------------------------------------------------------------------------------------------
+    def _schedule_boot(self, node: int, ticks: int) -> None:
+        assert self._sim is not None
+        mote = self._sim.motes[node]
+        self._sim.kernel.schedule_at(max(ticks, self._sim.kernel.now), mote.power_on, priority=Priority.HARDWARE)
+
+    def _start(self) -> None:
+        if self._sim is not None:
+            return
+        links, csma = self._links, self._csma
+        thresholds = self._thresholds
+        made: list[GainMedium] = []
+
+        def make(kernel: Any, *_: Any) -> GainMedium:
+            medium = GainMedium(kernel, links, csma)
+            made.append(medium)
+            return medium
+
+        sim = Simulation(seed=self._seed, profile="cc2420", medium=make)
+        sim.radio_startup = 0  # TOSSIM's startDone is a posted task
+        medium = made[0]
+        for node in sorted(self._nodes):
+            sim.add_mote(node, 0.0, 0.0, self._app(), powered=False)
+            mote = self._nodes[node]
+            if mote._model is not None:
+                medium.noise_models[node] = mote._model
+            threshold = thresholds.get(node, thresholds.get(None))
+            if threshold is not None:
+                medium.clear_threshold[node] = threshold
+        for name, streams in self._channels.items():
+            for stream in streams:
+                sim.add_channel(name, stream)
+        sim.kernel.now = self._time
+        sim.start()
+        self._sim, self._medium = sim, medium
+        for node, mote in self._nodes.items():
+            if mote._boot is not None:
+                self._schedule_boot(node, mote._boot)
+        # a driver steps one event per call, outside Kernel.run's own collector settings: the network lives as long
+        # as the process, so keep the cyclic collector from walking it again and again
+        gc.freeze()
+        young, mid, _ = gc.get_threshold()
+        gc.set_threshold(max(young, 20_000), mid, 1_000_000_000)
+
+    def runNextEvent(self) -> bool:
+        """Run the next event; False when there is none."""
+        if self._sim is None:
+            self._start()
+        assert self._sim is not None
+        return self._sim.kernel.step()
+
+    @property
+    def simulation(self) -> Simulation:
+        """The motesim Simulation underneath (motesim's extension: stats, buses, traces)."""
+        self._start()
+        assert self._sim is not None
+        return self._sim
+
+
+class Throttle:
+    """Keep simulated time from running ahead of wall-clock time by more than ``ms`` (sf/Throttle)."""
+
+    def __init__(self, tossim: Tossim, ms: int = 10) -> None:
+        self._t = tossim
+        self._pace = int(ms) * 10_000_000
+        self._start = 0.0
+        self._end = 0.0
+        self.throttle_count = 0
+
+    def initialize(self) -> None:
+        self._start = _time.time()
+
+    def finalize(self) -> None:
+        self._end = _time.time()
+
+    def checkThrottle(self) -> None:
+        elapsed = int(_time.time() - self._start) * self._t.ticksPerSecond()  # TOSSIM truncates the seconds
+        difference = self._t.time() - elapsed
+        if difference > self._pace:
+            self.throttle_count += 1
+            _time.sleep(difference / self._t.ticksPerSecond())
+
+    def printStatistics(self) -> None:
+        print(f"Number of throttle events {self.throttle_count}")
+        if self._end > 0.0:
+            print(f"Total Sim Time: {self._end - self._start:.6f}")
+
