@@ -24,6 +24,29 @@ _U16 = struct.Struct(">H")        # nx_uint16_t
 _BLINK_TO_RADIO = struct.Struct(">HH")  # nodeid, counter
 
 
+class LedsP(LedsC):
+    """tos/system/LedsP.nc: the three LEDs, with its dbg line on channel LedsC after every change
+    ("LEDS: Led0 on.")."""
+
+    def _show(self, n: int) -> None:
+        self.mote.dbg("LedsC", f"LEDS: Led{n} {'on' if self.mote.leds >> n & 1 else 'off'}.\n")
+
+    def Leds_led0On(self) -> None: super().Leds_led0On(); self._show(0)  # noqa: E702
+    def Leds_led0Off(self) -> None: super().Leds_led0Off(); self._show(0)  # noqa: E702
+    def Leds_led0Toggle(self) -> None: super().Leds_led0Toggle(); self._show(0)  # noqa: E702
+    def Leds_led1On(self) -> None: super().Leds_led1On(); self._show(1)  # noqa: E702
+    def Leds_led1Off(self) -> None: super().Leds_led1Off(); self._show(1)  # noqa: E702
+    def Leds_led1Toggle(self) -> None: super().Leds_led1Toggle(); self._show(1)  # noqa: E702
+    def Leds_led2On(self) -> None: super().Leds_led2On(); self._show(2)  # noqa: E702
+    def Leds_led2Off(self) -> None: super().Leds_led2Off(); self._show(2)  # noqa: E702
+    def Leds_led2Toggle(self) -> None: super().Leds_led2Toggle(); self._show(2)  # noqa: E702
+
+    def Leds_set(self, value: int) -> None:
+        for n in range(3):
+            on = bool(int(value) >> n & 1)
+            getattr(self, f"Leds_led{n}{'On' if on else 'Off'}")()
+
+
 def _set_leds(leds: Leds, value: int) -> None:
     (leds.led0On if value & 1 else leds.led0Off)()
     (leds.led1On if value & 2 else leds.led1Off)()
@@ -59,7 +82,7 @@ class BlinkAppC(Configuration):
         w.connect(app.Boot, w.singleton(MainC).Boot)
         for name in ("Timer0", "Timer1", "Timer2"):
             w.connect(app.port(name), w.new(TimerMilliC).Timer)
-        w.connect(app.Leds, w.singleton(LedsC).Leds)
+        w.connect(app.Leds, w.singleton(LedsP).Leds)
 
 
 class RadioCountToLedsC(Component):
@@ -119,7 +142,7 @@ class RadioCountToLedsAppC(Configuration):
         w.connect(app.AMSend, w.new(AMSenderC, AM_RADIO_COUNT_MSG).AMSend)
         w.connect(app.Receive, w.new(AMReceiverC, AM_RADIO_COUNT_MSG).Receive)
         w.connect(app.MilliTimer, w.new(TimerMilliC).Timer)
-        w.connect(app.Leds, w.singleton(LedsC).Leds)
+        w.connect(app.Leds, w.singleton(LedsP).Leds)
 
 
 class BlinkToRadioC(Component):
@@ -175,7 +198,7 @@ class BlinkToRadioAppC(Configuration):
         w.connect(app.AMSend, w.new(AMSenderC, AM_BLINKTORADIO).AMSend)
         w.connect(app.Receive, w.new(AMReceiverC, AM_BLINKTORADIO).Receive)
         w.connect(app.Timer0, w.new(TimerMilliC).Timer)
-        w.connect(app.Leds, w.singleton(LedsC).Leds)
+        w.connect(app.Leds, w.singleton(LedsP).Leds)
 
 
 APPS: dict[str, type[Configuration]] = {
