@@ -7,6 +7,7 @@ Usage: python benchmarks/tossim2_driver.py SEED READINGS SECONDS [MOTES]  (print
 import io
 import os
 import random
+import resource
 import sys
 import time
 
@@ -53,11 +54,14 @@ def main(seed, readings, seconds, motes=225, topo="15-15-medium-mica2-grid.txt")
         if len(noise) >= readings:
             break
     t_noise = time.process_time()
+    create = 0.0
     for i in range(motes):
         m = t.getNode(i)
         for v in noise:
             m.addNoiseTraceReading(v)
+        c0 = time.process_time()
         m.createNoiseModel()
+        create += time.process_time() - c0
         m.bootAtTime(int(rng.random() * t.ticksPerSecond()))
     t_built = time.process_time()
     end = seconds * t.ticksPerSecond()
@@ -65,7 +69,12 @@ def main(seed, readings, seconds, motes=225, topo="15-15-medium-mica2-grid.txt")
     while t.time() < end and t.runNextEvent():
         events += 1
     t1 = time.process_time()
-    return {"sent": out.sent, "received": out.received, "per_send": out.received / max(1, out.sent),
+    medium = t.simulation.medium
+    models = {id(m): m for m in medium.noise_models.values()}
+    model_bytes = sum(m.nbytes for m in models.values())
+    return {"noise_bytes_per_mote": (model_bytes + medium.bank.nbytes) / motes, "distinct_models": len(models),
+            "cpu_create_models": create, "cpu_run": t1 - t_built,
+            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,"sent": out.sent, "received": out.received, "per_send": out.received / max(1, out.sent),
             "events": events, "cpu": t1 - t0, "cpu_noise_build": t_built - t_noise,
             "stats": t.simulation.stats()}
 

@@ -10,6 +10,7 @@ payloads, and the same ``dbg`` strings on the same channels as the nesC sources 
 from __future__ import annotations
 
 import struct
+from typing import Any
 
 from motesim.kernel.clock import format_time
 from motesim.nesc import SUCCESS, Component, Configuration, Status, Wiring
@@ -47,7 +48,7 @@ class LedsP(LedsC):
             getattr(self, f"Leds_led{n}{'On' if on else 'Off'}")()
 
 
-def _set_leds(leds: Leds, value: int) -> None:
+def _set_leds(leds: Any, value: int) -> None:
     (leds.led0On if value & 1 else leds.led0Off)()
     (leds.led1On if value & 2 else leds.led1Off)()
     (leds.led2On if value & 4 else leds.led2Off)()

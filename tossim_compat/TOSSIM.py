@@ -21,7 +21,7 @@ from __future__ import annotations
 import gc
 import os
 import time as _time
-from typing import IO, Any
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -329,7 +329,7 @@ class Tossim:
         self._links = GainLinks()
         self._csma = CsmaParams()
         self._nodes: dict[int, Mote] = {}
-        self._channels: dict[str, list[IO[str]]] = {}
+        self._channels: dict[str, list[TextIO]] = {}
         self._noise_floor: dict[int, tuple[float, float]] = {}
         self._thresholds: dict[int | None, float] = {}
         self._seed = int(os.environ.get("MOTESIM_SEED", "0"))
@@ -404,14 +404,14 @@ class Tossim:
         return Packet(self)
 
     # -- dbg -----------------------------------------------------------------------------------------------
-    def addChannel(self, channel: str, stream: IO[str]) -> None:
+    def addChannel(self, channel: str, stream: TextIO) -> None:
         """Print dbg lines of ``channel`` to ``stream`` as TOSSIM does: ``H:M:S.ns DEBUG (id): text``."""
         for name in str(channel).split(","):
             self._channels.setdefault(name, []).append(stream)
             if self._sim is not None:
                 self._sim.add_channel(name, stream)
 
-    def removeChannel(self, channel: str, stream: IO[str]) -> bool:
+    def removeChannel(self, channel: str, stream: TextIO) -> bool:
         streams = self._channels.get(channel, [])
         if stream not in streams:
             return False
