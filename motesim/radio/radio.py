@@ -11,12 +11,12 @@ are not put on the air).
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Callable
 
 from motesim.kernel.core import Event, Priority
 from motesim.kernel.rng import BatchedUniform
 from motesim.nesc import EBUSY, ECANCEL, EOFF, SUCCESS, Status
+from motesim.radio.contract import angle_of_arrival
 from motesim.radio.medium import OK
 from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.radio.profiles import RadioProfile
@@ -181,10 +181,7 @@ class Radio:
         self.received += 1
         self.last_aoa = None
         if self.aoa_device is not None:
-            positions = self.medium.channel.positions
-            sx, sy = positions[tx.sender]
-            rx, ry = positions[self.index]
-            self.last_aoa = self.aoa_device(math.atan2(sy - ry, sx - rx))
+            self.last_aoa = angle_of_arrival(self.medium.channel.positions, tx.sender, self.index, self.aoa_device)
         handler = self.on_receive
         if handler is not None:
             self.mote.schedule(0, handler, compact, tx.sender, ber, self.last_aoa, priority=_RADIO)

@@ -34,6 +34,7 @@ from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.kernel.core import Event, Kernel, Priority
 from motesim.kernel.rng import BatchedUniform
 from motesim.nesc import EBUSY, EOFF, SUCCESS, Status
+from motesim.radio.contract import angle_of_arrival
 from motesim.radio.message import AM_BROADCAST_ADDR, FCF_ACK_REQUEST
 from motesim.radio.tossim2.noise import NoiseBank, NoiseModel, ms_of
 
@@ -467,10 +468,8 @@ class GainRadio:
         self.received += 1
         self.last_strength = strength
         self.last_aoa = None
-        if self.aoa_device is not None and self.medium.positions is not None and len(self.medium.positions):
-            sx, sy = self.medium.positions[sender]
-            rx, ry = self.medium.positions[self.index]
-            self.last_aoa = self.aoa_device(math.atan2(sy - ry, sx - rx))
+        if self.aoa_device is not None:
+            self.last_aoa = angle_of_arrival(self.medium.positions, sender, self.index, self.aoa_device)
         handler = self.on_receive
         if handler is not None:
             handler(frame, sender, 0.0, self.last_aoa)
