@@ -58,8 +58,13 @@ class NoiseModel:
     succ: np.ndarray       # int32 successor state of each entry
     freq_state: int        # the most frequent key's state
     start_state: int       # the state of the trace's last 20 readings (where generation starts)
-    key_rows: np.ndarray = field(repr=False)  # int8 (n_keys, 20): the bins of each state's key
+    first: np.ndarray = field(repr=False)  # int32: trace position where each state's key first ends
     _lookup: dict[bytes, int] | None = field(default=None, repr=False)
+
+    def key_of(self, state: int) -> np.ndarray:
+        """The 20 bins of a state's key."""
+        at = int(self.first[state])
+        return bins_of(self.trace[at:at + NOISE_HISTORY])
 
     @property
     def n_keys(self) -> int:
@@ -68,13 +73,13 @@ class NoiseModel:
     @property
     def nbytes(self) -> int:
         """Memory held by the model's arrays (shared by every mote that uses it)."""
-        return int(sum(a.nbytes for a in (self.trace, self.offsets, self.cum, self.value, self.succ,
-                                         self.key_rows)))
+        return int(sum(a.nbytes for a in (self.trace, self.offsets, self.cum, self.value, self.succ, self.first)))
 
     def state_of(self, key: np.ndarray) -> int:
         """The state of a key (20 bins), or the most frequent key's state when the key never occurred."""
         if self._lookup is None:
-            self._lookup = {row.tobytes(): s for s, row in enumerate(self.key_rows)}
+            windows = np.lib.stride_tricks.sliding_window_view(bins_of(self.trace), NOISE_HISTORY)
+            self._lookup = {windows[at].tobytes(): s for s, at in enumerate(self.first.tolist())}
         return self._lookup.get(np.asarray(key, dtype=np.int8).tobytes(), self.freq_state)
 
     def distribution(self, state: int) -> tuple[np.ndarray, np.ndarray]:
@@ -137,7 +142,7 @@ def build_model(readings: Sequence[int] | np.ndarray) -> NoiseModel:
     lp = int(np.searchsorted(uniq, last_void))
     start_state = lp if lp < n_keys and uniq[lp] == last_void else freq_state
     return NoiseModel(trace=trace, offsets=offsets, cum=cum + e_state, value=e_value, succ=succ,
-                      freq_state=freq_state, start_state=start_state, key_rows=np.ascontiguousarray(key_rows))
+                      freq_state=freq_state, start_state=start_state, first=first.astype(np.int32))
 
 
 _CACHE: dict[bytes, NoiseModel] = {}
@@ -201,11 +206,17 @@ class NoiseBank:
                 distinct[id(m)] = (m, base)
                 base += m.n_keys
         parts = [(m, b) for m, b in distinct.values()]
-        if parts:
+        if len(parts) == 1:  # one model: use its arrays as they are
+            model = parts[0][0]
+            self._cum, self._value, self._succ = model.cum, model.value, model.succ
+            self._copied = False
+        elif parts:
+            self._copied = True
             self._cum = np.concatenate([m.cum + b for m, b in parts])
             self._value = np.concatenate([m.value for m, _ in parts])
             self._succ = np.concatenate([m.succ + b for m, b in parts]).astype(np.int32)
         else:
+            self._copied = False
             self._cum = np.zeros(0)
             self._value = np.zeros(0, dtype=np.int8)
             self._succ = np.zeros(0, dtype=np.int32)
@@ -225,7 +236,7 @@ class NoiseBank:
         model = self._models[index]
         if model is None:
             return NO_MODEL_NOISE
-        key = self._early_key.setdefault(index, model.key_rows[model.start_state].copy())
+        key = self._early_key.setdefault(index, model.key_of(model.start_state).copy())
         key[ms] = bins_of(model.trace[ms:ms + 1])[0]
         self._early_time[index] = ms
         return int(model.trace[ms])
@@ -290,9 +301,12 @@ class NoiseBank:
 
     @property
     def nbytes(self) -> int:
-        """Memory of the bank's own arrays (the per-mote part) plus the concatenated models."""
-        return int(self._cum.nbytes + self._value.nbytes + self._succ.nbytes + self.state.nbytes
-                   + self.block.nbytes + self._base.nbytes)
+        """Memory of the bank's own arrays: per-mote state and the current block, plus the concatenation of the
+        models' arrays when there is more than one model (one model's arrays are used in place)."""
+        own = self.state.nbytes + self.block.nbytes + self._base.nbytes + self.has_model.nbytes
+        if self._copied:
+            own += self._cum.nbytes + self._value.nbytes + self._succ.nbytes
+        return int(own)
 
 
 def ms_of(ticks: int) -> int:
