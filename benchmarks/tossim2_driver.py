@@ -11,6 +11,8 @@ import resource
 import sys
 import time
 
+import numpy as np
+
 from tossim_compat.TOSSIM import *  # the real script: from TOSSIM import *
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -65,14 +67,26 @@ def main(seed, readings, seconds, motes=225, topo="15-15-medium-mica2-grid.txt")
         m.bootAtTime(int(rng.random() * t.ticksPerSecond()))
     t_built = time.process_time()
     end = seconds * t.ticksPerSecond()
+    medium = t.simulation.medium
+    n = len(medium.radios)
+    medium.link_ok = np.zeros((n, n), dtype=np.int64)
+    medium.sent_by = np.zeros(n, dtype=np.int64)
     events = 0
     while t.time() < end and t.runNextEvent():
         events += 1
     t1 = time.process_time()
-    medium = t.simulation.medium
+    prr_by_gain = {}
+    gains = np.full((n, n), np.nan)
+    for (s, d) in [(s, d) for s in range(n) for d in range(n) if r.connected(s, d)]:
+        gains[s, d] = r.gain(s, d)
+    prr = medium.link_ok / np.maximum(1, medium.sent_by)[:, None]
+    for lo in range(-100, -50, 5):
+        sel = (gains >= lo) & (gains < lo + 5)
+        if sel.any():
+            prr_by_gain[lo] = (round(float(prr[sel].mean()), 4), int(sel.sum()))
     models = {id(m): m for m in medium.noise_models.values()}
     model_bytes = sum(m.nbytes for m in models.values())
-    return {"noise_bytes_per_mote": (model_bytes + medium.bank.nbytes) / motes, "distinct_models": len(models),
+    return {"prr_by_gain": prr_by_gain, "noise_bytes_per_mote": (model_bytes + medium.bank.nbytes) / motes, "distinct_models": len(models),
             "cpu_create_models": create, "cpu_run": t1 - t_built,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,"sent": out.sent, "received": out.received, "per_send": out.received / max(1, out.sent),
             "events": events, "cpu": t1 - t0, "cpu_noise_build": t_built - t_noise,

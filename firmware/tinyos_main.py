@@ -30,7 +30,10 @@ class LedsP(LedsC):
     ("LEDS: Led0 on.")."""
 
     def _show(self, n: int) -> None:
-        self.mote.dbg("LedsC", f"LEDS: Led{n} {'on' if self.mote.leds >> n & 1 else 'off'}.\n")
+        mote = self.mote
+        if not mote.sim.dbg_outputs("LedsC") and not mote._dbg_topic.active:
+            return  # nobody listens: skip formatting the line
+        mote.dbg("LedsC", f"LEDS: Led{n} {'on' if self.mote.leds >> n & 1 else 'off'}.\n")
 
     def Leds_led0On(self) -> None: super().Leds_led0On(); self._show(0)  # noqa: E702
     def Leds_led0Off(self) -> None: super().Leds_led0Off(); self._show(0)  # noqa: E702

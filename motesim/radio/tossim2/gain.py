@@ -47,9 +47,16 @@ SendDone = Callable[[Status, bool], None]
 
 
 def prr_from_snr(snr: np.ndarray | float) -> np.ndarray:
-    """CpmModelC's ``prr_estimate_from_snr``: the CC2420 curve, 0 below about 0 dB, 1 above about 9 dB."""
-    x = np.asarray(snr, dtype=np.float64) - 2.3851
-    return np.power(1.0 - 0.5 * erfc(0.9794 * x / _SQRT2), 46)
+    """CpmModelC's ``prr_estimate_from_snr``: the CC2420 curve, 0 below about 0 dB, 1 above about 9 dB.
+
+    Below -1 dB the curve is under 1e-90, far below the smallest non-zero uniform draw (2^-53): it is returned as
+    0 without evaluating erfc, which changes a coin only when the draw is exactly 0.0."""
+    x = np.asarray(snr, dtype=np.float64)
+    out = np.zeros(x.shape)
+    live = x > -1.0
+    if live.any():
+        out[live] = np.power(1.0 - 0.5 * erfc(0.9794 * (x[live] - 2.3851) / _SQRT2), 46)
+    return out
 
 
 def _prr1(snr: float) -> float:
@@ -196,6 +203,8 @@ class GainMedium:
         self._links_version = -1
         self._tables: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self.active: list[_Air] = []
+        self.link_ok: np.ndarray | None = None  # set to an N x N int array to count good receptions per link
+        self.sent_by: np.ndarray | None = None
         self.counts = {"transmissions": 0, "receptions": 0, "ok": 0, "lost_start": 0, "lost_end": 0,
                        "dropped_transmitting": 0, "acks": 0}
 
@@ -262,6 +271,8 @@ class GainMedium:
         idx, gain, rgain = self._links_of(sender)
         air = _Air(sender, frame, end, ack, dest, idx, gain, rgain, self.n)
         self.counts["transmissions"] += 1
+        if self.sent_by is not None:
+            self.sent_by[sender] += 1
         if len(idx):
             rng = self.rng
             noise = self.bank.noise(idx, ms_of(now))
@@ -321,6 +332,8 @@ class GainMedium:
             for pos in takers.tolist():
                 radios[int(idx[pos])].deliver(frame, sender, int(strength[pos]))
             self.counts["ok"] += len(takers)
+            if self.link_ok is not None:
+                self.link_ok[sender, idx[takers]] += 1
         if air.ack and air.dest != AM_BROADCAST_ADDR:
             self._ack(air, lost)
 
