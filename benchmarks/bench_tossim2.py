@@ -47,6 +47,10 @@ def main() -> None:
             print(f"{seed:>5} {r['sent']:>7} {r['received']:>8} {r['per_send']:>9.3f} {r['cpu']:>7.1f} "
                   f"{r['cpu_run']:>8.1f} {r['cpu_create_models']:>10.2f} "
                   f"{r['noise_bytes_per_mote'] / 1e6:>8.3f} MB {r['peak_rss_mb']:>6.0f} MB", flush=True)
+            if seed == args.seeds[0]:
+                first = r
+        bins = "  ".join(f"[{lo},{lo + 5}) {p:.3f} ({n})" for lo, (p, n) in sorted(first["prr_by_gain"].items()))
+        print(f"  per-link PRR by gain (dB; mean over links, seed {args.seeds[0]}; links): {bins}")
         real = REAL[key]
         print(f"  motesim receptions/send {min(per):.3f}-{max(per):.3f}; real TOSSIM 2: {real[0]}, CPU {real[1]}, "
               f"noise model {real[2]} per mote\n")
