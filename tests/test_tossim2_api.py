@@ -152,3 +152,16 @@ def test_generate_noise_follows_the_trace_start() -> None:
     """generateNoise(ms) below 20 ms returns the trace's readings, as sim_noise_generate does."""
     t, _ = _two_motes()
     assert [t.getNode(0).generateNoise(ms) for ms in (0, 1, 2)] == [-98, -97, -96]
+
+
+def test_blink_to_radio_shows_the_other_motes_counter() -> None:
+    """BlinkToRadio: each mote's LEDs show the low bits of the counter it last heard from the other."""
+    t, _ = _two_motes(app="BlinkToRadio")
+    leds = io.StringIO()
+    t.addChannel("LedsC", leds)
+    while t.time() < 3 * t.ticksPerSecond():
+        t.runNextEvent()
+    sent = t.getNode(0).getVariable("BlinkToRadioC.counter").getData()
+    shown = t.simulation.mote(1).leds
+    assert sent >= 12 and shown in (sent & 7, (sent - 1) & 7)
+    assert "DEBUG (1): LEDS: Led0 " in leds.getvalue()
