@@ -220,6 +220,11 @@ class NoiseBank:
             self._cum = np.zeros(0)
             self._value = np.zeros(0, dtype=np.int8)
             self._succ = np.zeros(0, dtype=np.int32)
+        # per global state: its first entry, and whether it has more than one (then a draw must be searched)
+        firsts = [m.offsets[:-1] + np.int32(off) for m, off in self._entry_offsets(parts)]
+        counts = [np.diff(m.offsets) for m, _ in parts]
+        self._first = np.concatenate(firsts).astype(np.int32) if firsts else np.zeros(0, dtype=np.int32)
+        self._multi = np.concatenate(counts) > 1 if counts else np.zeros(0, dtype=bool)
         self.has_model = np.array([m is not None for m in models], dtype=bool)
         self._models = list(models)
         self._base = np.array([distinct[id(m)][1] if m is not None else 0 for m in models], dtype=np.int64)
@@ -230,6 +235,15 @@ class NoiseBank:
         self._early_time: dict[int, int] = {}
         self.block_start = -1  # first ms of the current block (>= 20), -1 before any
         self.block = np.zeros((self.n, 0), dtype=np.int8)
+
+    @staticmethod
+    def _entry_offsets(parts: list[tuple[NoiseModel, int]]) -> list[tuple[NoiseModel, int]]:
+        """Each model with the index of its first entry in the concatenated entry arrays."""
+        out, at = [], 0
+        for m, _ in parts:
+            out.append((m, at))
+            at += len(m.value)
+        return out
 
     def _early(self, index: int, ms: int) -> int:
         """``sim_noise_generate`` for ms < 20: the trace's own reading, and the key's slot ``ms`` takes its bin."""
@@ -270,12 +284,17 @@ class NoiseBank:
             block = np.full((self.n, k), NO_MODEL_NOISE, dtype=np.int8)
             gen = self._gen
             if len(gen):
-                cum, succ, value = self._cum, self._succ, self._value
+                cum, succ, value, first, multi = self._cum, self._succ, self._value, self._first, self._multi
                 state = self.state[gen]
                 draws = self.rng.random((k, len(gen)))
                 out = np.empty((k, len(gen)), dtype=np.int8)
+                search, nonzero = np.searchsorted, np.nonzero
                 for t in range(k):
-                    j = np.searchsorted(cum, state + draws[t], side="left")
+                    # most keys were followed by one reading only: their entry needs no search
+                    j = first[state]
+                    (many,) = nonzero(multi[state])
+                    if len(many):
+                        j[many] = search(cum, state[many] + draws[t, many], side="left")
                     state = succ[j]
                     out[t] = value[j]
                 self.state[gen] = state
@@ -306,7 +325,7 @@ class NoiseBank:
         own = self.state.nbytes + self.block.nbytes + self._base.nbytes + self.has_model.nbytes
         if self._copied:
             own += self._cum.nbytes + self._value.nbytes + self._succ.nbytes
-        return int(own)
+        return int(own + self._first.nbytes + self._multi.nbytes)
 
 
 def ms_of(ticks: int) -> int:
