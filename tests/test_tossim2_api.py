@@ -165,3 +165,18 @@ def test_blink_to_radio_shows_the_other_motes_counter() -> None:
     shown = t.simulation.mote(1).leds
     assert sent >= 12 and shown in (sent & 7, (sent - 1) & 7)
     assert "DEBUG (1): LEDS: Led0 " in leds.getvalue()
+
+
+def test_bad_arguments_are_named() -> None:
+    """Bad gains, node ids and boot times get errors naming the value."""
+    t = Tossim([], app="Blink")
+    with pytest.raises(ValueError, match="Link 0 -> 1: gain must be a number of dB, got 'loud'"):
+        t.radio().add(0, 1, "loud")
+    with pytest.raises(ValueError, match="Link 0 -> 1: gain must be a finite number of dB, got nan"):
+        t.radio().add(0, 1, float("nan"))
+    with pytest.raises(ValueError, match="dest must be a node id 0..65534, got -4"):
+        t.radio().add(0, -4, -60.0)
+    with pytest.raises(ValueError, match=r"bootAtTime\(-5\): negative time"):
+        t.getNode(0).bootAtTime(-5)
+    with pytest.raises(ValueError, match=r"bootAtTime\('soon'\): the time must be a number of ticks"):
+        t.getNode(0).bootAtTime("soon")

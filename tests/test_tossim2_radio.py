@@ -182,3 +182,32 @@ def test_topology_file_errors_name_the_line(tmp_path) -> None:  # type: ignore[n
     links, noise = read_topology(str(path))
     assert links.gain(0, 1) == -60.5 and noise == {1: (-98.0, 2.0)}
     assert np.isclose(links.gain(1, 0), 0.0) and not links.connected(1, 0)
+
+
+def _unicast(src: int, dest: int) -> bytes:
+    msg = Message()
+    msg.payload_length = 2
+    msg.set_header(dest=dest, src=src, am_type=6)
+    msg.set_ack_request(True)
+    return msg.to_frame()
+
+
+@pytest.mark.parametrize("reverse, expect", [(-60.0, True), (-120.0, False)])
+def test_acks_need_the_reverse_link(reverse: float, expect: bool) -> None:
+    """A unicast with an ack request is acked when the destination received it and the reverse link passes its
+    SNR coin; the air time includes the 34-symbol ack time."""
+    sim, medium, got = _air(_links((0, 1, -60.0), (1, 0, reverse)), 2, seed=2)
+    results: list[tuple[bool, int]] = []
+    starts: list[int] = []
+    original = medium.put_on_air
+
+    def spy(sender, frame, end, ack, dest):  # type: ignore[no-untyped-def]
+        starts.append(end - sim.kernel.now)
+        original(sender, frame, end, ack, dest)
+    medium.put_on_air = spy  # type: ignore[method-assign]
+    radio = sim.mote(0).radio
+    sim.kernel.schedule_at(10**9, lambda: radio.send(_unicast(0, 1), lambda s, a: results.append((a, s))),
+                           priority=Priority.SCRIPT)
+    sim.run(1.0)
+    assert len(got[1]) == 1 and results == [(expect, 0)]
+    assert starts == [(15 * 8 // 4 + 12 + 34) * SYMBOL]

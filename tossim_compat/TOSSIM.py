@@ -110,6 +110,8 @@ class Mote:
 
     def bootAtTime(self, when: int) -> None:
         """Boot the mote at tick ``when`` (10^10 per second)."""
+        if isinstance(when, bool) or not isinstance(when, (int, float)) or when != when:
+            raise ValueError(f"bootAtTime({when!r}): the time must be a number of ticks")
         ticks = int(when)
         if ticks < 0:
             raise ValueError(f"bootAtTime({when!r}): negative time")
@@ -178,7 +180,10 @@ class Radio:
         self._sensitivity = 4.0
 
     def add(self, src: int, dest: int, value: float) -> None:
-        self._t._links.add(int(src), int(dest), value)
+        for name, node in (("src", src), ("dest", dest)):
+            if isinstance(node, bool) or not isinstance(node, int) or not 0 <= node < 0xFFFF:
+                raise ValueError(f"Radio.add: {name} must be a node id 0..65534, got {node!r}")
+        self._t._links.add(src, dest, value)
         self._t._node(int(src))
         self._t._node(int(dest))
 

@@ -98,7 +98,10 @@ class GainLinks:
         self.version = 0
 
     def add(self, src: int, dst: int, gain: float) -> None:
-        g = float(gain)
+        try:
+            g = float(gain)
+        except (TypeError, ValueError):
+            raise ValueError(f"Link {src} -> {dst}: gain must be a number of dB, got {gain!r}") from None
         if not math.isfinite(g):
             raise ValueError(f"Link {src} -> {dst}: gain must be a finite number of dB, got {gain!r}")
         self._out.setdefault(int(src), {})[int(dst)] = g
