@@ -128,3 +128,16 @@ def test_millisecond_of_a_time_rounds_as_cpm_does() -> None:
     assert ms_of(1 * ms + 4_440_000) == 1  # 1.444 ms -> 1.4 ms -> 1
     assert ms_of(1 * ms + 9_999_999) == 2
     assert ms_of(60 * 10_000_000_000 + 7 * ms) == 60_007
+
+
+def test_python_and_numpy_steps_agree(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """The few-motes Python loop and the vectorised loop give the same readings and end states from one seed."""
+    import motesim.radio.tossim2.noise as cpm
+
+    model = model_for(read_trace(MEYER))
+    small = NoiseBank([model] * 3, np.random.default_rng(5))
+    small.noise_one(0, 3000)
+    monkeypatch.setattr(cpm, "_PYTHON_STEP_MOTES", 0)
+    wide = NoiseBank([model] * 3, np.random.default_rng(5))
+    wide.noise_one(0, 3000)
+    assert (small.block == wide.block).all() and (small.state == wide.state).all()

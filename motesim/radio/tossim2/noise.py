@@ -23,6 +23,7 @@ chain step per elapsed millisecond from the key of the trace's last 20 readings)
 from __future__ import annotations
 
 import hashlib
+from bisect import bisect_left
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -33,7 +34,8 @@ NOISE_MAX = -5
 NOISE_QUANTIZE_INTERVAL = 5
 NOISE_HISTORY = 20
 NOISE_NUM_VALUES = NOISE_MAX - NOISE_MIN + 1  # 111 one-dB values
-NO_MODEL_NOISE = 127  # what sim_noise_generate returns for a mote whose model was never created
+NO_MODEL_NOISE = 127
+_PYTHON_STEP_MOTES = 32  # up to this many motes, chain steps run as a Python loop (numpy's call cost dominates)  # what sim_noise_generate returns for a mote whose model was never created
 
 
 class NoiseTraceError(ValueError):
@@ -232,6 +234,8 @@ class NoiseBank:
                               dtype=np.int64)
         self._gen = np.where(self.has_model)[0]
         self._early_key: dict[int, np.ndarray] = {}
+        self._lists: tuple[list[float], list[int], list[bool], list[int], list[int]] | None = None
+        self._last_state = np.zeros(0, dtype=np.int64)
         self._early_time: dict[int, int] = {}
         self.block_start = -1  # first ms of the current block (>= 20), -1 before any
         self.block = np.zeros((self.n, 0), dtype=np.int8)
@@ -289,6 +293,9 @@ class NoiseBank:
                 draws = self.rng.random((k, len(gen)))
                 out = np.empty((k, len(gen)), dtype=np.int8)
                 search, nonzero = np.searchsorted, np.nonzero
+                if len(gen) <= _PYTHON_STEP_MOTES:
+                    out = self._steps_in_python(state, draws)
+                    k = 0  # done
                 for t in range(k):
                     # most keys were followed by one reading only: their entry needs no search
                     j = first[state]
@@ -297,10 +304,33 @@ class NoiseBank:
                         j[many] = search(cum, state[many] + draws[t, many], side="left")
                     state = succ[j]
                     out[t] = value[j]
-                self.state[gen] = state
+                self.state[gen] = self._last_state if len(gen) <= _PYTHON_STEP_MOTES else state
                 block[gen] = out.T
             self.block = block
             self.block_start = start
+
+    def _steps_in_python(self, state: np.ndarray, draws: np.ndarray) -> np.ndarray:
+        """The same steps as the vectorised loop, for a few motes, where numpy's per-call cost dominates: the
+        same draws and the same float arithmetic, so the same readings."""
+        if self._lists is None:
+            self._lists = (self._cum.tolist(), self._first.tolist(), self._multi.tolist(), self._succ.tolist(),
+                           self._value.tolist())
+        cum, first, multi, succ, value = self._lists
+        states = state.tolist()
+        rows = draws.tolist()
+        out = np.empty(draws.shape, dtype=np.int8)
+        cols = []
+        for m, s in enumerate(states):
+            col = []
+            for row in rows:
+                j = bisect_left(cum, s + row[m]) if multi[s] else first[s]
+                s = succ[j]
+                col.append(value[j])
+            states[m] = s
+            cols.append(col)
+        out[:] = np.array(cols, dtype=np.int8).T
+        self._last_state = np.array(states, dtype=np.int64)
+        return out
 
     def noise_one(self, index: int, ms: int) -> int:
         """Noise (dBm) of one mote at millisecond ``ms``."""
