@@ -141,3 +141,11 @@ def test_python_and_numpy_steps_agree(monkeypatch) -> None:  # type: ignore[no-u
     wide = NoiseBank([model] * 3, np.random.default_rng(5))
     wide.noise_one(0, 3000)
     assert (small.block == wide.block).all() and (small.state == wide.state).all()
+
+
+def test_noise_cannot_go_back() -> None:
+    """Asking for a millisecond before the generated block is refused, naming both times."""
+    bank = NoiseBank([build_model([-90, -91] * 30)], np.random.default_rng(0), block_ms=100)
+    bank.noise_one(0, 500)
+    with pytest.raises(ValueError, match="millisecond 300 was asked after millisecond 420"):
+        bank.noise_one(0, 300)

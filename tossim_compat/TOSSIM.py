@@ -159,7 +159,8 @@ class Mote:
 
     def generateNoise(self, when: int) -> int:
         """The noise (dBm) at millisecond ``when`` on this mote's chain (``sim_noise_generate``); starts the
-        simulation if it has not started."""
+        simulation if it has not started. Noise is generated forward for all motes at once, so asking far ahead
+        makes later radio activity before that time an error (in TOSSIM it makes that mote's chain wrap around)."""
         self._t._start()
         medium = self._t._medium
         assert medium is not None and medium.bank is not None

@@ -338,7 +338,13 @@ class NoiseBank:
             return self._early(index, ms)
         if ms >= self.block_start + self.block_ms or self.block_start < 0:
             self._advance(ms)
+        self._not_past(ms)
         return int(self.block[index, ms - self.block_start])
+
+    def _not_past(self, ms: int) -> None:
+        if ms < self.block_start:
+            raise ValueError(f"noise at millisecond {ms} was asked after millisecond {self.block_start}: noise is "
+                             "generated forward in time only (TOSSIM's sim_noise_generate cannot go back either)")
 
     def noise(self, indices: np.ndarray, ms: int) -> np.ndarray:
         """Noise (dBm, float64) of motes ``indices`` at millisecond ``ms``."""
@@ -346,6 +352,7 @@ class NoiseBank:
             return np.array([self._early(int(i), ms) for i in indices], dtype=np.float64)
         if ms >= self.block_start + self.block_ms or self.block_start < 0:
             self._advance(ms)
+        self._not_past(ms)
         return self.block[indices, ms - self.block_start].astype(np.float64)
 
     @property
