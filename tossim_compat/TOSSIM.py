@@ -18,7 +18,6 @@ from the clock), so one seed fixes a run; there is no ``TOSSIM_MAX_NODES`` cap; 
 
 from __future__ import annotations
 
-import gc
 import os
 import time as _time
 from typing import Any, TextIO
@@ -464,11 +463,6 @@ class Tossim:
         for node, mote in self._nodes.items():
             if mote._boot is not None:
                 self._schedule_boot(node, mote._boot)
-        # a driver steps one event per call, outside Kernel.run's own collector settings: the network lives as long
-        # as the process, so keep the cyclic collector from walking it again and again
-        gc.freeze()
-        young, mid, _ = gc.get_threshold()
-        gc.set_threshold(max(young, 20_000), mid, 1_000_000_000)
 
     def runNextEvent(self) -> bool:
         """Run the next event; False when there is none."""
