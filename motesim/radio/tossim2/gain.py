@@ -228,6 +228,7 @@ class GainMedium:
         self.pm_transmitting = np.zeros(n, dtype=bool)
         self.tx_end = np.zeros(n, dtype=np.int64)
         self.inflow = np.zeros(n, dtype=np.float64)
+        self.outstanding = np.zeros(n, dtype=np.int32)  # receptions in progress at each radio
         self.threshold = np.array([self.clear_threshold.get(int(i), -72.0) for i in self.id_of])
         self.bank = NoiseBank([self.noise_models.get(int(i)) for i in self.id_of],
                               self.kernel.random.for_model("tossim2-noise"), self.block_ms)
@@ -289,21 +290,26 @@ class GainMedium:
             lost |= self.cpm_transmitting[idx] & (now < t_end) & (t_end <= end)
             air.lost = lost
             self.receiving[idx[~lost]] = True
-            for other in self.active:
-                pos = other.where[idx]
-                mine = np.nonzero(pos >= 0)[0]
-                if len(mine):
-                    theirs = pos[mine]
-                    coins = rng.random(len(mine))
-                    fail = ~(coins < prr_from_snr(other.power[theirs] - gain[mine]))
-                    other.lost[theirs[fail]] = True
+            (crowded,) = np.nonzero(self.outstanding[idx])  # receivers with other receptions to flip SIR coins
+            if len(crowded):
+                where_c, gain_c = idx[crowded], gain[crowded]
+                for other in self.active:
+                    pos = other.where[where_c]
+                    mine = np.nonzero(pos >= 0)[0]
+                    if len(mine):
+                        theirs = pos[mine]
+                        coins = rng.random(len(mine))
+                        fail = ~(coins < prr_from_snr(other.power[theirs] - gain_c[mine]))
+                        other.lost[theirs[fail]] = True
             self.inflow[idx] += air.mw
+            self.outstanding[idx] += 1
             self.counts["receptions"] += len(idx)
             self.counts["lost_start"] += int(lost.sum())
-        for other in self.active:
-            pos = int(other.where[sender])
-            if pos >= 0:
-                other.lost[pos] = True
+        if self.outstanding[sender]:
+            for other in self.active:
+                pos = int(other.where[sender])
+                if pos >= 0:
+                    other.lost[pos] = True
         self.tx_end[sender] = end
         self.active.append(air)
         air.event = self.kernel._push(end, _RADIO, self._end, (air,))
@@ -314,6 +320,7 @@ class GainMedium:
         idx = air.idx
         if not len(idx):
             return
+        self.outstanding[idx] -= 1
         if self.active:
             self.inflow[idx] -= air.mw
         else:
