@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, Iterable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 from scipy.special import erfc
@@ -505,6 +505,3 @@ def gain_medium_factory(links: GainLinks | None = None, csma: CsmaParams | None 
         return GainMedium(kernel, links, csma, block_ms)
     return make
 
-
-def noise_models_from(models: Iterable[tuple[int, NoiseModel]]) -> dict[int, NoiseModel]:
-    return dict(models)
