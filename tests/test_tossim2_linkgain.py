@@ -56,3 +56,14 @@ def test_bad_configs_are_named(tmp_path, body: str, message: str) -> None:  # ty
     with pytest.raises(LinkGainConfigError, match=message):
         read_config(str(path))
     assert main([str(path), "--out", str(tmp_path)]) == 2
+
+
+def test_file_topology_reads_positions() -> None:
+    """TOPOLOGY = 4 places nodes from a position file (line70nodes.txt holds nodes 0..70, 1 m apart); too small a
+    NUMBER_OF_NODES names the file, the line and the node."""
+    base = replace(read_config(MICA2GRID), topology=4,
+                   topology_file=os.path.join(TOPO, "linklayermodel-positions-line70nodes.txt"))
+    g = generate(replace(base, number_of_nodes=71), seed=1)
+    assert g.positions[:3].tolist() == [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]] and len(g.gain) == 71 * 70
+    with pytest.raises(LinkGainConfigError, match=r"line70nodes.txt, line 75: node 70 is outside 0..69"):
+        generate(replace(base, number_of_nodes=70))
