@@ -19,7 +19,6 @@ from motesim.kernel.clock import format_time
 from motesim.kernel.core import Event, Priority, SimulationError
 from motesim.nesc import FAIL, SUCCESS, Status
 from motesim.nesc.component import Component, Configuration, Wiring
-from motesim.radio.radio import Radio
 
 if TYPE_CHECKING:
     from motesim.simulation import Simulation
@@ -57,7 +56,7 @@ class Mote:
         self.tags: dict[str, Any] = {}
         self.rejected = 0
         """Frames the firmware dropped as malformed (:meth:`reject`): corrupted frames that passed the CRC."""
-        self.radio = Radio(self, index, sim.medium, sim.profile)
+        self.radio = sim.medium.make_radio(self, index)
         bus = sim.kernel.bus
         self._dbg_topic = bus.topic("mote.dbg", DebugLine)
         self._leds_topic = bus.topic("mote.leds", LedsChanged)
