@@ -54,6 +54,7 @@ class Simulation:
         self.sensor_sources: dict[str, SensorSource] = {}
         self._dbg: dict[str, list[TextIO]] = {}
         self._started = False
+        self._boot_events: dict[int, Any] = {}
         self._moved_topic = self.bus.topic("mote.moved", MoteMoved)
         self.metadata: dict[str, Any] = {}
 
@@ -102,7 +103,8 @@ class Simulation:
         self.positions = self.channel.positions if hasattr(self.channel, "positions") else self.positions
         for mote in self._by_index:
             if mote.boot_at is not None:
-                self.kernel.schedule_at(mote.boot_at, mote.power_on, priority=Priority.HARDWARE)
+                self._boot_events[mote.id] = self.kernel.schedule_at(mote.boot_at, mote.power_on,
+                                                                     priority=Priority.HARDWARE)
 
     # -- running -------------------------------------------------------------------------------------------
     @property
@@ -169,9 +171,17 @@ class Simulation:
         ``turn_off``."""
         mote = self.mote(node_id)
         if self._started:
+            boot = self._boot_events.pop(mote.id, None)
+            if boot is not None and not mote.on:
+                boot.cancel()  # started but not booted yet: it will not boot
             mote.turn_off()
         else:
             mote.boot_at = None
+
+    def boot_pending(self, node_id: int) -> bool:
+        """Whether the mote's first boot is still to come."""
+        boot = self._boot_events.get(self.mote(node_id).id)
+        return boot is not None and boot.pending
 
     def redraw_links(self) -> None:
         """Draw every radio link again from the current positions (after changing the channel's k, say)."""

@@ -56,8 +56,8 @@ def test_script_moves_a_hot_simobject_and_reacts_to_debug_messages():
 
     simcore.interp.addEventHandler(on_debug, DebugMsgEvent)
     fire = simcore.sim.newSimObject(x=-100, y=-100, temperature=400, scale=3)
-    CallIn(2 * simtime.onesec, lambda event: fire.moveTo(25, 25))
-    simcore.sim.resume(limit=10)
+    CallIn(2 * simtime.onesec, lambda: fire.moveTo(25, 25))
+    simcore.comm.waitFor(10 * simtime.onesec)  # returns early: the handler paused the simulation
     assert heard and heard[0][0] == 8 and heard[0][1].startswith("hot")
     assert heard[0][2] >= 2 * simtime.onesec
     assert not simcore.motes[8].isOn() and simcore.motes[0].isOn()
@@ -66,7 +66,7 @@ def test_script_moves_a_hot_simobject_and_reacts_to_debug_messages():
 
 
 def test_motes_move_and_timers_fire():
-    """moveTo/getXCoord follow the mote; CallAt and Periodic fire at TOSSIM times; stop() ends a Periodic."""
+    """moveTo/getXCoord follow the mote; CallAt and Periodic (first call at once) fire at TOSSIM times; stop() ends a Periodic."""
     sim, world = build()
     t = simcore.bind(sim, world)
     motes = t.motes
@@ -76,8 +76,8 @@ def test_motes_move_and_timers_fire():
     ticks = []
     periodic = Periodic(simtime.onesec, lambda event: ticks.append(event.getTime()))
     CallAt(3 * simtime.onesec + 1, lambda: periodic.stop())
-    t.sim.resume(limit=6)
-    assert ticks == [simtime.onesec, 2 * simtime.onesec, 3 * simtime.onesec]
+    t.comm.waitFor(6 * simtime.onesec)
+    assert ticks == [0, simtime.onesec, 2 * simtime.onesec, 3 * simtime.onesec]  # Tython: first call at once
 
 
 def test_radio_knobs_and_sent_events():
@@ -98,5 +98,5 @@ def test_radio_knobs_and_sent_events():
     assert sim.channel.k == 1.3 and t.radio.getScalingFactor() == 1.3
     t.comm.setADCValue(4, 0, "impassable", 0)
     sim.inject(4, "owner", at=0.5)
-    t.sim.resume(limit=5)
+    t.comm.waitFor(5 * simtime.onesec)
     assert 4 in sent

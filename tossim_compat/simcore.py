@@ -1,36 +1,57 @@
-"""Tython's ``simcore``: the module-level names ``sim``, ``motes``, ``interp``, ``comm``, ``radio``.
+"""Tython's ``simcore``: the module-level objects ``sim``, ``motes``, ``interp``, ``comm``, ``radio``, ``packets``,
+``sensor``, ``random`` (and their classes).
 
-Tython binds them when it connects to TOSSIM; here :func:`bind` does it for a motesim Simulation (and the World whose
-heat sources SimObjects join). After ``bind``, ``from tossim_compat.simcore import *`` gives the names, and
-:mod:`tossim_compat.simutil` timers run on that simulation.
+They exist from the first import, before any simulation: ``sim.exec(firmware, nummotes, args)`` loads one (see
+:mod:`tossim_compat.loader`), or :func:`bind` attaches a simulation built with motesim's own API. Either way the
+objects stay the same, so ``from tossim_compat.simcore import *`` at the top of a script works as in Tython.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from tossim_compat.tython import Tython
+from tossim_compat.tython import (
+    Commands,
+    Interp,
+    MoteObject as Mote,
+    Motes,
+    Packets,
+    Radio,
+    Random,
+    Sensor,
+    Sim,
+    SimObject,
+    Tython,
+)
 
-sim: Any = None
-motes: Any = None
-interp: Any = None
-comm: Any = None
-radio: Any = None
-current: Tython | None = None
+current: Tython = Tython()
+sim: Sim = current.sim
+motes: Motes = current.motes
+interp: Interp = current.interp
+comm: Commands = current.comm
+radio: Radio = current.radio
+packets: Packets = current.packets
+sensor: Sensor = current.sensor
+random: Random = current.random
 
-__all__ = ["sim", "motes", "interp", "comm", "radio", "bind"]
+__all__ = ["sim", "motes", "interp", "comm", "radio", "packets", "sensor", "random", "Sim", "Mote", "Motes",
+           "Interp", "Commands", "Radio", "Packets", "Sensor", "Random", "SimObject"]
 
 
-def bind(simulation: Any, world: Any = None) -> Tython:
-    """Make ``simulation`` the current Tython simulation; returns the :class:`Tython` holding the names."""
-    global sim, motes, interp, comm, radio, current
-    t = simulation if isinstance(simulation, Tython) else Tython(simulation, world)
-    current = t
-    sim, motes, interp, comm, radio = t.sim, t.motes, t.interp, t.comm, t.radio
-    return t
+def bind(simulation: Any, world: Any = None, mission: Any = None) -> Tython:
+    """Attach ``simulation`` (with its ``world`` and ``mission``, if any) to simcore's objects; returns the
+    session. A :class:`Tython` session given instead becomes simcore's own (its objects replace the names)."""
+    global current, sim, motes, interp, comm, radio, packets, sensor, random
+    if isinstance(simulation, Tython):
+        current = simulation
+        sim, motes, interp, comm, radio = current.sim, current.motes, current.interp, current.comm, current.radio
+        packets, sensor, random = current.packets, current.sensor, current.random
+    else:
+        current.attach(simulation, world, mission)
+    return current
 
 
 def require() -> Tython:
-    if current is None:
-        raise RuntimeError("no Tython simulation is bound: call tossim_compat.simcore.bind(sim) first")
+    """The current session, with a simulation loaded (else a clear error)."""
+    current.require()
     return current

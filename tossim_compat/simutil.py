@@ -1,74 +1,112 @@
-"""Tython's ``simutil``: ``CallIn``, ``CallAt`` and ``Periodic`` (times in TOSSIM ticks, see ``simtime``).
+"""Tython's ``simutil``: ``CallAt`` / ``CallIn`` (one future call), ``Periodic`` (a repeated one) and the movers
+``objmover`` / ``motemover`` (:mod:`tossim_compat.movers`). Times are TOSSIM ticks (``simtime``).
 
-``fn`` receives an :class:`~tossim_compat.tython.InterruptEvent` (``getTime()``), as in Tython (a function that
-takes no argument is called without one). Each object has ``stop()`` (cancel). They run on the simulation bound
-with :func:`tossim_compat.simcore.bind`, or on the one given as ``tython=``.
+As in Tython they are built on ``interp.getInterruptID`` / ``interruptInFuture`` and an InterruptEvent handler, so
+a script's own InterruptEvent (or catch-all) handlers see their interrupts too. They run on simcore's session, or on
+the one given as ``tython=``.
 """
 
 from __future__ import annotations
 
 from typing import Any, Callable
 
-from motesim.kernel.core import Priority
-from tossim_compat import simcore
-from tossim_compat.tython import InterruptEvent, Tython, _call, from_tossim
-
-_ids = iter(range(1, 1 << 62))
+from tossim_compat import simcore, simtime
+from tossim_compat.events import InterruptEvent
+from tossim_compat.tython import Tython, _call
 
 
-class _Timer:
-    def __init__(self, fn: Callable[..., Any], tython: Tython | None) -> None:
-        self.fn = fn
-        self.tython = tython or simcore.require()
-        self.kernel = self.tython.simulation.kernel
-        self.id = next(_ids)
-        self._event: Any = None
-        self.stopped = False
+def _session(tython: Tython | None) -> Tython:
+    return tython if tython is not None else simcore.current
 
-    def _arm_at(self, ticks: int) -> None:
-        self._event = self.kernel.schedule_at(max(ticks, self.kernel.now), self._fire, priority=Priority.SCRIPT)
 
-    def _fire(self) -> None:
-        if not self.stopped:
-            _call(self.fn, InterruptEvent(self.kernel.now, self.id))
+class CallAt:
+    """Call ``callback(args)`` (or ``callback()`` when ``args`` is None) once, at TOSSIM time ``when``; ``cancel()``
+    calls it off."""
 
-    def stop(self) -> None:
-        self.stopped = True
-        if self._event is not None:
-            self._event.cancel()
+    def __init__(self, when: float, callback: Callable[..., Any], args: Any = None, *,
+                 tython: Tython | None = None) -> None:
+        if not callable(callback):
+            raise TypeError(f"{type(self).__name__}: the callback must be callable, got {callback!r}")
+        t = _session(tython)
+        interp = t.interp
+        ident = interp.getInterruptID()
+        self.interruptID = ident
+        self.done = False
+
+        def mycallback(event: InterruptEvent) -> None:
+            if event.get_id() != ident:
+                return
+            self.done = True
+            interp.removeEventHandler(self.eventID)
+            if args is not None:
+                callback(args)
+            else:
+                callback()
+        self._interp = interp
+        self.eventID = interp.addEventHandler(mycallback, InterruptEvent)
+        interp.interruptInFuture(when, ident)
+
+    def cancel(self) -> None:
+        if not self.done:
+            self.done = True
+            self._interp.removeEventHandler(self.eventID)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(id={self.id}, {'stopped' if self.stopped else 'armed'})"
+        return f"{type(self).__name__}(id={self.interruptID}, {'done' if self.done else 'pending'})"
 
 
-class CallIn(_Timer):
-    """Call ``fn`` once, ``delay`` TOSSIM ticks from now."""
+class CallIn(CallAt):
+    """Call ``callback(args)`` (or ``callback()``) once, ``delay`` TOSSIM ticks from now; ``cancel()``."""
 
-    def __init__(self, delay: float, fn: Callable[..., Any], tython: Tython | None = None) -> None:
-        super().__init__(fn, tython)
-        self._arm_at(self.kernel.now + from_tossim(delay))
-
-
-class CallAt(_Timer):
-    """Call ``fn`` once at TOSSIM time ``time`` (now, if that time has passed)."""
-
-    def __init__(self, time: float, fn: Callable[..., Any], tython: Tython | None = None) -> None:
-        super().__init__(fn, tython)
-        self._arm_at(from_tossim(time))
+    def __init__(self, delay: float, callback: Callable[..., Any], args: Any = None, *,
+                 tython: Tython | None = None) -> None:
+        t = _session(tython)
+        super().__init__(t.sim.getTossimTime() + delay, callback, args, tython=t)
 
 
-class Periodic(_Timer):
-    """Call ``fn`` every ``period`` TOSSIM ticks, first one period from now, until ``stop()``."""
+class Periodic:
+    """Call ``callback(interruptEvent)`` every ``interval`` TOSSIM ticks until ``stop()``; the first call is at once
+    (``call_immediate``, Tython's default) or one interval from now. (``args`` is accepted and, as in Tython,
+    not passed.)"""
 
-    def __init__(self, period: float, fn: Callable[..., Any], tython: Tython | None = None) -> None:
-        super().__init__(fn, tython)
-        self.period = from_tossim(period)
-        if self.period <= 0:
-            raise ValueError(f"Periodic: the period must be positive, got {period!r}")
-        self._arm_at(self.kernel.now + self.period)
+    def __init__(self, interval: float, callback: Callable[..., Any], args: Any = None, call_immediate: Any = 1, *,
+                 tython: Tython | None = None) -> None:
+        if not callable(callback):
+            raise TypeError(f"Periodic: the callback must be callable, got {callback!r}")
+        self.interval = int(interval)
+        if self.interval <= 0:
+            raise ValueError(f"Periodic: the interval must be a positive number of ticks, got {interval!r}")
+        t = _session(tython)
+        interp = t.interp
+        self.callback = callback
+        self.interruptID = interp.getInterruptID()
+        self.stopped = 0
+        self._interp = interp
 
-    def _fire(self) -> None:
-        if self.stopped:
-            return
-        self._arm_at(self.kernel.now + self.period)
-        _call(self.fn, InterruptEvent(self.kernel.now, self.id))
+        def mycallback(event: InterruptEvent) -> None:
+            if event.get_id() != self.interruptID:
+                return
+            _call(self.callback, event)
+            if not self.stopped:
+                interp.interruptInFuture(event.getTime() + self.interval, self.interruptID)
+        self.eventID = interp.addEventHandler(mycallback, InterruptEvent)
+        if call_immediate:
+            interp.interruptInFuture(0, self.interruptID)
+        else:
+            interp.interruptInFuture(t.sim.getTossimTime() + self.interval, self.interruptID)
+
+    def is_stopped(self) -> int:
+        return self.stopped
+
+    def stop(self) -> None:
+        if not self.stopped:
+            self.stopped = 1
+            self._interp.removeEventHandler(self.eventID)
+
+    def __repr__(self) -> str:
+        return f"Periodic(every {self.interval} ticks, {'stopped' if self.stopped else 'running'})"
+
+
+from tossim_compat.movers import MoteMover, ObjMover, motemover, objmover  # noqa: E402  (they use the timers)
+
+__all__ = ["CallAt", "CallIn", "MoteMover", "ObjMover", "Periodic", "motemover", "objmover", "simcore", "simtime"]

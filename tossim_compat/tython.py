@@ -1,223 +1,597 @@
-"""Tython's scripting names (TOSSIM 1.x, Demmer and Levis) over a motesim :class:`~motesim.simulation.Simulation`.
+"""Tython's scripting environment (TOSSIM 1.x, Demmer and Levis) over a motesim simulation.
 
-    from tossim_compat import simcore, simtime
-    from tossim_compat.simutil import CallIn, CallAt, Periodic
-    simcore.bind(my_sim, world)                    # or: t = Tython(my_sim, world); t.sim, t.motes, ...
-    from tossim_compat.simcore import sim, motes, interp, comm, radio
+One :class:`Tython` session holds Tython's objects: ``sim``, ``motes``, ``interp``, ``comm``, ``radio``,
+``packets``, ``sensor``, ``random``. They exist before any simulation is loaded (``sim.exec`` loads one, ``bind``
+attaches one built with motesim's own API) and stay the same objects afterwards, so ``from simcore import *`` at the
+top of a script works as in Tython. See docs/tython.md for the whole surface and where motesim differs.
 
-    def on_debug(event):                           # DebugMsgEvent: getMoteID(), getMessage(), getTime()
-        if "hot" in event.getMessage():
-            motes[event.getMoteID()].turnOff()
-    interp.addEventHandler(on_debug, DebugMsgEvent)
-    fire = sim.newSimObject(x=50, y=50, temperature=300)   # a hot SimObject (a heat source of the world)
-    CallIn(10 * simtime.onesec, lambda ev: fire.moveTo(60, 50))
-    sim.resume(limit=60)                            # run (in the foreground) until paused or 60 simulated s
+Time is TOSSIM's: 4,000,000 ticks per second (``simtime.onesec``); positions are feet.
 
-Times are TOSSIM 1.x ticks, 4,000,000 per second (``simtime.onesec``), as ``sim.getTossimTime()`` returns them;
-positions are feet, as in TinyViz's radio models. Meanings follow the Tython manual:
+How the simulation runs. In Tython the simulation runs in its own thread while the script goes on. Here it runs in
+the foreground, exactly when Tython's would have made progress that the script can observe:
 
-* ``sim.pause()`` / ``sim.resume()``: in Tython the simulation runs concurrently with the script; here
-  ``resume(limit=None)`` runs it in the foreground until a handler or timer calls ``sim.pause()``, nothing is left to
-  do, or ``limit`` simulated seconds pass (``sim.run_limit``, 3600 s by default, guards against running forever).
-* ``motes[i].moveTo(x, y)`` / ``moveBy(dx, dy)`` / ``getXCoord()`` / ``getYCoord()`` / ``turnOn()`` /
-  ``turnOff()`` / ``isOn()`` / ``getID()``: ``motes`` is indexed by mote id.
-* ``interp.addEventHandler(fn, EventClass)`` returns an id for ``removeEventHandler``; ``fn(event)`` is called for
-  every event of that class: :class:`DebugMsgEvent` (a ``dbg`` line), :class:`RadioMsgSentEvent` (a frame went on
-  the air), :class:`MoteMovedEvent`, :class:`InterruptEvent` (timers of ``simutil``).
-* ``comm.setADCValue(moteID, time, port, value)``: from TOSSIM time ``time`` on, mote ``moteID``'s sensor ``port``
-  reads ``value`` (``port`` is a sensor name such as ``"temperature"``, or an integer ADC port, mapped through
-  ``comm.port_names`` or else called ``"adc<port>"``).
-* ``radio.setScalingFactor(k)``: the empirical model's range scaling factor (links redrawn at once);
-  ``radio.getLossRate(a, b)`` / ``radio.setLossRate(a, b, p)``: the packet loss probability of link a -> b (set as
-  the bit-error rate TOSSIM's table maps it to).
-* ``sim.newSimObject(x=, y=, **attributes)``: a SimObject with attributes (``getAttribute`` / ``setAttribute``); one
-  with a ``temperature`` attribute is a heat source of the world while it exists (``scale`` attribute: fall-off, ft).
+* ``sim.resume()`` / ``sim.pause()`` only change the state (as in Tython, pauses nest: two pauses need two
+  resumes); ``sim.isPaused()`` reads it. ``sim.exec`` leaves the simulation running, as TOSSIM runs once connected.
+* ``comm.waitFor(ticks)`` / ``comm.waitUntil(time)`` block the script while the running simulation advances to that
+  time. A handler that pauses the simulation ends the wait early (nobody else could resume it); waiting while paused
+  is an error (in Tython it would wait forever).
+* When a script ends with the simulation running, it runs on (``finish()``: until paused, the mission's end, nothing
+  left to do, or ``sim.run_limit`` simulated seconds). ``motesim shell --script`` does this, and so does a script run
+  with plain ``python`` that called ``sim.exec``. In the interactive shell it runs after each command.
+* ``sim.run(seconds=None)`` (a motesim addition) runs now, in the foreground, for that long or until paused, the
+  mission's end, nothing left to do, or the run limit.
+
+An exception in an event handler or timer pauses the simulation after the event in progress (the kernel is left
+consistent) and is raised again from the call that was running it, with the handler's own traceback and a note
+saying where the simulation stopped; ``sim.resume()`` continues from there. Ctrl-C pauses a foreground run.
 """
 
 from __future__ import annotations
 
 import inspect
 import math
-from typing import TYPE_CHECKING, Any, Callable
+import signal
+import sys
+import threading
+import time as _time
+from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 import numpy as np
 
-from motesim.kernel.clock import TICKS_PER_SECOND
+from motesim.kernel.clock import seconds_to_ticks, ticks_to_seconds
 from motesim.kernel.core import Priority
+from tossim_compat.events import (
+    AttributeEvent,
+    DebugMsgEvent,
+    InterruptEvent,
+    LedEvent,
+    RadioMsgSentEvent,
+    SimEvent,
+    SimObjectEvent,
+    TossimInitEvent,
+    TOSMsg,
+    TOSSIM_TICKS_PER_SECOND,
+    TythonNotSupported,
+    VariableRequestResponse,
+    VariableResolveResponse,
+    from_tossim,
+    to_tossim,
+)
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
     from motesim.simulation import Simulation
     from motesim.world import World
 
-TOSSIM_TICKS_PER_SECOND = 4_000_000
-_SCALE = TICKS_PER_SECOND // TOSSIM_TICKS_PER_SECOND  # motesim ticks per TOSSIM tick (2500)
+INFINITY = 0x7FFF  # the hop count of a mote that has not heard the flood
+DEFAULT_RUN_LIMIT = 3600.0
 
 
-def to_tossim(ticks: int) -> int:
-    return ticks // _SCALE
+class TythonError(RuntimeError):
+    """A Tython call that cannot be done in the session's current state (no simulation loaded, waiting while
+    paused, ...)."""
 
 
-def from_tossim(tossim_ticks: float) -> int:
-    if tossim_ticks < 0 or not math.isfinite(tossim_ticks):
-        raise ValueError(f"TOSSIM time must be a non-negative finite number of ticks, got {tossim_ticks!r}")
-    return int(round(tossim_ticks * _SCALE))
+class MoteMovedEvent(AttributeEvent):
+    """A mote moved (an AttributeEvent for its ``location``): ``getMoteID()``, ``getX()``, ``getY()``, ``getTime()``."""
 
-
-# -- events --------------------------------------------------------------------------------------------------
-class SimEvent:
-    """Base of Tython's events: ``getTime()`` in TOSSIM ticks."""
-
-    def __init__(self, time: int) -> None:
+    def __init__(self, owner: Any, mote: int, time: int, x: float, y: float) -> None:
+        super().__init__(AttributeEvent.ATTRIBUTE_CHANGED, owner, "location", (x, y))
+        self._mote = mote
         self._time = time
 
+    def getMoteID(self) -> int:
+        return self._mote
+
     def getTime(self) -> int:
-        return to_tossim(self._time)
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}(t={self.getTime()})"
-
-
-class DebugMsgEvent(SimEvent):
-    """A ``dbg`` line of one mote: ``getMoteID()``, ``getMessage()`` (the text), ``getChannel()``."""
-
-    def __init__(self, record: Any) -> None:
-        super().__init__(record.time)
-        self.record = record
-
-    def getMoteID(self) -> int:
-        return self.record.mote
-
-    def getMessage(self) -> str:
-        return self.record.text
-
-    def getChannel(self) -> str:
-        return self.record.channel
-
-    def __repr__(self) -> str:
-        return f"DebugMsgEvent(mote={self.getMoteID()}, {self.getMessage()!r})"
-
-
-class RadioMsgSentEvent(SimEvent):
-    """A frame went on the air: ``getMoteID()``, ``getMessage()`` (the payload bytes), ``getType()``, ``getDest()``."""
-
-    def __init__(self, record: Any) -> None:
-        super().__init__(record.time)
-        self.record = record
-
-    def getMoteID(self) -> int:
-        return self.record.mote
-
-    def getMessage(self) -> bytes:
-        return self.record.payload
-
-    def getType(self) -> int:
-        return self.record.am_type
-
-    def getDest(self) -> int:
-        return self.record.dest
-
-    def __repr__(self) -> str:
-        return f"RadioMsgSentEvent(mote={self.getMoteID()}, type={self.getType():#04x}, {len(self.getMessage())} B)"
-
-
-class MoteMovedEvent(SimEvent):
-    def __init__(self, record: Any) -> None:
-        super().__init__(record.time)
-        self.record = record
-
-    def getMoteID(self) -> int:
-        return self.record.mote
+        return self._time
 
     def getX(self) -> float:
-        return self.record.x
+        return float(self._value[0])
 
     def getY(self) -> float:
-        return self.record.y
+        return float(self._value[1])
 
 
-class InterruptEvent(SimEvent):
-    """Delivered to ``simutil`` timers' functions: ``get_id()``."""
-
-    def __init__(self, time: int, ident: int) -> None:
-        super().__init__(time)
-        self._id = ident
-
-    def get_id(self) -> int:
-        return self._id
-
-    getID = get_id
-
-
-_TOPICS: dict[type, tuple[str, Callable[[Any], SimEvent]]] = {
-    DebugMsgEvent: ("mote.dbg", DebugMsgEvent),
-    RadioMsgSentEvent: ("radio.tx", RadioMsgSentEvent),
-    MoteMovedEvent: ("mote.moved", MoteMovedEvent),
-}
+def _call(fn: Callable[..., Any], *args: Any) -> Any:
+    """Call ``fn(*args)``, or ``fn()`` when it takes no positional argument (a timer's callback)."""
+    if args:
+        try:
+            params = inspect.signature(fn).parameters.values()
+        except (TypeError, ValueError):
+            return fn(*args)
+        if not any(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD, p.VAR_POSITIONAL) for p in params):
+            return fn()
+    return fn(*args)
 
 
-def _call(fn: Callable[..., Any], event: SimEvent) -> Any:
-    """Call ``fn(event)``, or ``fn()`` when it takes no argument (Tython passes the event)."""
-    try:
-        params = inspect.signature(fn).parameters.values()
-    except (TypeError, ValueError):
-        return fn(event)
-    positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD, p.VAR_POSITIONAL)]
-    return fn(event) if positional else fn()
+def _name(fn: Any) -> str:
+    return getattr(fn, "__qualname__", None) or getattr(fn, "__name__", None) or repr(fn)
 
 
-# -- the objects -----------------------------------------------------------------------------------------------
-class Interp:
-    """``interp``: event handlers by event class."""
+def fmt_value(value: Any) -> str:
+    """A state value for reprs: INFINITY (no hop count yet) as ∞, floats short."""
+    if value == INFINITY and isinstance(value, int) and not isinstance(value, bool):
+        return "∞"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return repr(value)
 
-    def __init__(self, sim: "Simulation") -> None:
-        self._sim = sim
-        self._handlers: dict[int, Callable[[], None]] = {}
-        self._next = 1
-        self._interrupt_handlers: dict[int, Callable[[InterruptEvent], Any]] = {}
 
-    def addEventHandler(self, handler: Callable[[Any], Any], event_class: type = DebugMsgEvent) -> int:
-        if event_class is InterruptEvent:
-            ident = self._next
-            self._next += 1
-            self._interrupt_handlers[ident] = handler
-            self._handlers[ident] = lambda: self._interrupt_handlers.pop(ident, None)
-            return ident
-        if event_class not in _TOPICS:
-            known = ", ".join(c.__name__ for c in (*_TOPICS, InterruptEvent))
-            raise ValueError(f"addEventHandler: unknown event class {event_class!r} (known: {known})")
-        topic, make = _TOPICS[event_class]
-        undo = self._sim.bus.subscribe(topic, lambda record: _call(handler, make(record)))
-        ident = self._next
-        self._next += 1
-        self._handlers[ident] = undo
-        return ident
+# -- the session ------------------------------------------------------------------------------------------------
+class Tython:
+    """One Tython environment: its objects, the loaded simulation (if any), handlers and the run state."""
 
-    def removeEventHandler(self, ident: int) -> None:
-        undo = self._handlers.pop(ident, None)
-        if undo is not None:
+    def __init__(self, simulation: "Simulation | None" = None, world: "World | None" = None,
+                 mission: Any = None) -> None:
+        self.simulation: Simulation | None = None
+        self.world: World | None = None
+        self.mission: Any = None
+        self.run_limit = DEFAULT_RUN_LIMIT
+        self.argv: list[str] = []
+        self._pause_count = 0
+        self._handlers: dict[int, tuple[Callable[..., Any], type | None]] = {}
+        self._next_handler = 0
+        self._next_interrupt = 1
+        self._taps: dict[str, Callable[[], None]] = {}
+        self._failure: BaseException | None = None
+        self._failure_where = ""
+        self._running = False
+        self._interrupted = False
+        self._rate: float | None = None
+        self._delay = 0.0
+        self.event_mask = 0xFFFF
+        self.dbg_mask = (1 << 64) - 1
+        self._dump: Any = None
+        self.sim = Sim(self)
+        self.motes = Motes(self)
+        self.interp = Interp(self)
+        self.comm = Commands(self)
+        self.radio = Radio(self)
+        self.packets = Packets(self)
+        self.sensor = Sensor(self)
+        self.random = Random(self)
+        if simulation is not None:
+            self.attach(simulation, world, mission)
+
+    # -- the simulation --------------------------------------------------------------------------------------
+    def attach(self, simulation: "Simulation", world: "World | None" = None, mission: Any = None) -> None:
+        """Make ``simulation`` the session's simulation (replacing any earlier one); it is running, as after
+        ``sim.exec``."""
+        self.detach()
+        self.simulation = simulation
+        self.world = world
+        self.mission = mission
+        self._pause_count = 0
+        self._failure = None
+        self.sim.objects = []
+        self.motes._cache.clear()
+        self.packets._log.clear()
+        self.radio._attached()
+        self._refresh_taps()
+        self.deliver(TossimInitEvent(to_tossim(simulation.kernel.now), len(simulation)))
+
+    def detach(self) -> None:
+        for undo in self._taps.values():
             undo()
+        self._taps.clear()
+        self.simulation = None
+        self.world = None
+        self.mission = None
 
-    def interruptInFuture(self, time: int, ident: int) -> None:
-        """Deliver an InterruptEvent with ``ident`` at TOSSIM time ``time`` to InterruptEvent handlers."""
-        def fire() -> None:
-            event = InterruptEvent(self._sim.kernel.now, ident)
-            for handler in list(self._interrupt_handlers.values()):
-                _call(handler, event)
-        self._sim.kernel.schedule_at(max(from_tossim(time), self._sim.kernel.now), fire, priority=Priority.SCRIPT)
+    def require(self, call: str = "") -> "Simulation":
+        if self.simulation is None:
+            what = f"{call}: " if call else ""
+            raise TythonError(f"{what}no simulation is loaded: call sim.exec(firmware, nummotes) first "
+                              f"(or tossim_compat.simcore.bind(simulation))")
+        return self.simulation
 
-    def getTime(self) -> int:
-        return to_tossim(self._sim.kernel.now)
+    def names(self) -> dict[str, Any]:
+        """Tython's global names, as ``from simcore import *`` binds them."""
+        return {"sim": self.sim, "motes": self.motes, "interp": self.interp, "comm": self.comm,
+                "radio": self.radio, "packets": self.packets, "sensor": self.sensor, "random": self.random}
+
+    # -- events ----------------------------------------------------------------------------------------------
+    _TOPICS: dict[str, tuple[type, ...]] = {
+        "mote.dbg": (DebugMsgEvent,), "radio.tx": (RadioMsgSentEvent,), "mote.leds": (LedEvent,),
+        "mote.moved": (AttributeEvent,), "mote.power": (AttributeEvent,),
+    }
+
+    def _wanted(self, classes: tuple[type, ...]) -> bool:
+        for _, cls in self._handlers.values():
+            if cls is None or any(issubclass(c, cls) or issubclass(cls, c) for c in classes):
+                return True
+        return False
+
+    def _refresh_taps(self) -> None:
+        """Subscribe to the bus topics some handler (or the packet history) needs, and only to those."""
+        sim = self.simulation
+        if sim is None:
+            return
+        makers: dict[str, Callable[[Any], None]] = {
+            "mote.dbg": self._on_dbg, "radio.tx": self._on_tx, "mote.leds": self._on_leds,
+            "mote.moved": self._on_moved, "mote.power": self._on_power,
+        }
+        for topic, classes in self._TOPICS.items():
+            need = topic == "radio.tx" or self._wanted(classes)
+            if need and topic not in self._taps:
+                self._taps[topic] = sim.bus.subscribe(topic, makers[topic])
+            elif not need and topic in self._taps:
+                self._taps.pop(topic)()
+
+    def _on_dbg(self, rec: Any) -> None:
+        if self._dump is not None:
+            self._dump.write(rec.text + "\n")
+        if self.dbg_mask & Commands.dbg_mode(rec.channel):
+            self.deliver(DebugMsgEvent(rec.mote, to_tossim(rec.time), rec.text, rec.channel))
+
+    def _on_tx(self, rec: Any) -> None:
+        done = rec.time + rec.air_time
+        sim = self.simulation
+        assert sim is not None
+        event = RadioMsgSentEvent(rec.mote, to_tossim(done), _tosmsg(rec, sim))
+        self.packets._log.setdefault(rec.mote, []).append(event)
+        if self._wanted((RadioMsgSentEvent,)):
+            sim.kernel.schedule_at(done, self.deliver, event, priority=Priority.SCRIPT)
+
+    def _on_leds(self, rec: Any) -> None:
+        self.deliver(LedEvent(rec.mote, to_tossim(rec.time), rec.leds))
+
+    def _on_moved(self, rec: Any) -> None:
+        self.deliver(MoteMovedEvent(self.motes._get(rec.mote), rec.mote, to_tossim(rec.time), rec.x, rec.y))
+
+    def _on_power(self, rec: Any) -> None:
+        self.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_CHANGED, self.motes._get(rec.mote), "power",
+                                    "on" if rec.on else "off"))
+
+    def deliver(self, event: SimEvent) -> None:
+        """Hand ``event`` to every handler registered for its class (or for all events), unless masked."""
+        am = type(event).AM_TYPE
+        if am is not None and not (self.event_mask & am):
+            return
+        for ident, (fn, cls) in list(self._handlers.items()):
+            if ident not in self._handlers or (cls is not None and not isinstance(event, cls)):
+                continue
+            self.call_handler(fn, event, f"the {type(event).__name__} handler {_name(fn)}")
+        if self._delay:
+            _time.sleep(self._delay)
+
+    def call_handler(self, fn: Callable[..., Any], event: Any, where: str) -> None:
+        """Call a handler; while the simulation runs, an exception pauses it and is kept to be raised again."""
+        if not self._running:
+            _call(fn, event)
+            return
+        try:
+            _call(fn, event)
+        except BaseException as exc:  # noqa: BLE001 - kept and raised again once the kernel is consistent
+            if self._failure is None:
+                tb = exc.__traceback__
+                self._failure = exc.with_traceback(tb.tb_next if tb is not None and tb.tb_next else tb)
+                self._failure_where = where
+            self._pause_count = max(self._pause_count, 1)
+            sim = self.simulation
+            if sim is not None:
+                sim.kernel.stop()
+
+    # -- running ---------------------------------------------------------------------------------------------
+    @property
+    def paused(self) -> bool:
+        return self._pause_count > 0
+
+    def mission_over(self) -> bool:
+        m = self.mission
+        if m is None:
+            return False
+        if m.arrived or m.sim.now >= m.scenario["run.max_time"]:
+            return True
+        nav = m._robot_component() if hasattr(m, "_robot_component") else None
+        return nav is not None and getattr(nav, "phase", None) == "done"
+
+    def advance(self, until: int | None = None, *, to_end: bool = False, limit: float | None = None,
+                call: str = "sim.run") -> str:
+        """Run the simulation in the foreground. ``until`` (kernel ticks): stop there; else stop after ``limit``
+        (default ``run_limit``) simulated seconds. Also stops when paused, when nothing is left to do and, with
+        ``to_end``, at the mission's end. Returns why it stopped: ``time``, ``paused``, ``idle``, ``mission``,
+        ``limit``."""
+        sim = self.require(call)
+        sim.start()
+        kernel = sim.kernel
+        if until is None:
+            budget = self.run_limit if limit is None else float(limit)
+            if not (budget >= 0 and math.isfinite(budget)):
+                raise ValueError(f"{call}: the run limit must be a non-negative number of seconds, got {budget!r}")
+            end, reason_at_end = kernel.now + seconds_to_ticks(budget), "limit"
+        else:
+            end, reason_at_end = max(until, kernel.now), "time"
+        if to_end and self.mission is not None:
+            end = min(end, max(kernel.now, seconds_to_ticks(self.mission.scenario["run.max_time"])))
+        self._running = True
+        self._interrupted = False
+        previous = self._install_sigint()
+        wall0, sim0 = _time.monotonic(), kernel.now
+        try:
+            while True:
+                if self.paused:
+                    return "paused"
+                if to_end and self.mission_over():
+                    return "mission"
+                if kernel.now >= end:
+                    return reason_at_end
+                if kernel.peek() is None:
+                    return "idle"
+                step_end = end
+                if self._rate:
+                    step_end = min(end, kernel.now + seconds_to_ticks(0.05 * self._rate))
+                kernel.run(until=step_end)
+                if kernel.peek() is None and kernel.now > kernel.last_event_time and until is None:
+                    kernel.now = kernel.last_event_time  # nothing was left: the clock does not run on empty
+                self._raise_failure()
+                if self._interrupted:
+                    self._pause_count = max(self._pause_count, 1)
+                    return "paused"
+                if self._rate:
+                    ahead = ticks_to_seconds(kernel.now - sim0) / self._rate - (_time.monotonic() - wall0)
+                    if ahead > 0:
+                        _time.sleep(ahead)
+        finally:
+            self._running = False
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
+
+    def _install_sigint(self) -> Any:
+        if threading.current_thread() is not threading.main_thread():
+            return None
+
+        def on_sigint(signum: int, frame: Any) -> None:
+            self._interrupted = True
+            if self.simulation is not None:
+                self.simulation.kernel.stop()
+        try:
+            return signal.signal(signal.SIGINT, on_sigint)
+        except ValueError:
+            return None
+
+    def _raise_failure(self) -> None:
+        exc = self._failure
+        if exc is None:
+            return
+        self._failure = None
+        sim = self.simulation
+        when = f"t = {to_tossim(sim.kernel.now)} ticks ({sim.now:.6f} s)" if sim is not None else "now"
+        exc.add_note(f"[tython] raised in {self._failure_where}; the simulation is paused at {when} and "
+                     f"consistent: sim.resume() continues it")
+        raise exc
+
+    def finish(self) -> str:
+        """A script ended: a running simulation runs on until paused, the mission's end, nothing left to do or
+        the run limit; returns why it stopped (``""`` if it was not running)."""
+        if self.simulation is None or self.paused:
+            return ""
+        return self.advance(to_end=True, call="the end of the script")
 
 
+def _tosmsg(rec: Any, sim: "Simulation") -> TOSMsg:
+    return TOSMsg(addr=rec.dest, type=rec.am_type, group=sim.am_group & 0xFF, data=rec.payload)
+
+
+# -- sim ---------------------------------------------------------------------------------------------------------
+class Sim:
+    """``sim``: load, run control, the world and its SimObjects."""
+
+    def __init__(self, session: Tython) -> None:
+        self._t = session
+        self.objects: list[SimObject] = []
+        self._loader: Any = None
+
+    @property
+    def argv(self) -> list[str]:
+        return self._t.argv
+
+    @property
+    def run_limit(self) -> float:
+        """Simulated seconds a run without an end goes on for before it stops (default 3600)."""
+        return self._t.run_limit
+
+    @run_limit.setter
+    def run_limit(self, seconds: float) -> None:
+        if not (isinstance(seconds, (int, float)) and seconds >= 0 and math.isfinite(seconds)):
+            raise ValueError(f"sim.run_limit must be a non-negative number of seconds, got {seconds!r}")
+        self._t.run_limit = float(seconds)
+
+    # loading
+    def exec(self, firmware: Any, nummotes: int | None = None, args: str | None = None) -> None:
+        """Load a firmware image and build ``nummotes`` motes (see docs/tython.md for the forms of ``firmware``:
+        a motesim configuration, ``module:Class``, rule files, a scenario, or a TinyOS app path)."""
+        from tossim_compat.loader import load_image
+
+        if self._t.simulation is not None and not self._t.paused and self._loader is not None and \
+                self._loader.get("exec_done"):
+            raise TythonError("sim.exec: a simulation is already running (Tython: 'Process already running'); "
+                              "call sim.stop() and sim.reset() first")
+        image = load_image(firmware, nummotes, args)
+        self._loader = {"firmware": firmware, "nummotes": nummotes, "args": args, "exec_done": True}
+        self._t.attach(image.simulation, image.world, image.mission)
+        if image.rate is not None:
+            self._t._rate = image.rate
+        if image.run_limit is not None:
+            self._t.run_limit = image.run_limit
+        caller = sys._getframe(1).f_globals.get("__name__")
+        if caller == "__main__" and getattr(sys.modules.get("__main__"), "__file__", None):
+            _register_atexit(self._t)
+
+    def reset(self) -> None:
+        """Forget the simulation (Tython: TinyViz's state is cleared); ``sim.exec`` loads the next one."""
+        self._t.detach()
+        self._t._pause_count = 0
+        self._loader = None
+        self.objects = []
+
+    def stop(self) -> None:
+        """Stop the simulation process (Tython: kill TOSSIM): it is paused and cannot be resumed; sim.reset()
+        then sim.exec() start another."""
+        self._t._pause_count = max(self._t._pause_count, 1)
+        if self._loader is not None:
+            self._loader["exec_done"] = False
+        if self._t.simulation is not None:
+            self._t.simulation.kernel.stop()
+
+    def exit(self, errcode: int = 0) -> None:
+        """Leave the script (and the shell) with status ``errcode``."""
+        raise SystemExit(int(errcode))
+
+    # run control
+    def pause(self) -> None:
+        """Pause the simulation (pauses nest: each needs its resume); a handler's pause takes effect after the
+        event it handles."""
+        self._t._pause_count += 1
+        if self._t.simulation is not None:
+            self._t.simulation.kernel.stop()
+
+    def resume(self) -> None:
+        """Undo one pause; when none is left the simulation runs again (it advances while the script waits:
+        ``comm.waitFor``, the end of the script, the shell's prompt)."""
+        self._t._pause_count = max(0, self._t._pause_count - 1)
+
+    def isPaused(self) -> bool:
+        return self._t.paused
+
+    def run(self, seconds: float | None = None) -> str:
+        """(motesim) Run now for ``seconds`` simulated seconds, or until paused, the mission's end, nothing left
+        to do or ``run_limit``; resumes a paused simulation first. Returns why it stopped."""
+        t = self._t
+        t._pause_count = 0
+        if seconds is None:
+            reason = t.advance(to_end=True, call="sim.run")
+        else:
+            if not (isinstance(seconds, (int, float)) and seconds >= 0 and math.isfinite(seconds)):
+                raise ValueError(f"sim.run: seconds must be a non-negative number, got {seconds!r}")
+            sim = t.require("sim.run")
+            reason = t.advance(sim.kernel.now + seconds_to_ticks(seconds), call="sim.run")
+        if reason == "limit":
+            print(f"sim.run: stopped at the run limit ({t.run_limit:g} simulated s; the simulation would run on); "
+                  f"sim.run(seconds) or sim.run_limit change it", file=sys.stderr)
+        return reason
+
+    def getTossimTime(self) -> int:
+        sim = self._t.simulation
+        return 0 if sim is None else to_tossim(sim.kernel.now)
+
+    def setSimDelay(self, delay_ms: float) -> None:
+        """Wait ``delay_ms`` milliseconds of real time after each event delivered to the script."""
+        if not (isinstance(delay_ms, (int, float)) and delay_ms >= 0):
+            raise ValueError(f"sim.setSimDelay: the delay must be a non-negative number of ms, got {delay_ms!r}")
+        self._t._delay = delay_ms / 1000.0
+
+    # the world
+    def getWorldWidth(self) -> int:
+        w = self._t.world
+        return 100 if w is None else int(w.width)
+
+    def getWorldHeight(self) -> int:
+        w = self._t.world
+        return 100 if w is None else int(w.height)
+
+    def dumpDBG(self, filename: str) -> None:
+        """Write every dbg message to a new file ``filename`` until ``stopDBGDump()``."""
+        import os
+
+        if self._t._dump is not None:
+            raise OSError("sim.dumpDBG: already dumping DBG output")
+        if os.path.exists(filename):
+            raise FileExistsError(f"sim.dumpDBG: file {filename} already exists")
+        self._t._dump = open(filename, "w", encoding="utf-8")
+        if self._t.simulation is not None and "mote.dbg" not in self._t._taps:
+            self._t._taps["mote.dbg"] = self._t.simulation.bus.subscribe("mote.dbg", self._t._on_dbg)
+
+    def stopDBGDump(self) -> None:
+        if self._t._dump is None:
+            raise OSError("sim.stopDBGDump: not dumping debug output")
+        self._t._dump.close()
+        self._t._dump = None
+        self._t._refresh_taps()
+
+    def newSimObject(self, *args: Any, **attributes: Any) -> "SimObject":
+        """``newSimObject()`` (size 2, a random place in the world) or ``newSimObject(size, x, y)``; keyword
+        attributes (motesim): one with ``temperature`` (°C) is a heat source of the world (``scale``: fall-off, ft)."""
+        size = attributes.pop("size", None)
+        x = attributes.pop("x", None)
+        y = attributes.pop("y", None)
+        if args:
+            if len(args) != 3 or size is not None or x is not None or y is not None:
+                raise TypeError(f"sim.newSimObject takes () or (size, x, y), got {len(args)} positional "
+                                f"argument(s) {args!r}")
+            size, x, y = args
+        if x is None or y is None:
+            if x is not None or y is not None:
+                raise TypeError("sim.newSimObject: give both x and y, or neither (a random place)")
+            rng = self._t.random._rng
+            x, y = rng.uniform(0, self.getWorldWidth()), rng.uniform(0, self.getWorldHeight())
+        obj = SimObject(self._t, len(self.objects), float(x), float(y), 2 if size is None else size, attributes)
+        self.objects.append(obj)
+        if self._t.world is not None:
+            self._t.world.add_object(obj)
+        self._t.deliver(SimObjectEvent(SimObjectEvent.OBJECT_ADDED, obj))
+        return obj
+
+    def removeSimObject(self, obj: "SimObject") -> None:
+        if obj in self.objects:
+            self.objects.remove(obj)
+        world = self._t.world
+        if world is not None and obj in world.objects:
+            world.objects.remove(obj)
+        self._t.deliver(SimObjectEvent(SimObjectEvent.OBJECT_REMOVED, obj))
+
+    def getSimObjects(self) -> list["SimObject"]:
+        return list(self.objects)
+
+    def loadPlugin(self, name: str) -> None:
+        raise TythonNotSupported(f"sim.loadPlugin({name!r})", "TinyViz plug-ins are Java GUI components")
+
+    def __dir__(self) -> list[str]:
+        return [n for n in type(self).__dict__ if not n.startswith("_")] + ["argv", "objects"]
+
+    def __repr__(self) -> str:
+        sim = self._t.simulation
+        if sim is None:
+            return "<Tython sim: no simulation loaded (sim.exec(firmware, nummotes))>"
+        state = "paused" if self._t.paused else "running"
+        return f"<Tython sim: {len(sim)} motes, {state}, t={to_tossim(sim.kernel.now)} ticks ({sim.now:.3f} s)>"
+
+
+_ATEXIT: set[int] = set()
+
+
+def _register_atexit(session: Tython) -> None:
+    """A plain ``python`` script that loaded its own simulation: when it ends normally, a running simulation runs
+    on, as it would in Tython."""
+    import atexit
+
+    if id(session) in _ATEXIT:
+        return
+    _ATEXIT.add(id(session))
+
+    def finish() -> None:
+        if getattr(sys, "last_value", None) is not None or getattr(sys, "last_exc", None) is not None:
+            return
+        try:
+            session.finish()
+        except BaseException as exc:  # noqa: BLE001 - atexit: report, do not hide
+            import traceback
+
+            traceback.print_exception(exc)
+    atexit.register(finish)
+
+
+# -- SimObjects and motes ----------------------------------------------------------------------------------------
 class SimObject:
-    """A TinyViz/Tython simulation object with a position (feet) and attributes."""
+    """A TinyViz/Tython simulation object: a position (feet), a size and attributes."""
 
-    def __init__(self, driver: "SimDriver", ident: int, x: float, y: float, attributes: dict[str, Any]) -> None:
-        self._driver = driver
+    def __init__(self, session: Tython, ident: int, x: float, y: float, size: Any, attributes: dict[str, Any]) -> None:
+        self._t = session
         self.id = ident
         self.x = float(x)
         self.y = float(y)
+        self.size = size
         self.attributes: dict[str, Any] = dict(attributes)
         self.name = str(self.attributes.get("name", f"simobject{ident}"))
 
@@ -233,20 +607,45 @@ class SimObject:
     def getID(self) -> int:
         return self.id
 
-    def moveTo(self, x: float, y: float) -> None:
-        self.x, self.y = float(x), float(y)
-
-    def moveBy(self, dx: float, dy: float) -> None:
-        self.moveTo(self.x + dx, self.y + dy)
-
     def getXCoord(self) -> float:
         return self.x
 
     def getYCoord(self) -> float:
         return self.y
 
+    def getCoord(self) -> str:
+        return f"({self.getXCoord()}, {self.getYCoord()})"
+
+    def moveTo(self, x: float, y: float) -> None:
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError(f"moveTo: the position must be finite, got ({x!r}, {y!r})")
+        self.x, self.y = float(x), float(y)
+
+    setCoord = moveTo
+
+    def move(self, dx: float, dy: float) -> None:
+        self.moveTo(self.getXCoord() + dx, self.getYCoord() + dy)
+
+    moveBy = move
+
+    def getDistance(self, *where: Any) -> float:
+        """Distance (feet) to another SimObject or mote, to mote id ``n``, or to the point (x, y)."""
+        if len(where) == 2:
+            x, y = float(where[0]), float(where[1])
+        elif len(where) == 1 and isinstance(where[0], SimObject):
+            x, y = where[0].getXCoord(), where[0].getYCoord()
+        elif len(where) == 1 and isinstance(where[0], int) and not isinstance(where[0], bool):
+            other = self._t.motes[where[0]]
+            x, y = other.getXCoord(), other.getYCoord()
+        else:
+            raise TypeError(f"getDistance takes a SimObject, a mote id, or x and y, got {where!r}")
+        return math.hypot(self.getXCoord() - x, self.getYCoord() - y)
+
     def addAttribute(self, name: str, value: Any) -> None:
+        from tossim_compat.events import AttributeEvent
+
         self.attributes[name] = value
+        self._t.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_ADDED, self, name, value))
 
     setAttribute = addAttribute
 
@@ -254,215 +653,731 @@ class SimObject:
         return self.attributes.get(name)
 
     def removeAttribute(self, name: str) -> None:
+        from tossim_compat.events import AttributeEvent
+
         self.attributes.pop(name, None)
+        self._t.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_REMOVED, self, name))
+
+    def addAttributeChangedEvent(self, attribute: Any) -> None:
+        """Attribute changes are delivered as AttributeEvents already."""
+
+    def isSelected(self) -> bool:
+        raise TythonNotSupported("isSelected()", "selection is part of TinyViz's GUI")
+
+    def setSelected(self) -> None:
+        raise TythonNotSupported("setSelected()", "selection is part of TinyViz's GUI")
+
+    def setUnselected(self) -> None:
+        raise TythonNotSupported("setUnselected()", "selection is part of TinyViz's GUI")
 
     def __repr__(self) -> str:
         attrs = ", ".join(f"{k}={v!r}" for k, v in self.attributes.items())
         return f"SimObject({self.id}, x={self.x:g}, y={self.y:g}{', ' + attrs if attrs else ''})"
 
 
-class SimDriver:
-    """``sim``: run control and simulation objects."""
+class MoteObject(SimObject):
+    """``motes[i]``: one mote seen through Tython (a SimObject with power, variables and a label)."""
 
-    def __init__(self, sim: "Simulation", world: "World | None") -> None:
-        self._sim = sim
-        self._world = world
-        self.objects: list[SimObject] = []
-        self.run_limit = 3600.0
-        self.paused = True
-
-    def getTossimTime(self) -> int:
-        return to_tossim(self._sim.kernel.now)
-
-    def pause(self) -> None:
-        self.paused = True
-        self._sim.kernel.stop()
-
-    def resume(self, limit: float | None = None) -> None:
-        """Run until ``pause()``, an empty event queue, or ``limit`` (default ``run_limit``) simulated seconds."""
-        self.paused = False
-        budget = self.run_limit if limit is None else float(limit)
-        until = self._sim.now + budget
-        self._sim.run(until=until)  # returns early when a handler calls pause() (kernel.stop)
-        self.paused = True
-
-    def stop(self) -> None:
-        self.pause()
-
-    def newSimObject(self, x: float = 0.0, y: float = 0.0, **attributes: Any) -> SimObject:
-        obj = SimObject(self, len(self.objects), x, y, attributes)
-        self.objects.append(obj)
-        if self._world is not None:
-            self._world.add_object(obj)
-        return obj
-
-    def removeSimObject(self, obj: SimObject) -> None:
-        if obj in self.objects:
-            self.objects.remove(obj)
-        if self._world is not None and obj in self._world.objects:
-            self._world.objects.remove(obj)
-
-    def getSimObjects(self) -> list[SimObject]:
-        return list(self.objects)
-
-    def __repr__(self) -> str:
-        return f"<Tython sim: {len(self._sim)} motes, t={self.getTossimTime()} ({self._sim.now:.3f} s)>"
-
-
-class MoteObject:
-    """``motes[i]``: one mote seen through Tython."""
-
-    def __init__(self, sim: "Simulation", mote: "Mote") -> None:
-        self._sim = sim
+    def __init__(self, session: Tython, mote: "Mote") -> None:
+        super().__init__(session, mote.id, 0.0, 0.0, 1, {})
         self.mote = mote
+        self.label: tuple[str, int, int] | None = None
+
+    @property
+    def _sim(self) -> "Simulation":
+        return self.mote.sim
 
     def getID(self) -> int:
         return self.mote.id
 
     def getXCoord(self) -> float:
-        self._sim.start()
-        return self.mote.x
+        return self.mote.x if self._sim._started else self.mote._start_xy[0]
 
     def getYCoord(self) -> float:
-        self._sim.start()
-        return self.mote.y
+        return self.mote.y if self._sim._started else self.mote._start_xy[1]
 
     def moveTo(self, x: float, y: float) -> None:
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError(f"motes[{self.getID()}].moveTo: the position must be finite, got ({x!r}, {y!r})")
         robot = self.mote.tags.get("robot")
         if robot is not None:
             robot.move_to(x, y)
+        elif self._t.radio._disabled:
+            self._sim.start()
+            self._sim.positions[self.mote.index] = (float(x), float(y))
         else:
             self._sim.move(self.mote.id, x, y)
 
-    def moveBy(self, dx: float, dy: float) -> None:
+    setCoord = moveTo
+
+    def move(self, dx: float, dy: float) -> None:
         self.moveTo(self.getXCoord() + dx, self.getYCoord() + dy)
 
+    moveBy = move
+
+    def _boot_pending(self) -> bool:
+        m = self.mote
+        if m.on:
+            return False
+        if not self._sim._started:
+            return m.boot_at is not None
+        return self._sim.boot_pending(m.id)
+
     def turnOn(self) -> None:
-        if not self.mote.on:
+        if not self.isOn():
             self.mote.turn_on()
 
     def turnOff(self) -> None:
-        self.mote.turn_off()
+        if self.mote.on:
+            self.mote.turn_off()
+        else:
+            self._sim.keep_off(self.mote.id)  # not booted yet: it will not boot
 
     def isOn(self) -> bool:
-        return self.mote.on
+        return self.mote.on or self._boot_pending()
+
+    def isBooted(self) -> bool:
+        return self.mote.booted
+
+    def setLabel(self, label: str, xoff: int = 0, yoff: int = 0) -> None:
+        """The label TinyViz would draw beside the mote; motesim shows it in the mote's repr."""
+        self.label = (str(label), int(xoff), int(yoff))
 
     def getState(self) -> dict[str, Any]:
         return dict(self.mote.state)
 
+    # mote frame variables
+    def _value(self, var: str) -> Any:
+        return read_variable(self.mote, var)
+
+    def getBytes(self, var: str, length: int | None = None, offset: int = 0) -> bytes:
+        data = to_bytes(self._value(var))
+        if length is None:
+            return data
+        return data[offset:offset + int(length)]
+
+    def getLong(self, var: str) -> int:
+        return _as_int(self._value(var), 64, var)
+
+    def getInt(self, var: str) -> int:
+        return _as_int(self._value(var), 32, var)
+
+    def getShort(self, var: str) -> int:
+        return _as_int(self._value(var), 16, var)
+
+    def getByte(self, var: str) -> int:
+        data = self.getBytes(var)
+        if not data:
+            raise IndexError(f"{var} is not a valid variable (it has length 0)")
+        return data[0] - 256 if data[0] > 127 else data[0]
+
     def __repr__(self) -> str:
-        return repr(self.mote)
+        m = self.mote
+        power = "on" if m.on or self._boot_pending() else "off"
+        booted = "booted" if m.booted else "not booted"
+        shown = "".join(f" {k}={fmt_value(v)}" for k, v in list(m.state.items())[:4])
+        robot = " robot" if "robot" in m.tags else ""
+        label = f" label={self.label[0]!r}" if self.label else ""
+        return (f"Mote {m.id}:{robot} [power={power}, {booted}] [pos={self.getXCoord():.0f},{self.getYCoord():.0f}]"
+                f"{shown}{label}")
+
+
+def read_variable(mote: "Mote", var: str) -> Any:
+    """A mote's frame variable: ``Component$name`` (an attribute of that component instance) or a firmware state
+    variable's name (``hopcount``)."""
+    if "$" in var:
+        comp_name, _, attr = var.partition("$")
+        components = mote.wiring.components if mote.wiring is not None else []
+        for component in components:
+            names = {type(component).__name__, getattr(component, "name", None)}
+            if comp_name in names:
+                for candidate in (attr, "_" + attr, attr.rstrip("_")):
+                    if hasattr(component, candidate):
+                        return getattr(component, candidate)
+                raise KeyError(f"mote {mote.id}: component {comp_name} has no variable {attr!r}")
+        known = ", ".join(sorted({type(c).__name__ for c in components})) or "none (the mote has not booted)"
+        raise KeyError(f"mote {mote.id} has no component {comp_name!r} (components: {known})")
+    if var in mote.state:
+        return mote.state[var]
+    known = ", ".join(sorted(mote.state)) or "none"
+    raise KeyError(f"mote {mote.id} has no variable {var!r} (use Component$name; state variables: {known})")
+
+
+def to_bytes(value: Any) -> bytes:
+    if isinstance(value, (bytes, bytearray, memoryview)):
+        return bytes(value)
+    if isinstance(value, bool):
+        return bytes([int(value)])
+    if isinstance(value, (int, np.integer)):
+        return int(value).to_bytes(8, "little", signed=True) if value < 0 else \
+            int(value).to_bytes(max(1, (int(value).bit_length() + 7) // 8) if value >= 1 << 63 else 8, "little")
+    if isinstance(value, (list, tuple)) and all(isinstance(v, int) for v in value):
+        return bytes(v & 0xFF for v in value)
+    raise TypeError(f"variable value {value!r} has no byte representation")
+
+
+def _as_int(value: Any, bits: int, var: str) -> int:
+    if isinstance(value, (bool, int, np.integer)):
+        v = int(value) & ((1 << bits) - 1)
+        return v - (1 << bits) if v >= 1 << (bits - 1) else v
+    if isinstance(value, (bytes, bytearray)):
+        return int.from_bytes(bytes(value)[: bits // 8].ljust(bits // 8, b"\0"), "little", signed=True)
+    raise TypeError(f"variable {var} holds {value!r}, not an integer")
 
 
 class Motes:
-    """``motes``: indexable by mote id, iterable, with a length."""
+    """``motes``: a sequence of the motes in id order; ``motes[i]`` is mote id ``i`` when that id exists,
+    negative indexes count from the end, slices give lists."""
 
-    def __init__(self, sim: "Simulation") -> None:
-        self._sim = sim
+    def __init__(self, session: Tython) -> None:
+        self._t = session
         self._cache: dict[int, MoteObject] = {}
 
-    def __getitem__(self, node_id: int) -> MoteObject:
+    def _get(self, node_id: int) -> MoteObject:
         obj = self._cache.get(node_id)
         if obj is None:
-            obj = MoteObject(self._sim, self._sim.mote(node_id))
+            sim = self._t.require("motes")
+            obj = MoteObject(self._t, sim.mote(node_id))
             self._cache[node_id] = obj
         return obj
 
-    def __iter__(self):  # type: ignore[no-untyped-def]
-        return (self[m.id] for m in self._sim)
+    def _ids(self) -> list[int]:
+        sim = self._t.simulation
+        return [] if sim is None else [m.id for m in sim]
+
+    def __getitem__(self, index: Any) -> Any:
+        ids = self._ids()
+        if isinstance(index, slice):
+            return [self._get(i) for i in ids[index]]
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+            raise TypeError(f"motes indices must be integers or slices, not {type(index).__name__}")
+        sim = self._t.require("motes")
+        index = int(index)
+        if index >= 0 and index in sim.motes:
+            return self._get(index)
+        if -len(ids) <= index < 0:
+            return self._get(ids[index])
+        raise IndexError(f"motes[{index}]: no such mote (ids {_ranges(ids)})")
+
+    def __iter__(self) -> Iterator[MoteObject]:
+        return (self._get(i) for i in self._ids())
 
     def __len__(self) -> int:
-        return len(self._sim)
+        return len(self._ids())
+
+    def __repr__(self) -> str:
+        if self._t.simulation is None:
+            return "motes: none loaded (sim.exec(firmware, nummotes))"
+        return "[" + ",\n ".join(repr(m) for m in self) + "]"
 
 
-class Comm:
-    """``comm``: ADC values."""
+def _ranges(ids: list[int]) -> str:
+    if not ids:
+        return "none"
+    out: list[str] = []
+    start = prev = ids[0]
+    for i in ids[1:] + [None]:  # type: ignore[list-item]
+        if i is not None and i == prev + 1:
+            prev = i
+            continue
+        out.append(str(start) if start == prev else f"{start}..{prev}")
+        if i is not None:
+            start = prev = i
+    return ", ".join(out)
 
-    def __init__(self, sim: "Simulation") -> None:
-        self._sim = sim
-        self.port_names: dict[int, str] = {}
+
+# -- interp ------------------------------------------------------------------------------------------------------
+class Interp:
+    """``interp``: event handlers and interrupts."""
+
+    def __init__(self, session: Tython) -> None:
+        self._t = session
+
+    def addEventHandler(self, handler: Callable[..., Any], event_class: type | None = None) -> int:
+        """Call ``handler(event)`` for every event of ``event_class`` (a class of net.tinyos.sim.event), or for
+        every event when it is omitted; returns the id for ``removeEventHandler``."""
+        if not callable(handler):
+            raise TypeError(f"addEventHandler: the handler must be callable, got {handler!r}")
+        if event_class is not None and not (isinstance(event_class, type) and issubclass(event_class, SimEvent)):
+            raise TypeError(f"addEventHandler: {event_class!r} is not an event class of net.tinyos.sim.event")
+        t = self._t
+        ident = t._next_handler
+        t._next_handler += 1
+        t._handlers[ident] = (handler, event_class)
+        t._refresh_taps()
+        return ident
+
+    def removeEventHandler(self, ident: int) -> None:
+        if self._t._handlers.pop(ident, None) is None:
+            raise IndexError(f"No event handler with id {ident}")
+        self._t._refresh_taps()
+
+    def getInterruptID(self) -> int:
+        t = self._t
+        ident = t._next_interrupt
+        t._next_interrupt += 1
+        return ident
+
+    def interruptInFuture(self, time: float, ident: int) -> None:
+        """Deliver an InterruptEvent with ``ident`` at TOSSIM time ``time`` (at once if that time has passed)."""
+        sim = self._t.require("interp.interruptInFuture")
+        when = max(from_tossim(time, "interruptInFuture: time"), sim.kernel.now)
+        sim.kernel.schedule_at(when, self._fire, int(ident), priority=Priority.SCRIPT)
+
+    def _fire(self, ident: int) -> None:
+        sim = self._t.simulation
+        if sim is not None:
+            self._t.deliver(InterruptEvent(to_tossim(sim.kernel.now), ident))
+
+    def getTime(self) -> int:
+        return self._t.sim.getTossimTime()
+
+    def __repr__(self) -> str:
+        return f"<Tython interp: {len(self._t._handlers)} event handler(s)>"
+
+
+# -- comm --------------------------------------------------------------------------------------------------------
+class Commands:
+    """``comm``: TOSSIM's commands (times are TOSSIM ticks; a time in the past means now)."""
+
+    DBG_BOOT, DBG_CLOCK, DBG_TASK, DBG_SCHED, DBG_SENSOR, DBG_LED, DBG_CRYPTO, DBG_ROUTE = (1 << i for i in range(8))
+    DBG_AM, DBG_CRC, DBG_PACKET, DBG_ENCODE, DBG_RADIO, DBG_LOG, DBG_ADC, DBG_I2C = (1 << i for i in range(8, 16))
+    DBG_UART, DBG_PROG, DBG_SOUNDER, DBG_TIME = (1 << i for i in range(16, 20))
+    DBG_SIM, DBG_QUEUE, DBG_SIMRADIO, DBG_HARD, DBG_MEM = (1 << i for i in range(21, 26))
+    DBG_USR1, DBG_USR2, DBG_USR3, DBG_TEMP, DBG_ERROR = (1 << i for i in range(27, 32))
+    DBG_NONE = 0
+    DBG_ALL = ~0
+
+    @staticmethod
+    def dbg_mode(channel: str) -> int:
+        """The DBG mode bit of a dbg channel: ``DBG_<CHANNEL>`` when that mode exists (``"am"``, ``"usr2"``),
+        else DBG_USR1 (an application's own channel)."""
+        return int(getattr(Commands, "DBG_" + channel.upper(), Commands.DBG_USR1)) if channel else Commands.DBG_USR1
+
+    def __init__(self, session: Tython) -> None:
+        self._t = session
+        self.port_names: dict[int, str] = {1: "photo", 2: "temperature"}  # TinyOS 1.x mica ADC ports
+        self._vars: list[tuple[int, int, int, str]] = []  # (addr, length, mote, var)
+        self._next_addr = 0x1000
+
+    def _when(self, time: float, call: str) -> tuple["Simulation", int]:
+        sim = self._t.require(call)
+        return sim, max(from_tossim(time, f"{call}: time"), sim.kernel.now)
+
+    def _at(self, time: float, call: str, fn: Callable[[], None]) -> None:
+        sim, when = self._when(time, call)
+        if when <= sim.kernel.now:
+            fn()
+        else:
+            sim.kernel.schedule_at(when, fn, priority=Priority.HARDWARE)
 
     def _port(self, port: int | str) -> str:
         if isinstance(port, str):
             return port
         return self.port_names.get(int(port), f"adc{int(port)}")
 
-    def setADCValue(self, mote_id: int, time: int, port: int | str, value: float) -> None:
-        mote = self._sim.mote(mote_id)
+    def setADCValue(self, mote_id: int, time: float, port: int | str, value: float) -> None:
+        """From TOSSIM time ``time`` on, mote ``mote_id``'s sensor ``port`` reads ``value`` (``port``: a sensor
+        name such as ``"temperature"``, or an ADC port number, named by ``comm.port_names`` or ``"adc<port>"``)."""
+        mote = self._t.require("comm.setADCValue").mote(mote_id)
         name = self._port(port)
 
         def apply() -> None:
             mote.sensors[name] = lambda _m, v=float(value): v
-        when = max(from_tossim(time), self._sim.kernel.now)
-        if when <= self._sim.kernel.now:
-            apply()
-        else:
-            self._sim.kernel.schedule_at(when, apply, priority=Priority.HARDWARE)
+        self._at(time, "comm.setADCValue", apply)
+
+    def turnMoteOn(self, mote_id: int, time: float) -> None:
+        mote = self._t.motes[mote_id]
+        self._at(time, "comm.turnMoteOn", mote.turnOn)
+
+    def turnMoteOff(self, mote_id: int, time: float) -> None:
+        mote = self._t.motes[mote_id]
+        self._at(time, "comm.turnMoteOff", mote.turnOff)
+
+    def setLinkBitErrorProbability(self, src: int, time: float, dest: int, probability: float) -> None:
+        """From ``time`` on, the link src -> dest has bit-error rate ``probability``."""
+        if not (isinstance(probability, (int, float)) and 0.0 <= probability <= 0.5):
+            raise ValueError(f"comm.setLinkBitErrorProbability: the bit-error rate must be in [0, 0.5], got "
+                             f"{probability!r}")
+        sim = self._t.require("comm.setLinkBitErrorProbability")
+        si, di = sim.mote(src).index, sim.mote(dest).index
+
+        def apply() -> None:
+            sim.start()
+            sim.channel.set_link(si, di, float(probability))
+        self._at(time, "comm.setLinkBitErrorProbability", apply)
+
+    def sendRadioMessage(self, mote_id: int, time: float, msg: TOSMsg) -> None:
+        """Deliver ``msg`` (a TOSMsg) to mote ``mote_id`` at ``time`` as if it had arrived over the radio."""
+        from motesim.radio.message import Message
+
+        if not isinstance(msg, TOSMsg):
+            raise TypeError(f"comm.sendRadioMessage: the message must be a TOSMsg, got {msg!r}")
+        sim = self._t.require("comm.sendRadioMessage")
+        mote = sim.mote(mote_id)
+        data = msg.dataGet()
+        if len(data) > sim.data_length:
+            raise ValueError(f"comm.sendRadioMessage: {len(data)} data bytes exceed TOSH_DATA_LENGTH "
+                             f"({sim.data_length})")
+        m = Message(sim.data_length)
+        m.set_header(dest=msg.get_addr(), am_type=msg.get_type(), group=sim.am_group, src=0xFFFE)
+        m.payload_length = len(data)
+        m.payload()[:] = data
+        frame = m.to_frame()
+
+        def arrive() -> None:
+            handler = mote.radio.on_receive
+            if mote.on and mote.radio.on and handler is not None:
+                handler(frame, mote.index, 0.0, None)
+        self._at(time, "comm.sendRadioMessage", arrive)
+
+    def sendUARTMessage(self, mote_id: int, time: float, msg: Any) -> None:
+        raise TythonNotSupported("comm.sendUARTMessage", "motesim's motes have no UART")
+
+    def setSimRate(self, rate: float) -> None:
+        """Run at ``rate`` times real time (TOSSIM's -l); 0 or None: as fast as possible."""
+        if rate is None or rate == 0:
+            self._t._rate = None
+            return
+        if not (isinstance(rate, (int, float)) and rate > 0 and math.isfinite(rate)):
+            raise ValueError(f"comm.setSimRate: the rate must be a positive number, got {rate!r}")
+        self._t._rate = float(rate)
+
+    def setDBG(self, mask: int) -> None:
+        """Which DBG modes reach DebugMsgEvent handlers (an OR of ``comm.DBG_*``; see :meth:`dbg_mode`)."""
+        self._t.dbg_mask = int(mask) & ((1 << 64) - 1)
+
+    def setEventMask(self, mask: int) -> None:
+        """Deliver only the events whose ``AM_TYPE`` bit is in ``mask`` (SimDriver's own events always)."""
+        self._t.event_mask = int(mask) & 0xFFFF
+
+    def getInterruptID(self) -> int:
+        return self._t.interp.getInterruptID()
+
+    def interruptInFuture(self, time: float, ident: int) -> None:
+        self._t.interp.interruptInFuture(time, ident)
+
+    def waitUntil(self, time: float) -> None:
+        """Block the script until TOSSIM time ``time``, the simulation running meanwhile (see the module doc)."""
+        t = self._t
+        sim = t.require("comm.waitUntil")
+        until = from_tossim(time, "comm.waitUntil: time")
+        if t.paused:
+            raise TythonError(f"comm.waitUntil({int(time)}): the simulation is paused, so the time would never come "
+                              f"(Tython waits forever); call sim.resume() first")
+        if until <= sim.kernel.now:
+            return
+        t.advance(until, call="comm.waitUntil")
+
+    def waitFor(self, ticks: float) -> None:
+        """Block the script for ``ticks`` TOSSIM ticks of simulated time."""
+        sim = self._t.require("comm.waitFor")
+        from_tossim(ticks, "comm.waitFor: duration")
+        self.waitUntil(to_tossim(sim.kernel.now) + ticks)
+
+    def resolveVariable(self, mote_id: int, name: str) -> VariableResolveResponse:
+        """An address for mote ``mote_id``'s variable ``name`` (motesim gives each variable a region of its own)."""
+        sim = self._t.require("comm.resolveVariable")
+        mote = sim.mote(mote_id)
+        length = len(to_bytes(read_variable(mote, name)))
+        for addr, ln, m, var in self._vars:
+            if m == mote_id and var == name:
+                return VariableResolveResponse(mote_id, to_tossim(sim.kernel.now), addr, ln)
+        addr = self._next_addr
+        self._next_addr += max(256, length)
+        self._vars.append((addr, max(256, length), mote_id, name))
+        return VariableResolveResponse(mote_id, to_tossim(sim.kernel.now), addr, length)
+
+    def requestVariable(self, addr: int, length: int) -> VariableRequestResponse:
+        sim = self._t.require("comm.requestVariable")
+        for base, ln, mote_id, var in self._vars:
+            if base <= addr < base + ln:
+                data = to_bytes(read_variable(sim.mote(mote_id), var))
+                off = addr - base
+                return VariableRequestResponse(mote_id, to_tossim(sim.kernel.now), data[off:off + int(length)])
+        raise KeyError(f"comm.requestVariable: address {addr:#x} was not given by comm.resolveVariable")
+
+    def __repr__(self) -> str:
+        return "<Tython comm>"
+
+
+# -- radio -------------------------------------------------------------------------------------------------------
+_MODELS = {"disc10": 10.0, "disc100": 100.0, "disc1000": 1000.0}
 
 
 class Radio:
-    """``radio``: the position-based empirical model's knobs."""
+    """``radio``: the position-based radio model (empirical or disc) and its link table."""
 
-    def __init__(self, sim: "Simulation") -> None:
-        self._sim = sim
+    def __init__(self, session: Tython) -> None:
+        self._t = session
         self._loss: dict[tuple[int, int], float] = {}
+        self._pending: dict[tuple[int, int], float] = {}
+        self._auto = True
+        self._disabled = False
 
-    def setScalingFactor(self, k: float) -> None:
-        channel = self._sim.channel
-        if not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
-            raise ValueError(f"setScalingFactor: k must be a positive number, got {k!r}")
-        channel.k = float(k)
-        self.updateModel()
+    def _attached(self) -> None:
+        self._loss.clear()
+        self._pending.clear()
+        self._disabled = False
 
-    def getScalingFactor(self) -> float:
-        return float(getattr(self._sim.channel, "k", 1.0))
+    def _sim(self, call: str) -> "Simulation":
+        sim = self._t.require(call)
+        sim.start()
+        return sim
 
-    def updateModel(self) -> None:
-        """Redraw every link from the current positions (as TinyViz does after a model change)."""
-        sim = self._sim
+    def getCurModel(self) -> str:
+        channel = self._t.require("radio.getCurModel").channel
+        if getattr(channel, "name", "") == "unit-disk":
+            radius = channel.interference_range
+            named = [n for n, r in _MODELS.items() if r == radius]
+            return named[0] if named else f"disc{radius:g}"
+        return str(getattr(channel, "name", type(channel).__name__))
+
+    def setCurModel(self, name: str) -> None:
+        """``empirical`` (TOSSIM 1.x's table) or ``disc10`` / ``disc100`` / ``disc1000`` (perfect links within
+        that many feet); links are drawn again at once."""
+        from motesim.radio.channel import EmpiricalChannel, UnitDiskChannel
+
+        sim = self._t.require("radio.setCurModel")
+        if name == "empirical":
+            channel: Any = EmpiricalChannel(k=getattr(sim.channel, "k", 1.0))
+        elif name in _MODELS:
+            channel = UnitDiskChannel(_MODELS[name])
+        else:
+            raise ValueError(f"radio.setCurModel: unknown model {name!r} (known: empirical, {', '.join(_MODELS)})")
         if not sim._started:
+            sim.channel = sim.medium.channel = channel
             return
-        sim.redraw_links()
+        positions = sim.positions.copy()
+        channel.attach(positions, sim.kernel.random.for_model("channel"))
+        sim.channel = sim.medium.channel = channel
+        sim.medium._links = [None] * len(sim)
+        sim.positions = channel.positions
         self._loss.clear()
 
+    def setScalingFactor(self, k: float) -> None:
+        """The range scaling factor (larger k, shorter range); links are drawn again at once. The disc models
+        have a radius instead: their range is divided by k."""
+        sim = self._t.require("radio.setScalingFactor")
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
+            raise ValueError(f"radio.setScalingFactor: k must be a positive number, got {k!r}")
+        channel = sim.channel
+        old = float(getattr(channel, "k", 1.0))
+        if getattr(channel, "name", "") == "unit-disk":
+            channel.interference_range = channel.interference_range * old / float(k)
+        channel.k = float(k)
+        if sim._started and self._auto:
+            self.updateModel()
+
+    def getScalingFactor(self) -> float:
+        return float(getattr(self._t.require("radio.getScalingFactor").channel, "k", 1.0))
+
+    def updateModel(self) -> None:
+        """Draw every link again from the current positions (forgets setLossRate overrides)."""
+        sim = self._t.require("radio.updateModel")
+        if sim._started:
+            sim.redraw_links()
+        self._loss.clear()
+
+    def setAutoPublish(self, on: bool) -> None:
+        """On (motesim's default): setLossRate and setScalingFactor act at once. Off: they wait for
+        ``publishModel()``."""
+        self._auto = bool(on)
+        if self._auto:
+            self.publishModel()
+
+    def publishModel(self) -> None:
+        """Apply the link changes held while auto-publish was off."""
+        pending, self._pending = self._pending, {}
+        for (src, dst), loss in pending.items():
+            self._apply_loss(src, dst, loss)
+
+    def disable(self) -> None:
+        """Stop following moves: links stay as they are while motes move (until ``enable()``)."""
+        self._disabled = True
+
+    def enable(self) -> None:
+        """Follow moves again; links are drawn again from the current positions."""
+        if self._disabled:
+            self._disabled = False
+            if self._t.simulation is not None and self._t.simulation._started:
+                self.updateModel()
+
     def _index(self, node_id: int) -> int:
-        return self._sim.mote(node_id).index
+        return self._t.require("radio").mote(node_id).index
 
     def getLossRate(self, src: int, dst: int) -> float:
-        self._sim.start()
-        key = (src, dst)
-        if key in self._loss:
-            return self._loss[key]
-        return 1.0 - self._sim.channel.link_prr(self._index(src), self._index(dst))
+        """Packet loss probability of the link src -> dst."""
+        sim = self._sim("radio.getLossRate")
+        if (src, dst) in self._loss:
+            return self._loss[(src, dst)]
+        return 1.0 - sim.channel.link_prr(self._index(src), self._index(dst))
 
     def setLossRate(self, src: int, dst: int, loss: float) -> None:
-        if not 0.0 <= loss <= 1.0:
-            raise ValueError(f"setLossRate: loss must be in [0, 1], got {loss!r}")
-        self._sim.start()
-        channel = self._sim.channel
-        tables = getattr(channel, "tables", None)
-        if tables is not None:
-            ber = float(tables.ber_for_prr(np.array([1.0 - loss]))[0])
+        """Set the link's packet loss probability (as the bit-error rate TOSSIM's table maps it to)."""
+        if not (isinstance(loss, (int, float)) and 0.0 <= loss <= 1.0):
+            raise ValueError(f"radio.setLossRate: the loss must be in [0, 1], got {loss!r}")
+        self._index(src), self._index(dst)
+        if self._auto:
+            self._apply_loss(src, dst, float(loss))
         else:
-            ber = 0.5 if loss >= 1.0 else 0.0
-        channel.set_link(self._index(src), self._index(dst), ber)
-        self._loss[(src, dst)] = float(loss)
+            self._pending[(src, dst)] = float(loss)
 
+    def _apply_loss(self, src: int, dst: int, loss: float) -> None:
+        sim = self._sim("radio.setLossRate")
+        sim.channel.set_link(self._index(src), self._index(dst), self.packetLossToBitError(loss))
+        self._loss[(src, dst)] = loss
 
-class Tython:
-    """All of Tython's names over one simulation: ``sim``, ``motes``, ``interp``, ``comm``, ``radio``."""
+    def packetLossToBitError(self, loss: float, model: str | None = None) -> float:
+        """The bit-error rate TOSSIM's empirical table gives packet loss ``loss`` (disc models: 0 or 0.5)."""
+        from motesim.radio.channel import empirical_tables
 
-    def __init__(self, simulation: "Simulation", world: "World | None" = None) -> None:
-        self.simulation = simulation
-        self.world = world
-        self.sim = SimDriver(simulation, world)
-        self.motes = Motes(simulation)
-        self.interp = Interp(simulation)
-        self.comm = Comm(simulation)
-        self.radio = Radio(simulation)
+        if not 0.0 <= loss <= 1.0:
+            raise ValueError(f"radio.packetLossToBitError: the loss must be in [0, 1], got {loss!r}")
+        name = model or (self.getCurModel() if self._t.simulation is not None else "empirical")
+        if name != "empirical":
+            return 0.5 if loss >= 1.0 else 0.0
+        return float(empirical_tables().ber_for_prr(np.array([1.0 - loss]))[0])
 
-    def names(self) -> dict[str, Any]:
-        return {"sim": self.sim, "motes": self.motes, "interp": self.interp, "comm": self.comm, "radio": self.radio}
+    def distanceToPacketLoss(self, distance: float, model: str | None = None) -> float:
+        """The mean packet loss at ``distance`` feet (empirical: TOSSIM's table, scaled by k; disc: 0 or 1)."""
+        from motesim.radio.channel import empirical_tables
+
+        name = model or (self.getCurModel() if self._t.simulation is not None else "empirical")
+        if name in _MODELS:
+            return 0.0 if distance <= _MODELS[name] else 1.0
+        k = self.getScalingFactor() if self._t.simulation is not None else 1.0
+        tables = empirical_tables()
+        row = tables.row_for(np.array([distance * k]))[0]
+        return float(1.0 - tables.prr_mean[row])
+
+    def printLossRates(self) -> None:
+        ids = self._t.motes._ids()
+        for i in ids:
+            for j in ids:
+                if i != j:
+                    print(f"[{i} -> {j}] {self.getLossRate(i, j)}")
 
     def __repr__(self) -> str:
-        return f"Tython({self.simulation!r})"
+        if self._t.simulation is None:
+            return "<Tython radio: no simulation loaded>"
+        return f"<Tython radio: {self.getCurModel()}, k={self.getScalingFactor():g}>"
+
+
+# -- packets, sensor, random -------------------------------------------------------------------------------------
+class Packets:
+    """``packets``: every radio packet sent, by sender id, in order (RadioMsgSentEvents); read-only."""
+
+    def __init__(self, session: Tython) -> None:
+        self._t = session
+        self._log: dict[int, list[RadioMsgSentEvent]] = {}
+        self._types: dict[str, int] = {}
+
+    def __getitem__(self, mote_id: int) -> list[RadioMsgSentEvent]:
+        if isinstance(mote_id, slice):
+            raise TypeError("can't apply slice to packets")
+        return list(self._log.get(int(mote_id), []))
+
+    def __setitem__(self, key: Any, value: Any) -> None:
+        raise TypeError("Packet dictionary is immutable")
+
+    def __delitem__(self, key: Any) -> None:
+        raise TypeError("Packet dictionary is immutable")
+
+    def __len__(self) -> int:
+        return len(self._log)
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(sorted(self._log))
+
+    def __contains__(self, mote_id: object) -> bool:
+        return mote_id in self._log
+
+    def keys(self) -> list[int]:
+        return sorted(self._log)
+
+    def items(self) -> list[tuple[int, list[RadioMsgSentEvent]]]:
+        return [(k, self[k]) for k in self.keys()]
+
+    def values(self) -> list[list[RadioMsgSentEvent]]:
+        return [self[k] for k in self.keys()]
+
+    def copy(self) -> dict[int, list[RadioMsgSentEvent]]:
+        return dict(self.items())
+
+    def addPacketType(self, message: Any) -> Any:
+        raise TythonNotSupported("packets.addPacketType", "it needs MIG-generated Java message classes; filter "
+                                 "packets by getMessage().get_type() instead")
+
+    def __repr__(self) -> str:
+        return "{" + ", ".join(f"{k}: {len(v)} packet(s)" for k, v in self.items()) + "}"
+
+
+class Sensor:
+    """``sensor``: TinyViz's SensorModelPlugin, which motesim does not have (use ``comm.setADCValue`` or a world
+    with heat sources)."""
+
+    def __init__(self, session: Tython) -> None:
+        self._t = session
+
+    def addModel(self, name: str, model: Any) -> None:
+        raise TythonNotSupported("sensor.addModel", "it needs TinyViz's SensorModelPlugin; use comm.setADCValue or "
+                                 "a SimObject with a temperature attribute")
+
+    def addField(self, field: str, port: int, model: str) -> None:
+        raise TythonNotSupported("sensor.addField", "it needs TinyViz's SensorModelPlugin; use comm.setADCValue")
+
+    def removeField(self, field: str) -> None:
+        raise TythonNotSupported("sensor.removeField", "it needs TinyViz's SensorModelPlugin")
+
+
+class Random:
+    """``random``: the simulation's script random stream (seeded by the simulation's seed; java.util.Random's
+    methods)."""
+
+    def __init__(self, session: Tython) -> None:
+        self._t = session
+        self._own: np.random.Generator | None = None
+        self._for: Any = None
+
+    @property
+    def _rng(self) -> np.random.Generator:
+        sim = self._t.simulation
+        if sim is None:
+            if self._own is None:
+                self._own = np.random.default_rng(0)
+            return self._own
+        if self._for is not sim:
+            self._for = sim
+            self._own = sim.kernel.random.for_model("tython")
+        assert self._own is not None
+        return self._own
+
+    def nextDouble(self) -> float:
+        return float(self._rng.random())
+
+    def nextFloat(self) -> float:
+        return float(np.float32(self._rng.random()))
+
+    def nextBoolean(self) -> bool:
+        return bool(self._rng.integers(0, 2))
+
+    def nextGaussian(self) -> float:
+        return float(self._rng.normal())
+
+    def nextInt(self, n: int | None = None) -> int:
+        if n is None:
+            return int(self._rng.integers(-(1 << 31), 1 << 31))
+        if int(n) <= 0:
+            raise ValueError(f"random.nextInt: n must be positive, got {n!r}")
+        return int(self._rng.integers(0, int(n)))
+
+    def nextLong(self) -> int:
+        return int(self._rng.integers(-(1 << 63), (1 << 63) - 1, endpoint=True))
+
+    def nextBytes(self, buffer: bytearray) -> None:
+        buffer[:] = self._rng.integers(0, 256, len(buffer)).astype(np.uint8).tobytes()
+
+
+__all__ = ["INFINITY", "MoteMovedEvent", "MoteObject", "Motes", "SimObject", "Tython", "TythonError",
+           "TOSSIM_TICKS_PER_SECOND", "fmt_value", "from_tossim", "to_tossim"]

@@ -1,0 +1,184 @@
+"""``sim.exec(firmware, nummotes, args)``: turn what a Tython script names into a motesim simulation.
+
+``firmware`` may be
+
+* a motesim firmware configuration: an instance or subclass of :class:`motesim.nesc.Configuration`, or the text
+  ``"module:Class"`` (``"firmware.blink:BlinkAppC"``), called without arguments;
+* rule files: a path ending in ``.rules``, several separated by spaces, or a list of them (compiled together,
+  run with :class:`firmware.rule_sensor.RuleSensorAppC`);
+* a scenario: a packaged scenario name (``"fire-building"``) or a ``.toml`` path: the whole mission (its motes,
+  robot and world); ``nummotes`` must then be omitted or match, and ``args`` may hold ``-seed=N`` and
+  ``key=value`` overrides;
+* a TinyOS 1.x application path, ``".../apps/<Name>/build/pc/main.exe"``: the motesim port of that application
+  when there is one (Blink, CntToLeds, CntToRfm, CntToLedsAndRfm, RfmToLeds, SenseToLeds, SenseToRfm), else an
+  error naming the known ones (so a script's fall-back to another application works).
+
+For the first, second and last forms ``nummotes`` motes (ids 0..n-1) are placed at random in TinyViz's 100 x 100 ft
+world (or on a grid, ``-grid=SPACING``) under TOSSIM 1.x's empirical radio model. ``args`` are TOSSIM's options:
+``-b=SEC`` (motes boot over the first SEC seconds, default 10 as in TOSSIM), ``-l=RATE`` (run at RATE times real
+time), ``-s=N`` (only motes 0..N-1 boot), ``-t=SEC`` (run limit), ``-seed=N``, ``-r=MODEL`` (``lossy`` or
+``empirical``: the empirical model; ``simple`` / ``static``: perfect links within 10 ft, as disc10), ``-gui`` and
+``-nodbgout`` (accepted, no effect: motesim prints no dbg lines unless asked); and motesim's ``-k=K`` (range
+scaling factor) and ``-grid=SPACING``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import re
+import shlex
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tossim_compat.tython import TythonError
+
+
+@dataclass
+class Image:
+    simulation: Any
+    world: Any
+    mission: Any
+    rate: float | None
+    run_limit: float | None
+
+
+def _apps() -> dict[str, Any]:
+    from firmware.blink import BlinkAppC
+    from tossim_compat import apps
+
+    return {"Blink": BlinkAppC, **apps.APPS}
+
+
+_APP_PATH = re.compile(r"(?:^|/)apps/(?P<name>[A-Za-z0-9_]+)/build/pc/main\.exe$")
+
+
+def _options(args: str | None, call: str) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for word in shlex.split(args or ""):
+        if word in ("-gui", "-nodbgout"):
+            continue
+        m = re.fullmatch(r"-(b|l|s|t|seed|r|k|grid)=(.+)", word)
+        if not m:
+            raise TythonError(f"{call}: unknown option {word!r} (TOSSIM's -b=SEC -l=RATE -s=N -t=SEC -seed=N -r=MODEL "
+                              f"-gui -nodbgout, motesim's -k=K -grid=SPACING)")
+        out[m.group(1)] = m.group(2)
+    return out
+
+
+def _number(opts: dict[str, str], key: str, call: str, kind: type = float, low: float = 0.0) -> Any:
+    if key not in opts:
+        return None
+    try:
+        value = kind(opts[key])
+    except ValueError:
+        raise TythonError(f"{call}: -{key}={opts[key]} is not a {'whole ' if kind is int else ''}number") from None
+    if not math.isfinite(value) or value < low:
+        raise TythonError(f"{call}: -{key}={opts[key]} must be at least {low:g}")
+    return value
+
+
+def _configuration(firmware: Any, call: str) -> Any:
+    from motesim.nesc.component import Configuration
+
+    if isinstance(firmware, Configuration):
+        return firmware
+    if isinstance(firmware, type) and issubclass(firmware, Configuration):
+        return firmware()
+    if isinstance(firmware, (list, tuple)) or (isinstance(firmware, str) and firmware.split()[0].endswith(".rules")):
+        from firmware.rule_sensor import RuleSensorAppC
+        from motesim.lang import load_program
+
+        paths = list(firmware) if isinstance(firmware, (list, tuple)) else firmware.split()
+        for p in paths:
+            if not Path(p).is_file():
+                raise TythonError(f"{call}: rule file {p} does not exist")
+        return RuleSensorAppC(load_program(paths))
+    if isinstance(firmware, str):
+        m = _APP_PATH.search(firmware)
+        if m:
+            apps = _apps()
+            if m.group("name") not in apps:
+                raise TythonError(f"{call}: no motesim port of the TinyOS application {m.group('name')!r} "
+                                  f"(ported: {', '.join(sorted(apps))})")
+            return apps[m.group("name")]()
+        if ":" in firmware:
+            module_name, _, cls_name = firmware.partition(":")
+            try:
+                module = importlib.import_module(module_name)
+            except ImportError as exc:
+                raise TythonError(f"{call}: cannot import firmware module {module_name!r} ({exc})") from None
+            cls = getattr(module, cls_name, None)
+            if not (isinstance(cls, type) and issubclass(cls, Configuration)):
+                raise TythonError(f"{call}: {firmware!r} does not name a firmware configuration class")
+            return cls()
+    return None
+
+
+def load_image(firmware: Any, nummotes: int | None, args: str | None, call: str = "sim.exec") -> Image:
+    """Build the simulation ``sim.exec(firmware, nummotes, args)`` asks for (see the module docstring)."""
+    from motesim.radio.channel import EmpiricalChannel, UnitDiskChannel
+    from motesim.simulation import Simulation
+    from motesim.world import World
+
+    if nummotes is not None and (isinstance(nummotes, bool) or not isinstance(nummotes, int) or nummotes < 0):
+        raise TythonError(f"{call}: nummotes must be a non-negative whole number, got {nummotes!r}")
+    config = _configuration(firmware, call)
+    if config is None:
+        return _scenario(firmware, nummotes, args, call)
+    if not nummotes:
+        raise TythonError(f"{call}: say how many motes to run: sim.exec(firmware, nummotes)")
+    opts = _options(args, call)
+    seed = _number(opts, "seed", call, int) or 0
+    spread = _number(opts, "b", call)
+    rate = _number(opts, "l", call, float, 1e-9)
+    k = _number(opts, "k", call, float, 1e-9) or 1.0
+    model = opts.get("r", "lossy")
+    if model in ("lossy", "empirical"):
+        channel: Any = EmpiricalChannel(k=k)
+    elif model in ("simple", "static"):
+        channel = UnitDiskChannel(10.0 / k)
+    else:
+        raise TythonError(f"{call}: -r={model}: unknown radio model (lossy, empirical, simple, static)")
+    sim = Simulation(seed=seed, channel=channel, boot_spread=10.0 if spread is None else float(spread))
+    world = World(width=100.0, height=100.0)
+    spacing = _number(opts, "grid", call, float, 1e-9)
+    rng = sim.kernel.random.for_model("tython-placement")
+    side = math.ceil(math.sqrt(nummotes))
+    booting = _number(opts, "s", call, int)
+    for i in range(nummotes):
+        if spacing:
+            x, y = (i % side) * spacing, (i // side) * spacing
+        else:
+            x, y = rng.uniform(0, world.width), rng.uniform(0, world.height)
+        sim.add_mote(i, float(x), float(y), config, powered=booting is None or i < booting)
+    world.install(sim)
+    limit = _number(opts, "t", call)
+    return Image(sim, world, None, rate, limit)
+
+
+def _scenario(name: Any, nummotes: int | None, args: str | None, call: str) -> Image:
+    from motesim.mission import Mission
+    from motesim.scenarios import ScenarioError, load
+
+    if not isinstance(name, (str, Path)):
+        raise TythonError(f"{call}: {name!r} is not a firmware: give a configuration, 'module:Class', rule files, "
+                          f"a scenario or a TinyOS app path")
+    seed = None
+    overrides = []
+    for word in shlex.split(args or ""):
+        m = re.fullmatch(r"-seed=(\d+)", word)
+        if m:
+            seed = int(m.group(1))
+        elif "=" in word and not word.startswith("-"):
+            overrides.append(word)
+        else:
+            raise TythonError(f"{call}: scenario option {word!r}: give -seed=N or key=value overrides")
+    try:
+        mission = Mission(load(str(name), overrides), seed)
+    except ScenarioError as exc:
+        raise TythonError(f"{call}: {name!r} is neither a firmware nor a loadable scenario: {exc}") from None
+    if nummotes and nummotes != len(mission.sim):
+        raise TythonError(f"{call}: scenario {mission.scenario.name} has {len(mission.sim)} motes, not {nummotes}")
+    return Image(mission.sim, mission.world, mission, None, None)

@@ -1,0 +1,1 @@
+"""Tython's Java package names (``net.tinyos.sim.event`` ...), for scripts that import them."""

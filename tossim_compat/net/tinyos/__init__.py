@@ -1,0 +1,1 @@
+"""``net.tinyos``: see :mod:`tossim_compat.net`."""
