@@ -116,6 +116,10 @@ def _configuration(firmware: Any, call: str) -> Any:
     return None
 
 
+def _random_adc(mote: Any) -> float:
+    return float(mote.rng("adc").integers(0, 1024))
+
+
 def load_image(firmware: Any, nummotes: int | None, args: str | None, call: str = "sim.exec") -> Image:
     """Build the simulation ``sim.exec(firmware, nummotes, args)`` asks for (see the module docstring)."""
     from motesim.radio.channel import EmpiricalChannel, UnitDiskChannel
@@ -154,6 +158,7 @@ def load_image(firmware: Any, nummotes: int | None, args: str | None, call: str 
             x, y = rng.uniform(0, world.width), rng.uniform(0, world.height)
         sim.add_mote(i, float(x), float(y), config, powered=booting is None or i < booting)
     world.install(sim)
+    sim.set_sensor("photo", _random_adc)  # TOSSIM's default ADC model: uniform 10-bit readings
     limit = _number(opts, "t", call)
     return Image(sim, world, None, rate, limit)
 

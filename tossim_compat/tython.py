@@ -34,6 +34,7 @@ import signal
 import sys
 import threading
 import time as _time
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 import numpy as np
@@ -41,6 +42,7 @@ import numpy as np
 from motesim.kernel.clock import seconds_to_ticks, ticks_to_seconds
 from motesim.kernel.core import Priority
 from tossim_compat.events import (
+    ADCDataReadyEvent,
     AttributeEvent,
     DebugMsgEvent,
     InterruptEvent,
@@ -105,6 +107,28 @@ def _call(fn: Callable[..., Any], *args: Any) -> Any:
     return fn(*args)
 
 
+_ROOTS = tuple(str(p) for p in (Path(__file__).resolve().parent, Path(__file__).resolve().parents[1] / "motesim"))
+
+
+def is_internal(filename: str) -> bool:
+    """Whether a source file is tossim_compat's or motesim's own (frames users need not see)."""
+    try:
+        path = str(Path(filename).resolve())
+    except OSError:
+        return False
+    return any(path.startswith(root + "/") for root in _ROOTS)
+
+
+def _innermost_user_frame(tb: Any) -> str:
+    found = ""
+    while tb is not None:
+        code = tb.tb_frame.f_code
+        if not is_internal(code.co_filename):
+            found = f"{code.co_name} ({Path(code.co_filename).name}, line {tb.tb_lineno})"
+        tb = tb.tb_next
+    return found
+
+
 def _name(fn: Any) -> str:
     return getattr(fn, "__qualname__", None) or getattr(fn, "__name__", None) or repr(fn)
 
@@ -129,6 +153,8 @@ class Tython:
         self.mission: Any = None
         self.run_limit = DEFAULT_RUN_LIMIT
         self.argv: list[str] = []
+        self.interactive = False  # a console: sim.resume() runs the simulation in the foreground
+        self.managed = False  # a runner (motesim shell) finishes scripts; no atexit hook
         self._pause_count = 0
         self._handlers: dict[int, tuple[Callable[..., Any], type | None]] = {}
         self._next_handler = 0
@@ -139,6 +165,7 @@ class Tython:
         self._running = False
         self._interrupted = False
         self._rate: float | None = None
+        self.fast = False  # ignore real-time pacing (motesim shell --fast)
         self._delay = 0.0
         self.event_mask = 0xFFFF
         self.dbg_mask = (1 << 64) - 1
@@ -168,6 +195,8 @@ class Tython:
         self.motes._cache.clear()
         self.packets._log.clear()
         self.radio._attached()
+        for name, source in list(simulation.sensor_sources.items()):
+            simulation.sensor_sources[name] = self.adc_source(name, source)
         self._refresh_taps()
         self.deliver(TossimInitEvent(to_tossim(simulation.kernel.now), len(simulation)))
 
@@ -244,6 +273,15 @@ class Tython:
         self.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_CHANGED, self.motes._get(rec.mote), "power",
                                     "on" if rec.on else "off"))
 
+    def adc_source(self, name: str, source: Callable[[Any], Any]) -> Callable[[Any], Any]:
+        """Wrap a sensor source so that each reading is also an ADCDataReadyEvent (the value is unchanged)."""
+        def read(mote: Any) -> Any:
+            value = source(mote)
+            if self._handlers and self._wanted((ADCDataReadyEvent,)):
+                self.deliver(ADCDataReadyEvent(mote.id, to_tossim(mote.kernel.now), name, value))
+            return value
+        return read
+
     def deliver(self, event: SimEvent) -> None:
         """Hand ``event`` to every handler registered for its class (or for all events), unless masked."""
         am = type(event).AM_TYPE
@@ -267,7 +305,7 @@ class Tython:
             if self._failure is None:
                 tb = exc.__traceback__
                 self._failure = exc.with_traceback(tb.tb_next if tb is not None and tb.tb_next else tb)
-                self._failure_where = where
+                self._failure_where = _innermost_user_frame(exc.__traceback__) or where
             self._pause_count = max(self._pause_count, 1)
             sim = self.simulation
             if sim is not None:
@@ -309,6 +347,7 @@ class Tython:
         self._interrupted = False
         previous = self._install_sigint()
         wall0, sim0 = _time.monotonic(), kernel.now
+        rate = None if self.fast else self._rate
         try:
             while True:
                 if self.paused:
@@ -320,8 +359,8 @@ class Tython:
                 if kernel.peek() is None:
                     return "idle"
                 step_end = end
-                if self._rate:
-                    step_end = min(end, kernel.now + seconds_to_ticks(0.05 * self._rate))
+                if rate:
+                    step_end = min(end, kernel.now + seconds_to_ticks(0.05 * rate))
                 kernel.run(until=step_end)
                 if kernel.peek() is None and kernel.now > kernel.last_event_time and until is None:
                     kernel.now = kernel.last_event_time  # nothing was left: the clock does not run on empty
@@ -329,8 +368,8 @@ class Tython:
                 if self._interrupted:
                     self._pause_count = max(self._pause_count, 1)
                     return "paused"
-                if self._rate:
-                    ahead = ticks_to_seconds(kernel.now - sim0) / self._rate - (_time.monotonic() - wall0)
+                if rate:
+                    ahead = ticks_to_seconds(kernel.now - sim0) / rate - (_time.monotonic() - wall0)
                     if ahead > 0:
                         _time.sleep(ahead)
         finally:
@@ -358,7 +397,7 @@ class Tython:
         self._failure = None
         sim = self.simulation
         when = f"t = {to_tossim(sim.kernel.now)} ticks ({sim.now:.6f} s)" if sim is not None else "now"
-        exc.add_note(f"[tython] raised in {self._failure_where}; the simulation is paused at {when} and "
+        exc.add_note(f"[tython] raised in {self._failure_where} while the simulation ran; it is paused at {when}, "
                      f"consistent: sim.resume() continues it")
         raise exc
 
@@ -416,7 +455,7 @@ class Sim:
         if image.run_limit is not None:
             self._t.run_limit = image.run_limit
         caller = sys._getframe(1).f_globals.get("__name__")
-        if caller == "__main__" and getattr(sys.modules.get("__main__"), "__file__", None):
+        if not self._t.managed and caller == "__main__" and getattr(sys.modules.get("__main__"), "__file__", None):
             _register_atexit(self._t)
 
     def reset(self) -> None:
@@ -448,9 +487,16 @@ class Sim:
             self._t.simulation.kernel.stop()
 
     def resume(self) -> None:
-        """Undo one pause; when none is left the simulation runs again (it advances while the script waits:
-        ``comm.waitFor``, the end of the script, the shell's prompt)."""
-        self._t._pause_count = max(0, self._t._pause_count - 1)
+        """Undo one pause; when none is left the simulation runs again: in a script it advances while the script
+        waits (``comm.waitFor``, the end of the script); in the interactive shell it runs now, in the foreground,
+        until paused (Ctrl-C or a handler), the mission's end, or the run limit."""
+        t = self._t
+        t._pause_count = max(0, t._pause_count - 1)
+        if t.interactive and not t.paused and t.simulation is not None:
+            if t.advance(to_end=True, call="sim.resume") == "limit":
+                print(f"sim.resume: paused at the run limit ({t.run_limit:g} simulated s; sim.run_limit changes "
+                      f"it)", file=sys.stderr)
+                t._pause_count = 1
 
     def isPaused(self) -> bool:
         return self._t.paused
@@ -983,7 +1029,7 @@ class Commands:
         name = self._port(port)
 
         def apply() -> None:
-            mote.sensors[name] = lambda _m, v=float(value): v
+            mote.sensors[name] = self._t.adc_source(name, lambda _m, v=float(value): v)
         self._at(time, "comm.setADCValue", apply)
 
     def turnMoteOn(self, mote_id: int, time: float) -> None:

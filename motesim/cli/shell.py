@@ -1,16 +1,29 @@
-"""``motesim shell [SCENARIO]``: an interactive console with a scenario's simulation loaded.
+"""``motesim shell [SCENARIO] [--tython] [--script FILE]``: a console (or a script) with a scenario's network loaded.
 
-Bound names: ``mission``, ``sim``, ``motes`` (id -> Mote), ``robot``, ``world``, ``scenario``, plus ``run`` (run the
-mission to its end and return the metrics) and ``tython`` (Tython's names over the same simulation:
-``tython.sim.pause()``, ``tython.motes[3].moveTo(...)``, ``tython.interp.addEventHandler(...)``). IPython is used
-when installed, else the standard ``code.interact``. ``-c CODE`` runs CODE in that namespace instead (for scripts
-and tests).
+Without ``--tython`` the names are motesim's: ``mission``, ``sim`` (the Simulation; ``sim.run()`` with no argument
+runs to the mission's end), ``motes`` (id -> Mote), ``robot``, ``world``, ``scenario``, ``run`` (the whole mission,
+returning its metrics) and ``tython`` (Tython's objects over the same network). With ``--tython`` the globals are
+Tython's: ``sim``, ``motes``, ``interp``, ``comm``, ``radio``, ``packets``, ``sensor``, ``random``, plus
+``simtime``, ``simutil``, ``mission``; and Tython's module names (``simcore``, ``simutil``, ``simtime``,
+``net.tinyos.sim.event``) import as they do in Tython. There ``sim.resume()`` runs the simulation in the
+foreground until it is paused (Ctrl-C, or a handler's ``sim.pause()``), the mission ends, or the run limit.
+
+``--script FILE`` runs FILE against the loaded network, as TinyViz's script window does, instead of the console;
+a script may load its own network with ``sim.exec``. When it ends with the simulation running, the simulation runs on
+until paused, the mission's end, nothing left to do, or ``--limit`` simulated seconds; the exit status is then 0
+(a script's exception: 1; ``sim.exit(n)``: n). ``-c CODE`` runs CODE the same way. IPython is used for the console
+when installed (``--no-ipython``: the standard console, with tab completion).
 """
 
 from __future__ import annotations
 
 import argparse
 import code
+import math
+import os
+import sys
+import traceback
+from pathlib import Path
 from typing import Any
 
 from motesim.cli.errors import UsageError
@@ -18,55 +31,265 @@ from motesim.scenarios import ScenarioError, load
 
 
 def register(subparsers: Any) -> None:
-    parser = subparsers.add_parser("shell", help="an interactive console with a scenario's simulation loaded",
-                                   description=__doc__.split("\n\n", 1)[1] if __doc__ else None)
+    parser = subparsers.add_parser("shell", help="an interactive console (or a script) with a scenario's network",
+                                   description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenario", nargs="?", default="fire-building",
                         help="a packaged scenario name or a path to a .toml file (default: fire-building)")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's run.seed)")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="override a scenario parameter (repeatable)")
+    parser.add_argument("--tython", action="store_true", help="Tython's names as the globals (and as modules)")
+    parser.add_argument("--script", default=None, metavar="FILE", help="run FILE instead of opening the console")
+    parser.add_argument("--limit", type=float, default=None, metavar="SECONDS",
+                        help="simulated seconds a run without an end goes on for (default: the scenario's "
+                             "run.max_time)")
+    parser.add_argument("--fast", action="store_true",
+                        help="run as fast as possible, ignoring a script's real-time pacing (TOSSIM's -l, setSimRate)")
     parser.add_argument("-c", dest="command_text", default=None, metavar="CODE",
                         help="run CODE with the names bound instead of opening the console")
     parser.add_argument("--no-ipython", action="store_true", help="use the standard console even if IPython is installed")
     parser.set_defaults(handler=shell)
 
 
-def namespace(scenario_name: str = "fire-building", seed: int | None = None, overrides: list[str] | None = None) -> dict[str, Any]:
-    """The names the shell binds (also handy in notebooks)."""
+# -- the names -------------------------------------------------------------------------------------------------
+def _mission_run(mission: Any, session: Any) -> Any:
+    """``sim.run`` for the shell: with no argument, to the mission's end (or the run limit); else Simulation.run."""
+    from motesim.simulation import Simulation
+
+    sim = mission.sim
+
+    def run(duration: float | None = None, *, until: float | None = None) -> int:
+        """Run for ``duration`` seconds (or until absolute time ``until``); with neither, until the mission ends
+        (the robot arrives or run.max_time) or the run limit. Returns the number of kernel events run."""
+        if duration is not None or until is not None:
+            return Simulation.run(sim, duration, until=until)
+        before = sim.kernel.events_run
+        session._pause_count = 0
+        reason = session.advance(to_end=True, call="sim.run")
+        if reason == "limit":
+            print(f"sim.run: stopped at the run limit ({session.run_limit:g} simulated s) before the mission "
+                  f"ended; sim.run(seconds) runs on", file=sys.stderr)
+        return sim.kernel.events_run - before
+    return run
+
+
+def namespace(scenario_name: str = "fire-building", seed: int | None = None, overrides: list[str] | None = None,
+              tython: bool = False, limit: float | None = None) -> dict[str, Any]:
+    """The names the shell binds (also handy in notebooks): motesim's, or with ``tython`` Tython's."""
     from motesim.mission import Mission
-    from tossim_compat import Tython
+    from tossim_compat import names as tython_names, simcore, simtime, simutil
 
     mission = Mission(load(scenario_name, overrides or []), seed)
+    session = simcore.bind(mission.sim, mission.world, mission)
+    session.run_limit = float(mission.scenario["run.max_time"] if limit is None else limit)
+    if tython:
+        tython_names.install()
+        ns: dict[str, Any] = dict(session.names())
+        ns.update({"simcore": simcore, "simtime": simtime, "simutil": simutil, "mission": mission, "sys": sys,
+                   "execfile": _execfile(ns, session)})
+        return ns
+    mission.sim.run = _mission_run(mission, session)  # type: ignore[method-assign]
     return {
         "mission": mission, "sim": mission.sim, "motes": mission.sim.motes, "robot": mission.robot,
-        "world": mission.world, "scenario": mission.scenario, "run": mission.run, "tython": Tython(mission.sim, mission.world),
+        "world": mission.world, "scenario": mission.scenario, "run": mission.run, "tython": session,
     }
 
 
-BANNER = """motesim shell: {scenario} (seed {seed})
-  sim, motes, robot, world, mission, scenario, tython are bound.
-  sim.run(10)  sim.run_until(lambda: robot.hopcount == 1, timeout=300)  robot.move_to(30, 40)
-  motes[17]    robot    run()  # the whole mission, returns the metrics"""
+def _execfile(ns: dict[str, Any], session: Any) -> Any:
+    def execfile(path: str) -> None:
+        """Tython's execfile: run a script file in the console's namespace (its resume() does not block)."""
+        was, session.interactive = session.interactive, False
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+            exec(compile(text, path, "exec"), ns)
+        finally:
+            session.interactive = was
+    return execfile
+
+
+BANNER = """motesim shell: {scenario} (seed {seed}), {motes} motes, robot {robot}
+  sim, motes, robot, world, mission, scenario, tython are bound; help(sim), tab completes.
+  sim.run(10)  sim.run()  # 10 s, or to the mission's end     robot.move_to(30, 40)    run()  # metrics"""
+
+TYTHON_BANNER = """motesim shell (Tython): {scenario} (seed {seed}), {motes} motes
+  sim, motes, interp, comm, radio, packets, sensor, random, simtime, simutil are bound; help(sim).
+  motes[0].moveTo(10, 10)   comm.waitFor(2 * simtime.onesec)   sim.resume()  # Ctrl-C pauses   sim.run()"""
+
+
+# -- running ---------------------------------------------------------------------------------------------------
+def _ours(tb: Any) -> bool:
+    """Whether the innermost frame of a traceback is motesim's or tossim_compat's (a bad argument to our API)."""
+    last = None
+    while tb is not None:
+        last = tb
+        tb = tb.tb_next
+    if last is None:
+        return False
+    path = Path(last.tb_frame.f_code.co_filename).resolve()
+    roots = [Path(__file__).resolve().parents[1], Path(__file__).resolve().parents[2] / "tossim_compat"]
+    return any(root in path.parents for root in roots)
+
+
+def _print_error(exc: BaseException, skip_frames: int = 0) -> None:
+    """One clear line for a bad call into our API; the traceback (from the user's code on) otherwise."""
+    from tossim_compat.tython import is_internal
+
+    notes = getattr(exc, "__notes__", None) or []
+    if any(n.startswith("[tython]") for n in notes):  # a handler's exception: the handler's own frames
+        frames = [f for f in traceback.extract_tb(exc.__traceback__) if not is_internal(f.filename)]
+        print("Traceback (most recent call last):\n" + "".join(traceback.format_list(frames)) +
+              "".join(traceback.format_exception_only(type(exc), exc)), end="", file=sys.stderr)
+        return
+    if _ours(exc.__traceback__):
+        print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return
+    tb = exc.__traceback__
+    for _ in range(skip_frames):
+        if tb is not None and tb.tb_next is not None:
+            tb = tb.tb_next
+    print("".join(traceback.format_exception(type(exc), exc, tb)), end="", file=sys.stderr)
+
+
+class _Console(code.InteractiveConsole):
+    """The standard console, with one clear line for mistakes and (Tython) the simulation run after commands."""
+
+    def showtraceback(self) -> None:
+        exc = sys.exc_info()[1]
+        if exc is None:
+            return super().showtraceback()
+        _print_error(exc, skip_frames=1)
+
+
+def _setup_completion(ns: dict[str, Any]) -> None:
+    try:
+        import readline
+        import rlcompleter
+    except ImportError:  # pragma: no cover - platforms without readline
+        return
+    readline.set_completer(rlcompleter.Completer(ns).complete)
+    if "libedit" in (readline.__doc__ or ""):
+        readline.parse_and_bind("bind ^I rl_complete")
+    else:
+        readline.parse_and_bind("tab: complete")
+
+
+def _run_code(text: str, filename: str, ns: dict[str, Any], session: Any) -> int:
+    ns.setdefault("__name__", "__main__")
+    ns["__file__"] = filename
+    try:
+        exec(compile(text, filename, "exec"), ns)
+        reason = session.finish()
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    except KeyboardInterrupt:
+        print("motesim shell: interrupted", file=sys.stderr)
+        return 130
+    except BaseException as exc:  # noqa: BLE001 - the script's own error: its traceback, exit 1
+        _print_error(exc, skip_frames=1)
+        return 1
+    if reason == "limit":
+        print(f"motesim shell: the script ended with the simulation running; it stopped at the run limit of "
+              f"{session.run_limit:g} simulated seconds (--limit)", file=sys.stderr)
+    return 0
 
 
 def shell(args: argparse.Namespace) -> int:
     if args.seed is not None and args.seed < 0:
         raise UsageError(f"motesim shell: --seed must be a non-negative integer, got {args.seed}")
+    if args.limit is not None and not (args.limit >= 0 and math.isfinite(args.limit)):
+        raise UsageError(f"motesim shell: --limit must be a non-negative number of seconds, got {args.limit}")
+    if args.script is not None and args.command_text is not None:
+        raise UsageError("motesim shell: give either --script FILE or -c CODE, not both")
+    script_text = None
+    if args.script is not None:
+        try:
+            script_text = Path(args.script).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise UsageError(f"motesim shell: cannot read --script {args.script}: "
+                             f"{exc.strerror if isinstance(exc, OSError) else exc}") from None
+        try:
+            compile(script_text, args.script, "exec")
+        except SyntaxError as exc:
+            caret = " " * max(0, (exc.offset or 1) - 1) + "^"
+            raise UsageError(f"motesim shell: {args.script}, line {exc.lineno}, column {exc.offset}: {exc.msg}\n"
+                             f"    {(exc.text or '').rstrip()}\n    {caret}") from None
     try:
-        names = namespace(args.scenario, args.seed, args.overrides)
+        ns = namespace(args.scenario, args.seed, args.overrides, tython=args.tython, limit=args.limit)
     except ScenarioError as exc:
         raise UsageError(f"motesim shell: {exc}") from None
+    from tossim_compat import simcore
+
+    session = simcore.current
+    session.managed = True
+    session.fast = args.fast
+    if script_text is not None:
+        sys.path.insert(0, str(Path(args.script).resolve().parent))
+        old_argv = sys.argv
+        sys.argv = [args.script]
+        try:
+            return _run_code(script_text, args.script, ns, session)
+        finally:
+            sys.argv = old_argv
     if args.command_text is not None:
-        exec(compile(args.command_text, "<motesim shell -c>", "exec"), names)
-        return 0
-    banner = BANNER.format(scenario=names["scenario"].name, seed=names["mission"].seed)
-    if not args.no_ipython:
+        return _run_code(args.command_text, "<motesim shell -c>", ns, session)
+    mission = simcore.current.mission
+    fmt = {"scenario": mission.scenario.name, "seed": mission.seed, "motes": len(mission.sim),
+           "robot": mission.robot.id}
+    banner = (TYTHON_BANNER if args.tython else BANNER).format(**fmt)
+    session.interactive = True
+    _displayhook()
+    if not args.no_ipython and os.environ.get("MOTESIM_NO_IPYTHON") is None:
         try:
             import IPython  # type: ignore[import-not-found]
+            from traitlets.config import Config  # type: ignore[import-not-found]
         except ImportError:
             pass
-        else:
-            IPython.start_ipython(argv=[], user_ns=names, display_banner=False)  # pragma: no cover
+        else:  # pragma: no cover - IPython is optional
+            config = Config()
+            config.TerminalInteractiveShell.banner1 = banner + "\n"
+            IPython.start_ipython(argv=[], user_ns=ns, config=config)
             return 0
-    code.interact(banner=banner, local=names, exitmsg="")
+    _setup_completion(ns)
+    console = _Console(locals=ns)
+    try:
+        console.interact(banner=banner, exitmsg="")
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 0
     return 0
+
+
+def _displayhook() -> None:
+    """Show motesim motes with their power, boot state and ∞ for INFINITY at the prompt."""
+    from motesim.mote import Mote
+    from tossim_compat.tython import fmt_value
+
+    previous = sys.displayhook
+
+    def show_mote(m: Mote) -> str:
+        state = "".join(f", {k}={fmt_value(v)}" for k, v in list(m.state.items())[:4])
+        if m.on:
+            power = "on, booted" if m.booted else "on, booting"
+        else:
+            power = "off, boots later" if (m.boot_at is not None and not m.sim._started) or \
+                m.sim.boot_pending(m.id) else "off"
+        return f"Mote({m.id}{state}, {power})"
+
+    def hook(value: Any) -> None:
+        if isinstance(value, Mote):
+            import builtins
+
+            builtins._ = value  # type: ignore[attr-defined]
+            print(show_mote(value))
+            return
+        if isinstance(value, dict) and value and all(isinstance(v, Mote) for v in value.values()):
+            import builtins
+
+            builtins._ = value  # type: ignore[attr-defined]
+            items = list(value.items())
+            shown = [f"{k}: {show_mote(v)}" for k, v in items[:20]]
+            more = f"\n ... {len(items) - 20} more" if len(items) > 20 else ""
+            print("{" + ",\n ".join(shown) + more + "}")
+            return
+        previous(value)
+    sys.displayhook = hook
