@@ -119,3 +119,9 @@ class MoteMover(ObjMover):
 
 objmover = ObjMover()
 motemover = MoteMover()
+
+
+def forget(session: Any) -> None:
+    """A new simulation was loaded: nothing is on the move any more."""
+    objmover.handlers.clear()
+    motemover.handlers.clear()

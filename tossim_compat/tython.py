@@ -139,7 +139,8 @@ def fmt_value(value: Any) -> str:
         return "∞"
     if isinstance(value, float):
         return f"{value:g}"
-    return repr(value)
+    text = repr(value)
+    return text if len(text) <= 40 else text[:39] + "…"
 
 
 # -- the session ------------------------------------------------------------------------------------------------
@@ -192,9 +193,13 @@ class Tython:
         self._pause_count = 0
         self._failure = None
         self.sim.objects = []
+        self.sim._loader = None
         self.motes._cache.clear()
         self.packets._log.clear()
         self.radio._attached()
+        movers = sys.modules.get("tossim_compat.movers")
+        if movers is not None:
+            movers.forget(self)  # their behaviours belonged to the previous simulation
         for name, source in list(simulation.sensor_sources.items()):
             simulation.sensor_sources[name] = self.adc_source(name, source)
         self._refresh_taps()
@@ -1113,6 +1118,7 @@ class Commands:
                               f"(Tython waits forever); call sim.resume() first")
         if until <= sim.kernel.now:
             return
+        self.interruptInFuture(to_tossim(until), self.getInterruptID())  # as Tython: handlers see it
         t.advance(until, call="comm.waitUntil")
 
     def waitFor(self, ticks: float) -> None:
@@ -1174,9 +1180,8 @@ class Radio:
     def getCurModel(self) -> str:
         channel = self._t.require("radio.getCurModel").channel
         if getattr(channel, "name", "") == "unit-disk":
-            radius = channel.interference_range
-            named = [n for n, r in _MODELS.items() if r == radius]
-            return named[0] if named else f"disc{radius:g}"
+            named = getattr(channel, "tython_model", None)
+            return named or f"disc{channel.interference_range * channel.k:g}"
         return str(getattr(channel, "name", type(channel).__name__))
 
     def setCurModel(self, name: str) -> None:
@@ -1188,7 +1193,10 @@ class Radio:
         if name == "empirical":
             channel: Any = EmpiricalChannel(k=getattr(sim.channel, "k", 1.0))
         elif name in _MODELS:
-            channel = UnitDiskChannel(_MODELS[name])
+            k = float(getattr(sim.channel, "k", 1.0))
+            channel = UnitDiskChannel(_MODELS[name] / k)
+            channel.k = k
+            channel.tython_model = name
         else:
             raise ValueError(f"radio.setCurModel: unknown model {name!r} (known: empirical, {', '.join(_MODELS)})")
         if not sim._started:

@@ -78,10 +78,10 @@ def namespace(scenario_name: str = "fire-building", seed: int | None = None, ove
               tython: bool = False, limit: float | None = None) -> dict[str, Any]:
     """The names the shell binds (also handy in notebooks): motesim's, or with ``tython`` Tython's."""
     from motesim.mission import Mission
-    from tossim_compat import names as tython_names, simcore, simtime, simutil
+    from tossim_compat import Tython, names as tython_names, simcore, simtime, simutil
 
     mission = Mission(load(scenario_name, overrides or []), seed)
-    session = simcore.bind(mission.sim, mission.world, mission)
+    session = simcore.bind(Tython(mission.sim, mission.world, mission))  # a fresh session: no handlers, masks
     session.run_limit = float(mission.scenario["run.max_time"] if limit is None else limit)
     if tython:
         tython_names.install()
