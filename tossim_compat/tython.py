@@ -453,8 +453,8 @@ class Sim:
             raise TythonError("sim.exec: a simulation is already running (Tython: 'Process already running'); "
                               "call sim.stop() and sim.reset() first")
         image = load_image(firmware, nummotes, args)
-        self._loader = {"firmware": firmware, "nummotes": nummotes, "args": args, "exec_done": True}
         self._t.attach(image.simulation, image.world, image.mission)
+        self._loader = {"firmware": firmware, "nummotes": nummotes, "args": args, "exec_done": True}
         if image.rate is not None:
             self._t._rate = image.rate
         if image.run_limit is not None:
@@ -1073,7 +1073,7 @@ class Commands:
         m = Message(sim.data_length)
         m.set_header(dest=msg.get_addr(), am_type=msg.get_type(), group=sim.am_group, src=0xFFFE)
         m.payload_length = len(data)
-        m.payload()[:] = data
+        m.payload(len(data))[:] = data
         frame = m.to_frame()
 
         def arrive() -> None:
