@@ -120,6 +120,8 @@ class Simulation:
         if duration is not None:
             return self.kernel.run(until=self.kernel.now + seconds_to_ticks(duration))
         if until is not None:
+            if seconds_to_ticks(until) < self.kernel.now:
+                raise SimulationError(f"Cannot run until {until} s: now is already {self.now:.6f} s")
             return self.kernel.run(until=seconds_to_ticks(until))
         return self.kernel.run()
 

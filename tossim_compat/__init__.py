@@ -1,27 +1,20 @@
-"""TOSSIM 1.x's Tython scripting environment over motesim.
+"""TOSSIM- and Tython-compatible APIs over motesim.
 
-``tossim_compat.simcore`` holds Tython's objects (``sim``, ``motes``, ``interp``, ``comm``, ``radio``, ``packets``,
-``sensor``, ``random``) from the first import; ``sim.exec(firmware, nummotes, args)`` loads a simulation and
-``simcore.bind(simulation, world)`` attaches one built with motesim's API. ``simtime`` has the 4 MHz time units,
-``simutil`` the timers and movers, ``tossim_compat.net.tinyos.sim.event`` the event classes; ``tossim_compat.names``
-makes Tython's own module names importable. See docs/tython.md.
+``Tython(sim, world)`` holds Tython's names (``sim``, ``motes``, ``interp``, ``comm``, ``radio``);
+``simcore.bind(sim)`` makes them module-level as in Tython scripts; ``simtime`` has the time units and ``simutil``
+the ``CallIn`` / ``CallAt`` / ``Periodic`` timers. See :mod:`tossim_compat.tython` for what each name means.
 """
 
-from tossim_compat.events import (
-    ADCDataReadyEvent,
-    AttributeEvent,
+from tossim_compat.tython import (
     DebugMsgEvent,
     InterruptEvent,
-    LedEvent,
+    MoteMovedEvent,
     RadioMsgSentEvent,
-    SimObjectEvent,
-    TossimInitEvent,
-    TOSMsg,
-    TythonNotSupported,
-    UARTMsgSentEvent,
+    SimObject,
+    Tython,
 )
-from tossim_compat.tython import MoteMovedEvent, SimObject, Tython, TythonError
+from tossim_compat.events import AttributeEvent, LedEvent, TOSMsg, TythonNotSupported  # noqa: E402
+from tossim_compat.tython import TythonError  # noqa: E402
 
-__all__ = ["ADCDataReadyEvent", "AttributeEvent", "DebugMsgEvent", "InterruptEvent", "LedEvent", "MoteMovedEvent",
-           "RadioMsgSentEvent", "SimObject", "SimObjectEvent", "TOSMsg", "TossimInitEvent", "Tython", "TythonError",
-           "TythonNotSupported", "UARTMsgSentEvent"]
+__all__ = ["DebugMsgEvent", "InterruptEvent", "MoteMovedEvent", "RadioMsgSentEvent", "SimObject", "Tython",
+           "AttributeEvent", "LedEvent", "TOSMsg", "TythonError", "TythonNotSupported"]

@@ -41,6 +41,8 @@ _INTMSG = struct.Struct("<HH")
 class Counter(Component):
     """TinyOS 1.x's Counter: ``state`` counts timer ticks (250 ms) and is shown or sent by the wired outputs."""
 
+    Timer: Any
+
     uses = {"Boot": Boot, "Timer": Timer}
 
     def __init__(self, mote: Any, period_ms: int = 250) -> None:
@@ -62,6 +64,8 @@ class Counter(Component):
 class IntToLeds(Component):
     """Shows the low three bits of a value on LEDs 0..2."""
 
+    Leds: Any
+
     uses = {"Leds": Leds}
 
     def output(self, value: int) -> None:
@@ -70,6 +74,9 @@ class IntToLeds(Component):
 
 class IntToRfm(Component):
     """Broadcasts a value as an IntMsg (``val``, ``src``); a value arriving while a send is pending is dropped."""
+
+    RadioControl: Any
+    AMSend: Any
 
     uses = {"RadioControl": SplitControl, "AMSend": AMSend, "Boot": Boot}
 
@@ -101,6 +108,9 @@ class IntToRfm(Component):
 class RfmToIntM(Component):
     """Receives IntMsgs and shows their value on the LEDs."""
 
+    RadioControl: Any
+    Leds: Any
+
     uses = {"Boot": Boot, "RadioControl": SplitControl, "Receive": Receive, "Leds": Leds}
 
     def __init__(self, mote: Any) -> None:
@@ -126,6 +136,9 @@ class RfmToIntM(Component):
 
 class SenseM(Component):
     """Reads the photo sensor every 500 ms; the outputs get the reading (0..1023) scaled by ``shift``."""
+
+    Timer: Any
+    ADC: Any
 
     uses = {"Boot": Boot, "Timer": Timer, "ADC": Read}
 

@@ -406,6 +406,23 @@ class Tython:
                      f"consistent: sim.resume() continues it")
         raise exc
 
+    def status(self, reason: str, call: str) -> str:
+        """One line saying why a foreground run stopped (for the interactive shell)."""
+        sim = self.require(call)
+        at = f"t = {sim.now:.3f} s"
+        if reason == "paused":
+            return f"{call}: paused at {at}{' (Ctrl-C)' if self._interrupted else ''}; sim.resume() continues"
+        if reason == "mission":
+            m = self.mission
+            how = "the robot arrived" if m.arrived else "run.max_time" if sim.now >= m.scenario["run.max_time"] \
+                else "the robot gave up"
+            return f"{call}: the mission is over at {at} ({how}); sim.run(seconds) runs on"
+        if reason == "idle":
+            return f"{call}: nothing left to do at {at}"
+        if reason == "limit":
+            return f"{call}: paused at the run limit ({self.run_limit:g} simulated s) at {at}; sim.run_limit changes it"
+        return f"{call}: stopped at {at}"
+
     def finish(self) -> str:
         """A script ended: a running simulation runs on until paused, the mission's end, nothing left to do or
         the run limit; returns why it stopped (``""`` if it was not running)."""
@@ -420,7 +437,17 @@ def _tosmsg(rec: Any, sim: "Simulation") -> TOSMsg:
 
 # -- sim ---------------------------------------------------------------------------------------------------------
 class Sim:
-    """``sim``: load, run control, the world and its SimObjects."""
+    """``sim``: load a network, run it, and the world's SimObjects. Times are TOSSIM ticks (4 MHz).
+
+    sim.exec(firmware, nummotes, args)  load a network (a configuration, rule files, a scenario, a TinyOS app)
+    sim.resume() / sim.pause()          run / pause (pauses nest); sim.isPaused()
+    sim.run(seconds=None)               (motesim) run now: that long, or to the mission's end / the run limit
+    sim.getTossimTime()                 now, in ticks (simtime.onesec = 4,000,000)
+    sim.newSimObject(size, x, y)        a SimObject (keyword temperature=: a heat source); getSimObjects()
+    sim.stop() / sim.reset() / sim.exit(code)
+    sim.dumpDBG(file) / stopDBGDump()   every dbg line to a file
+    sim.run_limit                       simulated seconds a run without an end goes on for
+    """
 
     def __init__(self, session: Tython) -> None:
         self._t = session
@@ -442,7 +469,6 @@ class Sim:
             raise ValueError(f"sim.run_limit must be a non-negative number of seconds, got {seconds!r}")
         self._t.run_limit = float(seconds)
 
-    # loading
     def exec(self, firmware: Any, nummotes: int | None = None, args: str | None = None) -> None:
         """Load a firmware image and build ``nummotes`` motes (see docs/tython.md for the forms of ``firmware``:
         a motesim configuration, ``module:Class``, rule files, a scenario, or a TinyOS app path)."""
@@ -483,7 +509,6 @@ class Sim:
         """Leave the script (and the shell) with status ``errcode``."""
         raise SystemExit(int(errcode))
 
-    # run control
     def pause(self) -> None:
         """Pause the simulation (pauses nest: each needs its resume); a handler's pause takes effect after the
         event it handles."""
@@ -498,12 +523,13 @@ class Sim:
         t = self._t
         t._pause_count = max(0, t._pause_count - 1)
         if t.interactive and not t.paused and t.simulation is not None:
-            if t.advance(to_end=True, call="sim.resume") == "limit":
-                print(f"sim.resume: paused at the run limit ({t.run_limit:g} simulated s; sim.run_limit changes "
-                      f"it)", file=sys.stderr)
+            reason = t.advance(to_end=True, call="sim.resume")
+            if reason == "limit":
                 t._pause_count = 1
+            print(t.status(reason, "sim.resume"), file=sys.stderr)
 
     def isPaused(self) -> bool:
+        """Whether the simulation is paused."""
         return self._t.paused
 
     def run(self, seconds: float | None = None) -> str:
@@ -524,6 +550,7 @@ class Sim:
         return reason
 
     def getTossimTime(self) -> int:
+        """Simulated time now, in TOSSIM ticks (4 MHz)."""
         sim = self._t.simulation
         return 0 if sim is None else to_tossim(sim.kernel.now)
 
@@ -533,12 +560,13 @@ class Sim:
             raise ValueError(f"sim.setSimDelay: the delay must be a non-negative number of ms, got {delay_ms!r}")
         self._t._delay = delay_ms / 1000.0
 
-    # the world
     def getWorldWidth(self) -> int:
+        """The world's width in feet (TinyViz's 100 without a world)."""
         w = self._t.world
         return 100 if w is None else int(w.width)
 
     def getWorldHeight(self) -> int:
+        """The world's height in feet (TinyViz's 100 without a world)."""
         w = self._t.world
         return 100 if w is None else int(w.height)
 
@@ -593,13 +621,11 @@ class Sim:
         self._t.deliver(SimObjectEvent(SimObjectEvent.OBJECT_REMOVED, obj))
 
     def getSimObjects(self) -> list["SimObject"]:
+        """The SimObjects made with newSimObject, in order."""
         return list(self.objects)
 
     def loadPlugin(self, name: str) -> None:
         raise TythonNotSupported(f"sim.loadPlugin({name!r})", "TinyViz plug-ins are Java GUI components")
-
-    def __dir__(self) -> list[str]:
-        return [n for n in type(self).__dict__ if not n.startswith("_")] + ["argv", "objects"]
 
     def __repr__(self) -> str:
         sim = self._t.simulation
@@ -894,7 +920,7 @@ class Motes:
 
     def _ids(self) -> list[int]:
         sim = self._t.simulation
-        return [] if sim is None else [m.id for m in sim]
+        return [] if sim is None else list(sim.motes)
 
     def __getitem__(self, index: Any) -> Any:
         ids = self._ids()
@@ -1034,7 +1060,8 @@ class Commands:
         name = self._port(port)
 
         def apply() -> None:
-            mote.sensors[name] = self._t.adc_source(name, lambda _m, v=float(value): v)
+            reading = float(value)
+            mote.sensors[name] = self._t.adc_source(name, lambda _m: reading)
         self._at(time, "comm.setADCValue", apply)
 
     def turnMoteOn(self, mote_id: int, time: float) -> None:
@@ -1077,7 +1104,7 @@ class Commands:
         frame = m.to_frame()
 
         def arrive() -> None:
-            handler = mote.radio.on_receive
+            handler: Any = mote.radio.on_receive
             if mote.on and mote.radio.on and handler is not None:
                 handler(frame, mote.index, 0.0, None)
         self._at(time, "comm.sendRadioMessage", arrive)
@@ -1119,7 +1146,9 @@ class Commands:
         if until <= sim.kernel.now:
             return
         self.interruptInFuture(to_tossim(until), self.getInterruptID())  # as Tython: handlers see it
-        t.advance(until, call="comm.waitUntil")
+        reason = t.advance(until, call="comm.waitUntil")
+        if t.interactive and reason != "time":
+            print(t.status(reason, "comm.waitUntil"), file=sys.stderr)
 
     def waitFor(self, ticks: float) -> None:
         """Block the script for ``ticks`` TOSSIM ticks of simulated time."""
@@ -1178,7 +1207,7 @@ class Radio:
         return sim
 
     def getCurModel(self) -> str:
-        channel = self._t.require("radio.getCurModel").channel
+        channel: Any = self._t.require("radio.getCurModel").channel
         if getattr(channel, "name", "") == "unit-disk":
             named = getattr(channel, "tython_model", None)
             return named or f"disc{channel.interference_range * channel.k:g}"
@@ -1215,7 +1244,7 @@ class Radio:
         sim = self._t.require("radio.setScalingFactor")
         if not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
             raise ValueError(f"radio.setScalingFactor: k must be a positive number, got {k!r}")
-        channel = sim.channel
+        channel: Any = sim.channel
         old = float(getattr(channel, "k", 1.0))
         if getattr(channel, "name", "") == "unit-disk":
             channel.interference_range = channel.interference_range * old / float(k)

@@ -269,11 +269,12 @@ def _displayhook() -> None:
     def show_mote(m: Mote) -> str:
         state = "".join(f", {k}={fmt_value(v)}" for k, v in list(m.state.items())[:4])
         if m.on:
-            power = "on, booted" if m.booted else "on, booting"
+            power = "booted" if m.booted else "booting"
         else:
-            power = "off, boots later" if (m.boot_at is not None and not m.sim._started) or \
+            power = "not booted yet" if (m.boot_at is not None and not m.sim._started) or \
                 m.sim.boot_pending(m.id) else "off"
-        return f"Mote({m.id}{state}, {power})"
+        robot = ", robot" if "robot" in m.tags else ""
+        return f"Mote({m.id}{state}, {power}{robot})"
 
     def hook(value: Any) -> None:
         if isinstance(value, Mote):
