@@ -220,6 +220,9 @@ class Tython:
                               f"(or tossim_compat.simcore.bind(simulation))")
         return self.simulation
 
+    def __repr__(self) -> str:
+        return f"Tython({self.sim!r})"
+
     def names(self) -> dict[str, Any]:
         """Tython's global names, as ``from simcore import *`` binds them."""
         return {"sim": self.sim, "motes": self.motes, "interp": self.interp, "comm": self.comm,
@@ -372,6 +375,8 @@ class Tython:
                 self._raise_failure()
                 if self._interrupted:
                     self._pause_count = max(self._pause_count, 1)
+                    if not self.interactive:
+                        raise KeyboardInterrupt  # a script: Ctrl-C ends it (the simulation is paused, consistent)
                     return "paused"
                 if rate:
                     ahead = ticks_to_seconds(kernel.now - sim0) / rate - (_time.monotonic() - wall0)
@@ -474,8 +479,7 @@ class Sim:
         a motesim configuration, ``module:Class``, rule files, a scenario, or a TinyOS app path)."""
         from tossim_compat.loader import load_image
 
-        if self._t.simulation is not None and not self._t.paused and self._loader is not None and \
-                self._loader.get("exec_done"):
+        if self._t.simulation is not None and self._loader is not None and self._loader.get("exec_done"):
             raise TythonError("sim.exec: a simulation is already running (Tython: 'Process already running'); "
                               "call sim.stop() and sim.reset() first")
         image = load_image(firmware, nummotes, args)
@@ -500,8 +504,9 @@ class Sim:
         """Stop the simulation process (Tython: kill TOSSIM): it is paused and cannot be resumed; sim.reset()
         then sim.exec() start another."""
         self._t._pause_count = max(self._t._pause_count, 1)
-        if self._loader is not None:
-            self._loader["exec_done"] = False
+        if self._loader is None:
+            self._loader = {}
+        self._loader["exec_done"] = False
         if self._t.simulation is not None:
             self._t.simulation.kernel.stop()
 
@@ -521,6 +526,9 @@ class Sim:
         waits (``comm.waitFor``, the end of the script); in the interactive shell it runs now, in the foreground,
         until paused (Ctrl-C or a handler), the mission's end, or the run limit."""
         t = self._t
+        if self._loader is not None and not self._loader.get("exec_done", True):
+            raise TythonError("sim.resume: the simulation was stopped (sim.stop()); sim.reset() and sim.exec(...) "
+                              "start another")
         t._pause_count = max(0, t._pause_count - 1)
         if t.interactive and not t.paused and t.simulation is not None:
             reason = t.advance(to_end=True, call="sim.resume")

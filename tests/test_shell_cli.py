@@ -1,0 +1,54 @@
+"""``motesim shell --tython --script``: bad input exits 2 with one clear paragraph; a script's end, error and
+sim.exit(n) give 0, 1 and n; Tython's module names import inside scripts."""
+
+from __future__ import annotations
+
+from motesim.cli.main import main
+
+
+def test_bad_shell_input_exits_2_with_a_clear_message(capsys, tmp_path):
+    """A missing script, a script with a syntax error (file, line, column, caret), a negative --limit and
+    --script with -c all exit 2 without a traceback."""
+    broken = tmp_path / "broken.py"
+    broken.write_text("from simcore import *\nsim.exec('x', 2\n")
+    cases = ((["--script", str(tmp_path / "none.py")], "cannot read --script"),
+             (["--script", str(broken)], f"{broken}, line 2, column"),
+             (["--limit", "-1", "-c", "pass"], "--limit must be a non-negative number"),
+             (["--script", str(broken), "-c", "pass"], "either --script FILE or -c CODE"))
+    for extra, needle in cases:
+        code = main(["shell", "rect-grid", "--tython", *extra])
+        err = capsys.readouterr().err
+        assert code == 2, extra
+        assert needle in err and "Traceback" not in err
+    main(["shell", "rect-grid", "--tython", "--script", str(broken)])
+    assert "    ^" in capsys.readouterr().err
+
+
+def test_script_status_codes_and_tython_imports(capsys, tmp_path):
+    """A script that ends normally exits 0, one that raises exits 1 with its own traceback line, sim.exit(3)
+    exits 3; `import simcore` / `from net.tinyos.sim.event import *` work inside --tython scripts."""
+    ok = tmp_path / "ok.py"
+    ok.write_text("import simcore, simtime\nfrom net.tinyos.sim.event import *\n"
+                  "print(simcore.sim.getTossimTime(), simtime.onesec, InterruptEvent.AM_TYPE)\nsimcore.sim.pause()\n")
+    assert main(["shell", "rect-grid", "--tython", "--script", str(ok)]) == 0
+    assert capsys.readouterr().out.split() == ["0", "4000000", "32"]
+    bad = tmp_path / "bad.py"
+    bad.write_text("x = 1\nmotes[0].moveTo(1, 2)\n{}['missing']\n")
+    assert main(["shell", "rect-grid", "--tython", "--script", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert f'File "{bad}", line 3, in <module>' in err and "KeyError: 'missing'" in err
+    bye = tmp_path / "bye.py"
+    bye.write_text("sim.exit(3)\n")
+    assert main(["shell", "rect-grid", "--tython", "--script", str(bye)]) == 3
+    assert main(["shell", "rect-grid", "--tython", "-c", "sim.pause(); print(len(motes), type(sim).__name__)"]) == 0
+    assert capsys.readouterr().out.split() == ["101", "Sim"]
+
+
+def test_a_bad_call_into_the_api_is_one_line(capsys, tmp_path):
+    """A script calling Tython with a bad argument gets one line naming the call and value, exit status 1."""
+    script = tmp_path / "neg.py"
+    script.write_text("comm.waitFor(-5)\n")
+    assert main(["shell", "rect-grid", "--tython", "--script", str(script)]) == 1
+    err = capsys.readouterr().err
+    assert err.strip() == ("error: ValueError: comm.waitFor: duration must be a non-negative finite number of TOSSIM "
+                           "ticks (4 MHz), got -5")
