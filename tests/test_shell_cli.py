@@ -37,6 +37,10 @@ def test_script_status_codes_and_tython_imports(capsys, tmp_path):
     assert main(["shell", "rect-grid", "--tython", "--script", str(bad)]) == 1
     err = capsys.readouterr().err
     assert f'File "{bad}", line 3, in <module>' in err and "KeyError: 'missing'" in err
+    argv = tmp_path / "argv.py"
+    argv.write_text("import sys\nprint(sim.argv, sys.argv[1:])\nsim.pause()\n")
+    assert main(["shell", "rect-grid", "--tython", "--script", str(argv), "--args", "-randomtime 5"]) == 0
+    assert capsys.readouterr().out.strip() == "['-randomtime', '5'] ['-randomtime', '5']"
     bye = tmp_path / "bye.py"
     bye.write_text("sim.exit(3)\n")
     assert main(["shell", "rect-grid", "--tython", "--script", str(bye)]) == 3

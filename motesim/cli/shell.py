@@ -41,6 +41,8 @@ def register(subparsers: Any) -> None:
                         help="override a scenario parameter (repeatable)")
     parser.add_argument("--tython", action="store_true", help="Tython's names as the globals (and as modules)")
     parser.add_argument("--script", default=None, metavar="FILE", help="run FILE instead of opening the console")
+    parser.add_argument("--args", dest="script_args", default="", metavar="TEXT",
+                        help="arguments for the script: sim.argv and sys.argv[1:] (as Tython's script arguments)")
     parser.add_argument("--limit", type=float, default=None, metavar="SECONDS",
                         help="simulated seconds a run without an end goes on for (default: the scenario's "
                              "run.max_time)")
@@ -222,11 +224,17 @@ def shell(args: argparse.Namespace) -> int:
 
     session = simcore.current
     session.managed = True
+    import shlex
+
+    try:
+        session.argv = shlex.split(args.script_args)
+    except ValueError as exc:
+        raise UsageError(f"motesim shell: --args: {exc}") from None
     session.fast = args.fast
     if script_text is not None:
         sys.path.insert(0, str(Path(args.script).resolve().parent))
         old_argv = sys.argv
-        sys.argv = [args.script]
+        sys.argv = [args.script, *session.argv]
         try:
             return _run_code(script_text, args.script, ns, session)
         finally:
