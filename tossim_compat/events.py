@@ -43,12 +43,12 @@ class TOSMsg:
     ``data`` (signed bytes, as Java's ``byte[]``), ``crc``; ``get_x()`` / ``set_x(v)`` for each field."""
 
     def __init__(self, addr: int = 0xFFFF, type: int = 0, group: int = 0x7D, data: Sequence[int] | bytes = b"",
-                 crc: int = 0) -> None:
+                 crc: int | None = None) -> None:
         self._addr = int(addr) & 0xFFFF
         self._type = int(type) & 0xFF
         self._group = int(group) & 0xFF
-        self._data = bytes(b & 0xFF for b in data)
-        self._crc = int(crc) & 0xFFFF
+        self._data = bytes(data) if isinstance(data, bytes) else bytes(b & 0xFF for b in data)
+        self._crc = None if crc is None else int(crc) & 0xFFFF
 
     @classmethod
     def from_frame(cls, frame: bytes) -> "TOSMsg":
@@ -79,6 +79,14 @@ class TOSMsg:
         return self.get_data()[index]
 
     def get_crc(self) -> int:
+        """The CRC-CCITT of the transmitted fields (addr, type, group, length, data), as TinyOS 1.x's radio
+        stack computes it, unless the message was given one."""
+        if self._crc is None:
+            import binascii
+            import struct
+
+            head = struct.pack("<HBBB", self._addr, self._type, self._group, len(self._data))
+            return binascii.crc_hqx(head + self._data, 0)
         return self._crc
 
     def dataGet(self) -> bytes:

@@ -60,8 +60,11 @@ class CallIn(CallAt):
 
     def __init__(self, delay: float, callback: Callable[..., Any], args: Any = None, *,
                  tython: Tython | None = None) -> None:
+        from tossim_compat.tython import number
+
         t = _session(tython)
-        super().__init__(t.sim.getTossimTime() + delay, callback, args, tython=t)
+        super().__init__(t.sim.getTossimTime() + number(delay, "CallIn: delay (TOSSIM ticks)"), callback, args,
+                         tython=t)
 
 
 class Periodic:
@@ -73,7 +76,9 @@ class Periodic:
                  tython: Tython | None = None) -> None:
         if not callable(callback):
             raise TypeError(f"Periodic: the callback must be callable, got {callback!r}")
-        self.interval = int(interval)
+        from tossim_compat.tython import number
+
+        self.interval = int(number(interval, "Periodic: interval (TOSSIM ticks)"))
         if self.interval <= 0:
             raise ValueError(f"Periodic: the interval must be a positive number of ticks, got {interval!r}")
         t = _session(tython)

@@ -129,6 +129,15 @@ def _innermost_user_frame(tb: Any) -> str:
     return found
 
 
+def number(value: Any, what: str) -> float:
+    """``value`` as a finite float, or a TypeError / ValueError naming ``what`` and the value."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{what} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{what} must be finite, got {value!r}")
+    return float(value)
+
+
 def _name(fn: Any) -> str:
     return getattr(fn, "__qualname__", None) or getattr(fn, "__name__", None) or repr(fn)
 
@@ -530,7 +539,8 @@ class Sim:
             raise TythonError("sim.resume: the simulation was stopped (sim.stop()); sim.reset() and sim.exec(...) "
                               "start another")
         t._pause_count = max(0, t._pause_count - 1)
-        if t.interactive and not t.paused and t.simulation is not None:
+        if (t.interactive or (not t.managed and getattr(sys, "ps1", None) is not None)) and not t.paused and \
+                t.simulation is not None:
             reason = t.advance(to_end=True, call="sim.resume")
             if reason == "limit":
                 t._pause_count = 1
@@ -613,7 +623,8 @@ class Sim:
                 raise TypeError("sim.newSimObject: give both x and y, or neither (a random place)")
             rng = self._t.random._rng
             x, y = rng.uniform(0, self.getWorldWidth()), rng.uniform(0, self.getWorldHeight())
-        obj = SimObject(self._t, len(self.objects), float(x), float(y), 2 if size is None else size, attributes)
+        x, y = number(x, "sim.newSimObject: x"), number(y, "sim.newSimObject: y")
+        obj = SimObject(self._t, len(self.objects), x, y, 2 if size is None else size, attributes)
         self.objects.append(obj)
         if self._t.world is not None:
             self._t.world.add_object(obj)
@@ -702,21 +713,19 @@ class SimObject:
         return f"({self.getXCoord()}, {self.getYCoord()})"
 
     def moveTo(self, x: float, y: float) -> None:
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise ValueError(f"moveTo: the position must be finite, got ({x!r}, {y!r})")
-        self.x, self.y = float(x), float(y)
+        self.x, self.y = number(x, "moveTo: x"), number(y, "moveTo: y")
 
     setCoord = moveTo
 
     def move(self, dx: float, dy: float) -> None:
-        self.moveTo(self.getXCoord() + dx, self.getYCoord() + dy)
+        self.moveTo(self.getXCoord() + number(dx, "move: dx"), self.getYCoord() + number(dy, "move: dy"))
 
     moveBy = move
 
     def getDistance(self, *where: Any) -> float:
         """Distance (feet) to another SimObject or mote, to mote id ``n``, or to the point (x, y)."""
         if len(where) == 2:
-            x, y = float(where[0]), float(where[1])
+            x, y = number(where[0], "getDistance: x"), number(where[1], "getDistance: y")
         elif len(where) == 1 and isinstance(where[0], SimObject):
             x, y = where[0].getXCoord(), where[0].getYCoord()
         elif len(where) == 1 and isinstance(where[0], int) and not isinstance(where[0], bool):
@@ -782,8 +791,8 @@ class MoteObject(SimObject):
         return self.mote.y if self._sim._started else self.mote._start_xy[1]
 
     def moveTo(self, x: float, y: float) -> None:
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise ValueError(f"motes[{self.getID()}].moveTo: the position must be finite, got ({x!r}, {y!r})")
+        x = number(x, f"motes[{self.getID()}].moveTo: x")
+        y = number(y, f"motes[{self.getID()}].moveTo: y")
         robot = self.mote.tags.get("robot")
         if robot is not None:
             robot.move_to(x, y)
@@ -796,7 +805,7 @@ class MoteObject(SimObject):
     setCoord = moveTo
 
     def move(self, dx: float, dy: float) -> None:
-        self.moveTo(self.getXCoord() + dx, self.getYCoord() + dy)
+        self.moveTo(self.getXCoord() + number(dx, "move: dx"), self.getYCoord() + number(dy, "move: dy"))
 
     moveBy = move
 
@@ -1066,6 +1075,7 @@ class Commands:
         name such as ``"temperature"``, or an ADC port number, named by ``comm.port_names`` or ``"adc<port>"``)."""
         mote = self._t.require("comm.setADCValue").mote(mote_id)
         name = self._port(port)
+        value = number(value, "comm.setADCValue: value")
 
         def apply() -> None:
             reading = float(value)
