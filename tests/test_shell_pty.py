@@ -33,6 +33,7 @@ def test_tython_shell_session():
     child = spawn("rect-grid", "--tython")
     banner = child.before
     assert "motesim shell (Tython): rect-grid (seed 1), 101 motes" in banner and "sim, motes, interp" in banner
+    ask(child, "from net.tinyos.sim.event import *")
     assert "Mote 0: [power=on, not booted] [pos=5,5]" in ask(child, "motes[0]")
     child.send("sim.getTo\t")
     child.expect("getTossimTime")
@@ -51,6 +52,11 @@ def test_tython_shell_session():
     assert "(True, <Tython sim: 101 motes, paused, t=" in ask(child, "sim.isPaused(), sim")
     out = ask(child, "sim.resume()")
     assert "sim.resume: the mission is over at t = " in out or "sim.resume: paused" in out
+    out = ask(child, "h = interp.addEventHandler(lambda e: 1 / 0, InterruptEvent); comm.waitFor(simtime.onesec)")
+    assert "ZeroDivisionError: division by zero" in out and "[tython] raised in <lambda> (<console>, line 1)" in out
+    assert "tossim_compat" not in out
+    assert "True" in ask(child, "sim.isPaused()")
+    ask(child, "interp.removeEventHandler(h)")
     help_text = ask(child, "help(sim)")
     assert "sim.exec(firmware, nummotes, args)" in help_text and "isPaused(self)" in help_text
     assert "getTossimTime(self)" in help_text

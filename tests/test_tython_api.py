@@ -353,3 +353,40 @@ def test_simcore_bind_attaches_a_simulation_built_with_motesims_api():
         sim.add_mote(node_id, x, y)
     simcore.bind(sim)
     assert len(early_motes) == 4 and early_motes[3].getXCoord() == 15.0
+
+
+def test_timed_commands_act_at_their_time():
+    """turnMoteOff/turnMoteOn and setLinkBitErrorProbability act at the TOSSIM time given, not before."""
+    t = session(n=2)
+    t.comm.turnMoteOff(1, 2 * simtime.onesec)
+    t.comm.turnMoteOn(1, 3 * simtime.onesec)
+    t.comm.setLinkBitErrorProbability(0, simtime.onesec, 1, 0.5)
+    t.comm.waitFor(simtime.onesec // 2)
+    assert t.simulation.channel.link_ber(0, 1) < 0.01 and t.motes[1].isOn()  # 10 ft: a good link
+    t.comm.waitFor(2 * simtime.onesec)
+    assert t.simulation.channel.link_ber(0, 1) == 0.5 and not t.motes[1].isOn()
+    t.comm.waitFor(simtime.onesec)
+    assert t.motes[1].isOn()
+    off = [e.getTime() for e in t.packets[1] if 2 * simtime.onesec <= e.getTime() < 3 * simtime.onesec]
+    assert off == []
+
+
+def test_sim_rate_paces_the_run_in_real_time():
+    """comm.setSimRate(4) makes one simulated second take at least a quarter of a real second."""
+    import time
+
+    t = session(n=1)
+    t.comm.setSimRate(4.0)
+    start = time.monotonic()
+    t.comm.waitFor(simtime.onesec)
+    assert time.monotonic() - start >= 0.24
+    t.comm.setSimRate(0)
+    assert t._rate is None
+
+
+def test_world_size_and_scenario_worlds():
+    """getWorldWidth/Height are the scenario world's, or TinyViz's 100 x 100 without a scenario."""
+    t = Tython()
+    assert (t.sim.getWorldWidth(), t.sim.getWorldHeight()) == (100, 100)
+    t.sim.exec("corridors-grid")
+    assert (t.sim.getWorldWidth(), t.sim.getWorldHeight()) == (int(t.world.width), int(t.world.height))
