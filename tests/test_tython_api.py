@@ -346,6 +346,7 @@ def test_plain_python_script_runs_on_after_it_ends(tmp_path):
 
 def test_simcore_bind_attaches_a_simulation_built_with_motesims_api():
     """bind() puts a motesim Simulation under simcore's existing objects (names imported earlier still work)."""
+    simcore.bind(Tython())  # a session of this test's own
     from tossim_compat.simcore import motes as early_motes
 
     sim = Simulation(seed=2, channel=UnitDiskChannel(15))

@@ -34,6 +34,14 @@ class ThermoAppC(Configuration):
         w.connect(app.Temp, w.new(SensorC, "temperature").Read)
 
 
+@pytest.fixture(autouse=True)
+def fresh_simcore():
+    """Each test binds into a session of its own (no handlers left by other tests)."""
+    from tossim_compat import Tython
+
+    simcore.bind(Tython())
+
+
 def build():
     sim = Simulation(seed=2, channel=UnitDiskChannel(15))
     for node_id, x, y in grid(3, 3, 10):
