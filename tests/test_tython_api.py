@@ -274,7 +274,10 @@ def test_radio_knobs_with_and_without_auto_publish():
     assert sim.channel.link_ber(0, 3) == 0.5
     t.radio.setAutoPublish(True)
     assert t.radio.getLossRate(0, 4) == 0.0  # 14.1 ft: inside the 15 ft disc
-    t.radio.setScalingFactor(1.5)  # 10 ft
+    t.radio.setAutoPublish(False)
+    t.radio.setScalingFactor(1.5)  # 10 ft, once published
+    assert t.radio.getLossRate(0, 4) == 0.0
+    t.radio.publishModel()
     assert t.radio.getLossRate(0, 4) == 1.0 and t.radio.getLossRate(0, 1) == 0.0
     assert t.radio.packetLossToBitError(1.0) == 0.5 and 0 < t.radio.packetLossToBitError(0.5, "empirical") < 0.5
     assert t.radio.distanceToPacketLoss(5.0, "disc10") == 0.0 and t.radio.distanceToPacketLoss(50.0, "empirical") > 0.9

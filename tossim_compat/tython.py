@@ -1141,11 +1141,11 @@ class Commands:
 
     def setDBG(self, mask: int) -> None:
         """Which DBG modes reach DebugMsgEvent handlers (an OR of ``comm.DBG_*``; see :meth:`dbg_mode`)."""
-        self._t.dbg_mask = int(mask) & ((1 << 64) - 1)
+        self._t.dbg_mask = int(number(mask, "comm.setDBG: mask")) & ((1 << 64) - 1)
 
     def setEventMask(self, mask: int) -> None:
         """Deliver only the events whose ``AM_TYPE`` bit is in ``mask`` (SimDriver's own events always)."""
-        self._t.event_mask = int(mask) & 0xFFFF
+        self._t.event_mask = int(number(mask, "comm.setEventMask: mask")) & 0xFFFF
 
     def getInterruptID(self) -> int:
         return self._t.interp.getInterruptID()
@@ -1213,6 +1213,7 @@ class Radio:
         self._pending: dict[tuple[int, int], float] = {}
         self._auto = True
         self._disabled = False
+        self._redraw = False
 
     def _attached(self) -> None:
         self._loss.clear()
@@ -1267,8 +1268,11 @@ class Radio:
         if getattr(channel, "name", "") == "unit-disk":
             channel.interference_range = channel.interference_range * old / float(k)
         channel.k = float(k)
-        if sim._started and self._auto:
-            self.updateModel()
+        if sim._started:
+            if self._auto:
+                self.updateModel()
+            else:
+                self._redraw = True
 
     def getScalingFactor(self) -> float:
         return float(getattr(self._t.require("radio.getScalingFactor").channel, "k", 1.0))
@@ -1282,13 +1286,16 @@ class Radio:
 
     def setAutoPublish(self, on: bool) -> None:
         """On (motesim's default): setLossRate and setScalingFactor act at once. Off: they wait for
-        ``publishModel()``."""
+        ``publishModel()`` (moves still redraw their own links: motesim's radio model is the simulator's)."""
         self._auto = bool(on)
         if self._auto:
             self.publishModel()
 
     def publishModel(self) -> None:
         """Apply the link changes held while auto-publish was off."""
+        if self._redraw:
+            self._redraw = False
+            self.updateModel()
         pending, self._pending = self._pending, {}
         for (src, dst), loss in pending.items():
             self._apply_loss(src, dst, loss)

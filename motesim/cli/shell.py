@@ -138,19 +138,17 @@ def _print_error(exc: BaseException, skip_frames: int = 0) -> None:
     from tossim_compat.tython import is_internal
 
     notes = getattr(exc, "__notes__", None) or []
-    if any(n.startswith("[tython]") for n in notes):  # a handler's exception: the handler's own frames
-        frames = [f for f in traceback.extract_tb(exc.__traceback__) if not is_internal(f.filename)]
-        print("Traceback (most recent call last):\n" + "".join(traceback.format_list(frames)) +
-              "".join(traceback.format_exception_only(type(exc), exc)), end="", file=sys.stderr)
-        return
-    if _ours(exc.__traceback__):
+    if _ours(exc.__traceback__) and not any(n.startswith("[tython]") for n in notes):
         print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return
     tb = exc.__traceback__
     for _ in range(skip_frames):
         if tb is not None and tb.tb_next is not None:
             tb = tb.tb_next
-    print("".join(traceback.format_exception(type(exc), exc, tb)), end="", file=sys.stderr)
+    # the user's own frames (a handler's, the script's): motesim's and tossim_compat's are not theirs to read
+    frames = [f for f in traceback.extract_tb(tb) if not is_internal(f.filename)]
+    print("Traceback (most recent call last):\n" + "".join(traceback.format_list(frames)) +
+          "".join(traceback.format_exception_only(type(exc), exc)), end="", file=sys.stderr)
 
 
 class _Console(code.InteractiveConsole):
