@@ -41,7 +41,7 @@ def tython(scenario: str, handlers: bool = False) -> tuple[int, Any]:
         Periodic(simtime.onesec // 4, lambda ev: None, tython=t)
     t.sim.run()
     metrics = t.mission.metrics()
-    return t.simulation.kernel.events_run, metrics.time_to_arrive
+    return t.require().kernel.events_run, metrics.time_to_arrive
 
 
 def main() -> None:
