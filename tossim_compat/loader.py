@@ -17,7 +17,9 @@ For the first, second and last forms ``nummotes`` motes (ids 0..n-1) are placed 
 world (or on a grid, ``-grid=SPACING``) under TOSSIM 1.x's empirical radio model. ``args`` are TOSSIM's options:
 ``-b=SEC`` (motes boot over the first SEC seconds, default 10 as in TOSSIM), ``-l=RATE`` (run at RATE times real
 time), ``-s=N`` (only motes 0..N-1 boot), ``-t=SEC`` (run limit), ``-seed=N``, ``-r=MODEL`` (``lossy`` or
-``empirical``: the empirical model; ``simple`` / ``static``: perfect links within 10 ft, as disc10), ``-gui`` and
+``empirical``: the empirical model, as SimDriver always runs TOSSIM; ``simple``: every mote hears every other
+without errors), ``-a=MODEL`` (``generic``: random 10-bit readings until ``comm.setADCValue`` sets one;
+``random``: always random, so setADCValue is refused), ``-gui`` and
 ``-nodbgout`` (accepted, no effect: motesim prints no dbg lines unless asked); and motesim's ``-k=K`` (range
 scaling factor) and ``-grid=SPACING``.
 """
@@ -42,6 +44,7 @@ class Image:
     mission: Any
     rate: float | None
     run_limit: float | None
+    adc_random: bool
 
 
 def _apps() -> dict[str, Any]:
@@ -59,10 +62,10 @@ def _options(args: str | None, call: str) -> dict[str, str]:
     for word in shlex.split(args or ""):
         if word in ("-gui", "-nodbgout"):
             continue
-        m = re.fullmatch(r"-(b|l|s|t|seed|r|k|grid)=(.+)", word)
+        m = re.fullmatch(r"-(a|b|l|s|t|seed|r|k|grid)=(.+)", word)
         if not m:
-            raise TythonError(f"{call}: unknown option {word!r} (TOSSIM's -b=SEC -l=RATE -s=N -t=SEC -seed=N -r=MODEL "
-                              f"-gui -nodbgout, motesim's -k=K -grid=SPACING)")
+            raise TythonError(f"{call}: unknown option {word!r} (TOSSIM's -a=MODEL -b=SEC -l=RATE -s=N -t=SEC -seed=N "
+                              f"-r=MODEL -gui -nodbgout, motesim's -k=K -grid=SPACING)")
         out[m.group(1)] = m.group(2)
     return out
 
@@ -138,13 +141,16 @@ def load_image(firmware: Any, nummotes: int | None, args: str | None, call: str 
     spread = _number(opts, "b", call)
     rate = _number(opts, "l", call, float, 1e-9)
     k = _number(opts, "k", call, float, 1e-9) or 1.0
-    model = opts.get("r", "lossy")
+    model = opts.get("r", "lossy")  # SimDriver always runs TOSSIM with its lossy (position-based) model
     if model in ("lossy", "empirical"):
         channel: Any = EmpiricalChannel(k=k)
-    elif model in ("simple", "static"):
-        channel = UnitDiskChannel(10.0 / k)
+    elif model == "simple":
+        channel = UnitDiskChannel(1e6)  # TOSSIM's simple model: every mote hears every other, without errors
     else:
-        raise TythonError(f"{call}: -r={model}: unknown radio model (lossy, empirical, simple, static)")
+        raise TythonError(f"{call}: -r={model}: unknown radio model (lossy or empirical, simple)")
+    adc = opts.get("a", "generic")
+    if adc not in ("generic", "random"):
+        raise TythonError(f"{call}: -a={adc}: unknown ADC model (generic, random)")
     sim = Simulation(seed=seed, channel=channel, boot_spread=10.0 if spread is None else float(spread))
     world = World(width=100.0, height=100.0)
     spacing = _number(opts, "grid", call, float, 1e-9)
@@ -160,7 +166,7 @@ def load_image(firmware: Any, nummotes: int | None, args: str | None, call: str 
     world.install(sim)
     sim.set_sensor("photo", _random_adc)  # TOSSIM's default ADC model: uniform 10-bit readings
     limit = _number(opts, "t", call)
-    return Image(sim, world, None, rate, limit)
+    return Image(sim, world, None, rate, limit, adc == "random")
 
 
 def _scenario(name: Any, nummotes: int | None, args: str | None, call: str) -> Image:
@@ -186,4 +192,4 @@ def _scenario(name: Any, nummotes: int | None, args: str | None, call: str) -> I
         raise TythonError(f"{call}: {name!r} is neither a firmware nor a loadable scenario: {exc}") from None
     if nummotes and nummotes != len(mission.sim):
         raise TythonError(f"{call}: scenario {mission.scenario.name} has {len(mission.sim)} motes, not {nummotes}")
-    return Image(mission.sim, mission.world, mission, None, None)
+    return Image(mission.sim, mission.world, mission, None, None, False)

@@ -176,6 +176,7 @@ class Tython:
         self._interrupted = False
         self._rate: float | None = None
         self.fast = False  # ignore real-time pacing (motesim shell --fast)
+        self.adc_random = False  # TOSSIM's -a=random: readings ignore setADCValue
         self._delay = 0.0
         self.event_mask = 0xFFFF
         self.dbg_mask = (1 << 64) - 1
@@ -498,6 +499,7 @@ class Sim:
             self._t._rate = image.rate
         if image.run_limit is not None:
             self._t.run_limit = image.run_limit
+        self._t.adc_random = image.adc_random
         caller = sys._getframe(1).f_globals.get("__name__")
         if not self._t.managed and caller == "__main__" and getattr(sys.modules.get("__main__"), "__file__", None):
             _register_atexit(self._t)
@@ -1074,6 +1076,9 @@ class Commands:
         """From TOSSIM time ``time`` on, mote ``mote_id``'s sensor ``port`` reads ``value`` (``port``: a sensor
         name such as ``"temperature"``, or an ADC port number, named by ``comm.port_names`` or ``"adc<port>"``)."""
         mote = self._t.require("comm.setADCValue").mote(mote_id)
+        if self._t.adc_random:
+            raise TythonError("comm.setADCValue: the network runs TOSSIM's random ADC model (-a=random), which "
+                              "ignores set values; load it with -a=generic")
         name = self._port(port)
         value = number(value, "comm.setADCValue: value")
 
