@@ -10,6 +10,7 @@ import textwrap
 import pytest
 
 from motesim import Simulation, UnitDiskChannel, grid
+from tossim_compat.events import ADCDataReadyEvent
 from tossim_compat import (
     AttributeEvent,
     DebugMsgEvent,
@@ -394,3 +395,16 @@ def test_world_size_and_scenario_worlds():
     assert (t.sim.getWorldWidth(), t.sim.getWorldHeight()) == (100, 100)
     t.sim.exec("corridors-grid")
     assert (t.sim.getWorldWidth(), t.sim.getWorldHeight()) == (int(t.world.width), int(t.world.height))
+
+
+def test_tossim_radio_and_adc_model_options():
+    """-r=simple: every mote hears every other without loss; -a=random: readings cannot be set (refused)."""
+    t = Tython()
+    t.sim.exec("apps/SenseToRfm/build/pc/main.exe", 4, "-r=simple -a=random -b=0")
+    assert all(t.radio.getLossRate(a, b) == 0.0 for a in range(4) for b in range(4) if a != b)
+    with pytest.raises(TythonError, match="random ADC model"):
+        t.comm.setADCValue(0, 0, 1, 100)
+    readings = []
+    t.interp.addEventHandler(lambda ev: readings.append(ev.get_data()), ADCDataReadyEvent)
+    t.comm.waitFor(2 * simtime.onesec)
+    assert len(readings) == 16 and len(set(readings)) > 8 and all(0 <= r < 1024 for r in readings)
