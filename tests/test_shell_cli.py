@@ -56,3 +56,16 @@ def test_a_bad_call_into_the_api_is_one_line(capsys, tmp_path):
     err = capsys.readouterr().err
     assert err.strip() == ("error: ValueError: comm.waitFor: duration must be a non-negative finite number of TOSSIM "
                            "ticks (4 MHz), got -5")
+
+
+def test_an_internal_error_says_so(capsys, tmp_path, monkeypatch):
+    """A failure inside motesim that no bad argument explains is reported as an internal error (exit 70, with the
+    whole traceback), not as the script's mistake."""
+    import tossim_compat.tython as ty
+
+    monkeypatch.setattr(ty.Tython, "require", lambda self, call="": None)  # breaks motesim from inside
+    script = tmp_path / "wait.py"
+    script.write_text("comm.waitFor(5)\n")
+    assert main(["shell", "rect-grid", "--tython", "--script", str(script)]) == 70
+    err = capsys.readouterr().err
+    assert "internal error in motesim" in err and "AttributeError" in err and "tossim_compat/tython.py" in err

@@ -133,14 +133,31 @@ def _ours(tb: Any) -> bool:
     return any(root in path.parents for root in roots)
 
 
-def _print_error(exc: BaseException, skip_frames: int = 0) -> None:
-    """One clear line for a bad call into our API; the traceback (from the user's code on) otherwise."""
+INTERNAL_ERROR = 70  # EX_SOFTWARE: a bug in motesim, not in the script
+
+
+def _deliberate(exc: BaseException) -> bool:
+    """Exceptions motesim's and Tython's APIs raise on purpose for bad calls (anything else from inside is a bug)."""
+    from motesim.kernel.core import SimulationError
+    from tossim_compat import TythonError, TythonNotSupported
+
+    return isinstance(exc, (TythonError, TythonNotSupported, SimulationError, ScenarioError, ValueError, TypeError,
+                            LookupError, OSError))
+
+
+def _print_error(exc: BaseException, skip_frames: int = 0) -> str:
+    """One clear line for a bad call into our API, the user's traceback for their own error, the whole traceback
+    for motesim's. Returns ``api``, ``user`` or ``internal``."""
     from tossim_compat.tython import is_internal
 
     notes = getattr(exc, "__notes__", None) or []
     if _ours(exc.__traceback__) and not any(n.startswith("[tython]") for n in notes):
-        print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return
+        if _deliberate(exc):
+            print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return "api"
+        print("motesim shell: internal error in motesim (a bug: please report it with this traceback)\n" +
+              "".join(traceback.format_exception(exc)), end="", file=sys.stderr)
+        return "internal"
     tb = exc.__traceback__
     for _ in range(skip_frames):
         if tb is not None and tb.tb_next is not None:
@@ -149,6 +166,7 @@ def _print_error(exc: BaseException, skip_frames: int = 0) -> None:
     frames = [f for f in traceback.extract_tb(tb) if not is_internal(f.filename)]
     print("Traceback (most recent call last):\n" + "".join(traceback.format_list(frames)) +
           "".join(traceback.format_exception_only(type(exc), exc)), end="", file=sys.stderr)
+    return "user"
 
 
 class _Console(code.InteractiveConsole):
@@ -186,8 +204,7 @@ def _run_code(text: str, filename: str, ns: dict[str, Any], session: Any) -> int
         print("motesim shell: interrupted", file=sys.stderr)
         return 130
     except BaseException as exc:  # noqa: BLE001 - the script's own error: its traceback, exit 1
-        _print_error(exc, skip_frames=1)
-        return 1
+        return INTERNAL_ERROR if _print_error(exc, skip_frames=1) == "internal" else 1
     if reason == "limit":
         print(f"motesim shell: the script ended with the simulation running; it stopped at the run limit of "
               f"{session.run_limit:g} simulated seconds (--limit)", file=sys.stderr)
