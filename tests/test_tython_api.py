@@ -408,3 +408,13 @@ def test_tossim_radio_and_adc_model_options():
     t.interp.addEventHandler(lambda ev: readings.append(ev.get_data()), ADCDataReadyEvent)
     t.comm.waitFor(2 * simtime.onesec)
     assert len(readings) == 16 and len(set(readings)) > 8 and all(0 <= r < 1024 for r in readings)
+
+
+def test_running_until_a_past_time_speaks_seconds():
+    """Simulation.run(until=...) before now names both times in seconds (not ticks against seconds)."""
+    from motesim.kernel.core import SimulationError
+
+    sim = Simulation(seed=1, channel=UnitDiskChannel(15))
+    sim.run(2.0)
+    with pytest.raises(SimulationError, match=r"^Cannot run until 1.0 s: now is already 2.000000 s$"):
+        sim.run(until=1.0)
