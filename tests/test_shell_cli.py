@@ -68,4 +68,4 @@ def test_an_internal_error_says_so(capsys, tmp_path, monkeypatch):
     script.write_text("comm.waitFor(5)\n")
     assert main(["shell", "rect-grid", "--tython", "--script", str(script)]) == 70
     err = capsys.readouterr().err
-    assert "internal error in motesim" in err and "AttributeError" in err and "tossim_compat/tython.py" in err
+    assert "internal error in motesim" in err and "AttributeError" in err and "tossim_compat/comm.py" in err
