@@ -56,6 +56,7 @@ class Simulation:
         self.sensor_sources: dict[str, SensorSource] = {}
         self._dbg: dict[str, list[TextIO]] = {}
         self._started = False
+        self._boot_events: dict[int, Any] = {}
         self._moved_topic = self.bus.topic("mote.moved", MoteMoved)
         self.metadata: dict[str, Any] = {}
 
@@ -104,7 +105,8 @@ class Simulation:
         self.positions = self.channel.positions if hasattr(self.channel, "positions") else self.positions
         for mote in self._by_index:
             if mote.boot_at is not None:
-                self.kernel.schedule_at(mote.boot_at, mote.power_on, priority=Priority.HARDWARE)
+                self._boot_events[mote.id] = self.kernel.schedule_at(mote.boot_at, mote.power_on,
+                                                                     priority=Priority.HARDWARE)
 
     # -- running -------------------------------------------------------------------------------------------
     @property
@@ -120,6 +122,8 @@ class Simulation:
         if duration is not None:
             return self.kernel.run(until=self.kernel.now + seconds_to_ticks(duration))
         if until is not None:
+            if seconds_to_ticks(until) < self.kernel.now:
+                raise SimulationError(f"Cannot run until {until} s: now is already {self.now:.6f} s")
             return self.kernel.run(until=seconds_to_ticks(until))
         return self.kernel.run()
 
@@ -171,9 +175,17 @@ class Simulation:
         ``turn_off``."""
         mote = self.mote(node_id)
         if self._started:
+            boot = self._boot_events.pop(mote.id, None)
+            if boot is not None and not mote.on:
+                boot.cancel()  # started but not booted yet: it will not boot
             mote.turn_off()
         else:
             mote.boot_at = None
+
+    def boot_pending(self, node_id: int) -> bool:
+        """Whether the mote's first boot is still to come."""
+        boot = self._boot_events.get(self.mote(node_id).id)
+        return boot is not None and boot.pending
 
     def redraw_links(self) -> None:
         """Draw every radio link again from the current positions (after changing the channel's k, say)."""

@@ -13,5 +13,8 @@ from tossim_compat.tython import (
     SimObject,
     Tython,
 )
+from tossim_compat.events import AttributeEvent, LedEvent, TOSMsg, TythonNotSupported  # noqa: E402
+from tossim_compat.tython import TythonError  # noqa: E402
 
-__all__ = ["DebugMsgEvent", "InterruptEvent", "MoteMovedEvent", "RadioMsgSentEvent", "SimObject", "Tython"]
+__all__ = ["DebugMsgEvent", "InterruptEvent", "MoteMovedEvent", "RadioMsgSentEvent", "SimObject", "Tython",
+           "AttributeEvent", "LedEvent", "TOSMsg", "TythonError", "TythonNotSupported"]
