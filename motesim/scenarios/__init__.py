@@ -188,7 +188,11 @@ def _check_value(path: str, default: Any, value: Any) -> Any:
     elif isinstance(default, float):
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
         if ok:
-            value = float(value)
+            try:
+                value = float(value)
+            except OverflowError:  # an integer beyond any double
+                raise ScenarioError(f"{path} must be a finite number, got an integer of {len(str(value))} digits") \
+                    from None
             if not math.isfinite(value):
                 raise ScenarioError(f"{path} must be a finite number, got {value!r}")
     elif isinstance(default, str):
