@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import struct
 
+from motesim.mote import Mote
 from motesim.nesc import SUCCESS, Component, Configuration, Status, Wiring
 from motesim.radio.message import AM_BROADCAST_ADDR, Message
 from motesim.tos import (
@@ -48,7 +49,7 @@ class FloodC(Component):
     uses = {"Boot": Boot, "RadioControl": SplitControl, "AMSend": AMSend, "Receive": Receive, "Timer": Timer,
             "Leds": Leds, "Owner": Notify, "Vicinity": Read}
 
-    def __init__(self, mote, window_ms: int = 128, pull: bool = False) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, mote: Mote, window_ms: int = 128, pull: bool = False) -> None:
         super().__init__(mote)
         self.window_ms = window_ms
         self.pull = pull

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import struct
 
+from motesim.mote import Mote
 from motesim.nesc import SUCCESS, Component, Configuration, Status, Wiring
 from motesim.radio.message import AM_BROADCAST_ADDR, Message
 from motesim.robot.gradient import dedupe, force as gradient_force
@@ -58,7 +59,7 @@ class RobotNavC(Component):
             "Timer": Timer, "PropTimer": Timer, "SampleTimer": Timer, "Motor": Motor,
             "Detector": HeatSourceDetector, "Thermometer": Read}
 
-    def __init__(self, mote, step: float = 10.0, escape_step: float = 10.0, alert: float = 80.0,  # type: ignore[no-untyped-def]
+    def __init__(self, mote: Mote, step: float = 10.0, escape_step: float = 10.0, alert: float = 80.0,
                  equation: int = 2, converge_ms: int = 3072, collect_ms: int = 1024, sample_ms: int = 102,
                  window_ms: int = 128, accept: frozenset[int] | None = None, max_steps: int = 500) -> None:
         super().__init__(mote)

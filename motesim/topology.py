@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
@@ -31,7 +32,7 @@ class Topology:
     def __len__(self) -> int:
         return len(self.ids)
 
-    def __iter__(self):  # type: ignore[no-untyped-def]
+    def __iter__(self) -> Iterator[tuple[int, float, float]]:
         for node_id, (x, y) in zip(self.ids, self.positions.tolist()):
             yield node_id, x, y
 

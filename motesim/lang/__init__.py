@@ -8,6 +8,8 @@
 See docs/rule-language.md for the language and its semantics.
 """
 
+from typing import TYPE_CHECKING
+
 from motesim.lang.errors import (
     RuleError,
     RuleErrors,
@@ -19,15 +21,19 @@ from motesim.lang.errors import (
 )
 from motesim.lang.program import INFINITY, MessageType, Program, check_file, load_program, paper_rules, rules_dir
 
+if TYPE_CHECKING:
+    from motesim.lang.ast import RuleFile
+    from motesim.lang.engine import CompiledProgram
 
-def parse_text(text: str, filename: str = "<string>"):  # type: ignore[no-untyped-def]
+
+def parse_text(text: str, filename: str = "<string>") -> "RuleFile":
     """Parse rule text into a :class:`motesim.lang.ast.RuleFile` (raises RuleErrors)."""
     from motesim.lang.parser import parse_text as _parse
 
     return _parse(text, filename)
 
 
-def compile_program(program: Program):  # type: ignore[no-untyped-def]
+def compile_program(program: Program) -> "CompiledProgram":
     """Compile a program into its rule-engine component class and dispatch tables (cached on the program)."""
     from motesim.lang.engine import compile_program as _compile
 

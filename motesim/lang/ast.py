@@ -28,7 +28,7 @@ NOWHERE = Span("<generated>", 1, 1)
 
 
 def _span() -> Span:
-    return field(default=NOWHERE, compare=False, repr=False)  # type: ignore[return-value]
+    return field(default=NOWHERE, compare=False, repr=False)
 
 
 # -- expressions -------------------------------------------------------------------------------------------

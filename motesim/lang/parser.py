@@ -73,7 +73,7 @@ def _terminal_names() -> dict[str, str]:
     return names
 
 
-class _ToAst(Transformer):  # type: ignore[type-arg]
+class _ToAst(Transformer[Token, Any]):
     """lark tree -> frozen dataclasses with spans."""
 
     def __init__(self, filename: str) -> None:

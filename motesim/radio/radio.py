@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from motesim.radio.medium import Medium, Transmission
 
 SendDone = Callable[[Status, bool], None]
-ReceiveHandler = Callable[[bytes, int, float], None]
+ReceiveHandler = Callable[[bytes, int, float, float | None], None]  # frame, sender index, bit-error rate, AoA
 AoADevice = Callable[[float], float]
 
 ACK_FRAME_BITS = 5 * 8

@@ -22,7 +22,7 @@ import zlib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Iterable, Iterator
+from typing import Any, Iterable, Iterator, Sequence
 
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError, UnsupportedCompressionError
@@ -271,9 +271,9 @@ class Trace:
         if not channel.batched:
             counter[0] = serial + 1
             return [(log_time, 1, serial, serial, TraceEvent(topic, log_time, self.decode(channel, message)[0], schema))]
-        rows, positions = self.decode_batch(channel, message)
-        if positions is None:  # a batch without positions: its records follow the ones read before it
-            positions = range(serial, serial + len(rows))
+        rows, stored = self.decode_batch(channel, message)
+        # a batch without positions: its records follow the ones read before it
+        positions: Sequence[int] = range(serial, serial + len(rows)) if stored is None else stored
         out = []
         for row, position in zip(rows, positions):
             t = row.get("time")
