@@ -228,7 +228,9 @@ class Mission:
         except ScenarioError:
             raise
         except (TopologyError, WorldError, ValueError) as exc:  # a parameter the physics refuses: name the file
-            raise ScenarioError(f"{scenario.source or scenario.name}: {exc}") from None
+            given = "".join(f" --set {item}" for item in scenario.overrides)  # and the overrides, which may be it
+            raise ScenarioError(f"{scenario.source or scenario.name}{' with' + given if given else ''}: {exc}") \
+                from None
 
     def _build(self, scenario: Scenario, seed: int | None) -> None:
         self.scenario = scenario
