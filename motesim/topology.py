@@ -93,6 +93,9 @@ def square_side(count: int) -> int:
     return max(1, math.ceil(math.sqrt(count)))
 
 
+MAX_COORDINATE = 1e5  # feet
+
+
 def load(path: str | Path) -> Topology:
     """Read an ``id x y`` file (feet; ``#`` and ``%`` comments (TinyOS LinkLayerModel style) and blank lines
     allowed; commas or whitespace between fields)."""
@@ -106,6 +109,7 @@ def load(path: str | Path) -> Topology:
     ids: list[int] = []
     xy: list[tuple[float, float]] = []
     seen: dict[int, int] = {}
+    placed: dict[tuple[float, float], int] = {}
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split("#", 1)[0].split("%", 1)[0].replace(",", " ").strip()
         if not line:
@@ -125,9 +129,16 @@ def load(path: str | Path) -> Topology:
             raise TopologyError(f"{path}:{number}: coordinates {fields[1]!r} {fields[2]!r} are not numbers") from None
         if not (math.isfinite(x) and math.isfinite(y)):
             raise TopologyError(f"{path}:{number}: coordinates must be finite, got {fields[1]} {fields[2]}")
+        if abs(x) > MAX_COORDINATE or abs(y) > MAX_COORDINATE:
+            raise TopologyError(f"{path}:{number}: coordinates must be within {MAX_COORDINATE:g} ft, got "
+                                f"{fields[1][:30]} {fields[2][:30]}")
         if node_id in seen:
             raise TopologyError(f"{path}:{number}: duplicate mote id {node_id} (first on line {seen[node_id]})")
+        if (x, y) in placed:
+            raise TopologyError(f"{path}:{number}: mote {node_id} is at the same position ({x:g}, {y:g}) as the mote "
+                                f"on line {placed[(x, y)]}: two motes cannot share a place")
         seen[node_id] = number
+        placed[(x, y)] = number
         ids.append(node_id)
         xy.append((x, y))
     if not ids:

@@ -90,3 +90,16 @@ def test_flood_with_own_rules_keeps_their_window(tmp_path: Path, capsys: pytest.
     path.write_text("message hopcount <integer hopcount> as AM type 0x21.\ninteger hopcount := INFINITY.\n"
                     "defrule Initiate : become an event owner => send 0 hopcount to vicinity.\n")
     assert main(["flood", "--rules", str(path), "--limit", "5"]) == 0
+
+
+@pytest.mark.parametrize("text, words", [("1 0 0\n2 0 0\n", "same position"), ("1 1e300 0\n", "within"),
+                                         ("9" * 5000 + " 0 0\n", "not an integer")])
+def test_bad_topology_files_name_the_line(tmp_path: Path, text: str, words: str) -> None:
+    """Co-located motes, far-away coordinates and unreadable ids are TopologyErrors naming file and line."""
+    from motesim.topology import TopologyError, load as load_topology
+
+    path = tmp_path / "topo.txt"
+    path.write_text(text)
+    with pytest.raises(TopologyError, match=words) as info:
+        load_topology(path)
+    assert "topo.txt:" in str(info.value)
