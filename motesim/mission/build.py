@@ -107,6 +107,12 @@ def choose_owner(scn: Scenario, topology: Topology, world: World, switched_off: 
     return best[1]
 
 
+def _physics_error(scenario: Scenario, exc: Exception) -> ScenarioError:
+    """A value the physics refuses: name the file and the overrides, which may be what gave it."""
+    given = "".join(f" --set {item}" for item in scenario.overrides)
+    return ScenarioError(f"{scenario.source or scenario.name}{' with' + given if given else ''}: {exc}")
+
+
 def build(scenario: Scenario, seed: int | None = None) -> Built:
     """The simulation of one mission, not yet run; errors are :class:`ScenarioError` naming the scenario."""
     try:
@@ -114,7 +120,7 @@ def build(scenario: Scenario, seed: int | None = None) -> Built:
     except ScenarioError:
         raise
     except (TopologyError, WorldError, ValueError) as exc:  # a parameter the physics refuses: name the file
-        raise ScenarioError(f"{scenario.source or scenario.name}: {exc}") from None
+        raise _physics_error(scenario, exc) from None
 
 
 def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation, int]:
@@ -132,7 +138,7 @@ def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation
     except ScenarioError:
         raise
     except (TopologyError, WorldError, ValueError) as exc:
-        raise ScenarioError(f"{scenario.source or scenario.name}: {exc}") from None
+        raise _physics_error(scenario, exc) from None
 
 
 def _build(scenario: Scenario, seed: int | None) -> Built:

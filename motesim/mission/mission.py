@@ -104,6 +104,11 @@ class Mission:
         return self.observer.band
 
     @property
+    def start_xy(self) -> tuple[float, float]:
+        """Where the robot stood when the mission started (it first heard the flood)."""
+        return self.observer.start_xy
+
+    @property
     def arrived(self) -> bool:
         return self.observer.arrived
 
