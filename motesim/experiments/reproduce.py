@@ -82,9 +82,10 @@ def _degree(rows: Rows) -> list[Claim]:
     out = []
     for grid in ("rect-grid", "rect-disturbed"):
         for k in K_VALUES:
-            values = [v for v in _col(rows, f"{grid} k={k}", "mean_degree").values() if v is not None]
+            values = [v for v in _col(rows, f"{grid} k={k}", "mean_degree_interior").values() if v is not None]
             out.append(Claim("degree", f"node degree d = πr²D = {PAPER_DEGREE[k]} at k = {k} ({grid})",
-                             C.within(values, PAPER_DEGREE[k], 0.15, "mean out-degree (PRR >= 0.5)")))
+                             C.within(values, PAPER_DEGREE[k], 0.15,
+                                      "mean out-degree (PRR >= 0.5) of motes 25 ft or more inside the border")))
         out.append(Claim("degree", f"degree falls as k grows ({grid}, k = 1.3 vs 1)",
                          C.paired_less(_col(rows, f"{grid} k=1.3", "mean_degree"),
                                        _col(rows, f"{grid} k=1.0", "mean_degree"), "degree, k=1.3 - k=1")))
@@ -253,7 +254,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                 for p in ("pull", "no pull") for k in K_VALUES}, _fig3, ("backward_links", "coverage", "messages")),
     Experiment("degree", "Section VI-A -- node degree d = πr²D",
                {f"{g} k={k}": _flood(g, f"radio.k={k}") for g in ("rect-grid", "rect-disturbed") for k in K_VALUES},
-               _degree, ("mean_degree",)),
+               _degree, ("mean_degree_interior", "mean_degree")),
     Experiment("fig9-10", "Figs. 9-10 -- trajectory vs routing path in rectangular fields",
                {f"{g} k={k}": _mission(g, f"radio.k={k}") for g in ("rect-grid", "rect-disturbed") for k in K_VALUES},
                lambda rows: _smooth(rows, ("rect-grid", "rect-disturbed"), True, "fig9-10"),

@@ -7,7 +7,8 @@
 * ``kind = "mission"``: the scenario's flood and mission; the row is :class:`motesim.mission.Metrics` (every field)
   plus the kernel's event count and the simulated time.
 * ``kind = "flood"``: the scenario's static field alone (no robot), flooded from the owner until quiet (or
-  ``run.max_time``): coverage, backward links, mean node degree, BFS agreement, messages, convergence time.
+  ``run.max_time``): coverage, backward links, mean node degree (all powered motes, and the interior ones at least
+  25 ft from the border), BFS agreement, messages, convergence time.
 """
 
 from __future__ import annotations
@@ -50,6 +51,17 @@ def mission_row(spec: "RunSpec") -> dict[str, Any]:
     return row
 
 
+INTERIOR_MARGIN = 25.0
+"""Feet from the field's border beyond which a mote's degree has no edge effect (the formula d = πr²D has none)."""
+
+
+def _interior(position: tuple[float, float], scenario: Any) -> bool:
+    x, y = position
+    width, height = scenario["field.width"], scenario["field.height"]
+    m = INTERIOR_MARGIN
+    return m <= x <= width - m and m <= y <= height - m
+
+
 def flood_row(spec: "RunSpec") -> dict[str, Any]:
     from motesim.flood import backward_links, hopcount_report, run_flood
     from motesim.mission.build import build_field
@@ -70,6 +82,7 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
     report = hopcount_report(sim, owner)
     degree = np.asarray(getattr(sim.channel, "degree")(0.5))
     powered = [m.index for m in on]
+    interior = [m.index for m in on if _interior(m.position, scenario)]
     converge = None if last_change[0] is None else max(0.0, ticks_to_seconds(last_change[0]) - start)
     stats = sim.stats()
     return {
@@ -77,6 +90,7 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
         "coverage": report["coverage"], "bfs_match": report["bfs_match"],
         "backward_links": len([i for i in backward_links(sim) if sim.motes[i].on]),
         "mean_degree": float(degree[powered].mean()) if powered else 0.0,
+        "mean_degree_interior": float(degree[interior].mean()) if interior else None,
         "messages": stats["transmissions"], "receptions": stats["ok"], "collisions": stats["collision"],
         "crc_losses": stats["crc"] + stats["sync"], "rejected": stats["rejected"],
         "convergence_time": converge, "events": result.events, "sim_time": result.sim_time,
