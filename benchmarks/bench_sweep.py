@@ -7,7 +7,7 @@ are checked identical (timing columns aside). On a shared machine the load avera
 the benchmark could have: CPU/wall near the worker count means it had them; "other processes" is the CPU the rest
 of the machine used meanwhile (from /proc/stat), "steal" what the hypervisor gave to other VMs.
 
-    python benchmarks/bench_sweep.py                      # rect-grid, radio.k = 1, 1.3, seeds 1-6: 12 runs, 3 rounds
+    python benchmarks/bench_sweep.py                      # rect-grid, radio.k = 1, 1.3, seeds 1-6: 12 runs, 5 rounds
     python benchmarks/bench_sweep.py --seeds 8 --rounds 5 --workers 1 2 4
 """
 
@@ -60,7 +60,7 @@ def main() -> int:
     parser.add_argument("--scenario", default="rect-grid")
     parser.add_argument("--grid", default="radio.k=1,1.3", help="one KEY=V1,V2 axis (default radio.k=1,1.3)")
     parser.add_argument("--seeds", type=int, default=6, help="seeds per cell (default 6: 12 runs)")
-    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     args = parser.parse_args()
 
@@ -75,13 +75,16 @@ def main() -> int:
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     walls: dict[int, list[float]] = {jobs: [] for jobs in args.workers}
     per_run: dict[int, list[float]] = {jobs: [] for jobs in args.workers}
+    busy: list[float] = []  # the CPU other processes used in each round (cores, summed over its configurations)
     reference = None
     with tempfile.TemporaryDirectory() as tmp:
         for round_ in range(1, args.rounds + 1):
+            busy.append(0.0)
             for jobs in args.workers:
                 wall, cpu, run_cpu, others, rows = measure(specs, jobs, Path(tmp))
                 walls[jobs].append(wall)
                 per_run[jobs].append(run_cpu)
+                busy[-1] += max(others[0], 0.0) if others is not None else 0.0
                 if reference is None:
                     reference = rows
                 elif rows != reference:
@@ -98,7 +101,11 @@ def main() -> int:
         best = min(walls[args.workers[0]]) / min(walls[jobs])
         verdict = "meets" if jobs != 2 or speedup >= TARGET else "BELOW"
         ok = ok and (jobs != 2 or speedup >= TARGET)
-        print(f"{jobs} workers vs {args.workers[0]}: speed-up {speedup:.2f}x (median wall), {best:.2f}x (best)"
+        paired = [a / b for a, b in zip(walls[args.workers[0]], walls[jobs])]
+        quiet = min(range(len(busy)), key=busy.__getitem__)
+        print(f"{jobs} workers vs {args.workers[0]}: speed-up {speedup:.2f}x (median wall), {best:.2f}x (best), "
+              f"paired by round {' '.join(f'{r:.2f}' for r in paired)}; in the quietest round ({quiet + 1}, other "
+              f"processes {busy[quiet] / len(args.workers):.2f} cores) {paired[quiet]:.2f}x"
               + (f": {verdict} the {TARGET}x target" if jobs == 2 else ""))
     print("CPU per run (median): " + ", ".join(f"{statistics.median(per_run[jobs]):.3f} s on {jobs} worker(s)"
                                                for jobs in args.workers)
