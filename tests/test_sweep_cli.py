@@ -59,6 +59,8 @@ def test_failed_runs_are_reported_and_kept(tmp_path, capsys) -> None:
     (["--jobs", "0"], "expected a positive integer"),
     (["--jobs", "2", "--scheduler", "tcp://127.0.0.1:1"], "not allowed with argument --jobs"),
     (["--metrics", ","], "--metrics needs one or more"),
+    (["--scheduler", " "], "--scheduler needs the scheduler's address"),
+    (["--set", "run.seed=4"], "run.seed cannot be set in a sweep"),
 ])
 def test_bad_arguments_exit_2_with_one_paragraph(tmp_path, capsys, extra, needle) -> None:
     """Each bad argument is refused before any run, with exit status 2, a message naming it, and no traceback."""

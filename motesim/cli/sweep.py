@@ -111,6 +111,8 @@ def run(args: argparse.Namespace) -> int:
     from motesim.experiments import ResultStore, expand, run_sweep
     from motesim.experiments.summary import numeric_metrics, summarize
 
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise UsageError("motesim sweep: --scheduler needs the scheduler's address, e.g. tcp://10.0.0.5:8786")
     grid = parse_grid(args.grid)
     seeds = list(range(args.seed_start, args.seed_start + args.seeds))
     try:
