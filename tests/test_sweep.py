@@ -213,11 +213,13 @@ def test_summary_means_and_confidence_intervals() -> None:
     assert estimate.n == 4 and estimate.mean == 2.5 and estimate.half_width == pytest.approx(2.0543, abs=1e-4)
     assert mean_ci([5]).half_width is None and mean_ci([]).mean is None
     rows = [{"scenario": "s", "kind": "mission", "overrides": "radio.k=1", "radio.k": 1, "status": "ok",
-             "arrived": i != 0, "l_t": float(i)} for i in range(3)]
+             "arrived": i != 0, "l_t": float(i), "guides.lost": i} for i in range(3)]
     rows.append(dict(rows[0], status="error", error="E: x", arrived=None, l_t=None))
     (cell,) = summarize(rows)
     assert (cell.n, cell.failed, cell.arrived, cell.params) == (4, 1, 2, {"radio.k": 1})
     assert cell.estimates["l_t"].mean == 1.0 and cell.errors == ["E: x"]
+    (lost,) = summarize(rows, metrics=["guides.lost"])  # a metric with a dot in its name is a metric, not a param
+    assert lost.params == {"radio.k": 1} and lost.estimates["guides.lost"].mean == 1.0
 
 
 KILLED_SWEEP = """

@@ -20,12 +20,13 @@ import csv
 import datetime
 import json
 import math
+import shlex
 import sqlite3
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from motesim._version import __version__
-from motesim.experiments.spec import RunSpec, SweepError, code_digest
+from motesim.experiments.spec import RunSpec, SweepError, code_digest, split_override
 
 STATUSES = ("ok", "error", "crashed")
 SPEC_COLUMNS = ("scenario", "overrides", "seed", "kind")
@@ -236,6 +237,12 @@ def _row(key: str, scenario: str, overrides: str, seed: int, kind: str, params: 
     return row
 
 
+def override_keys(row: Mapping[str, Any]) -> list[str]:
+    """The override keys of a row (its ``overrides`` column), in order, each once."""
+    text = row.get("overrides") or ""
+    return list(dict.fromkeys(split_override(item)[0] for item in shlex.split(text)))
+
+
 def strip_timing(row: Mapping[str, Any]) -> dict[str, Any]:
     """``row`` without the columns that vary between two runs of one spec (:data:`TIMING_COLUMNS`)."""
     return {k: v for k, v in row.items() if k not in TIMING_COLUMNS}
@@ -248,10 +255,13 @@ def ordered_columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:
     params: dict[str, None] = {}
     metrics: dict[str, None] = {}
     for row in rows:
+        keys = override_keys(row)
         for name in row:
             if name in fixed:
                 continue
-            (params if "." in name else metrics)[name] = None
+            (params if name in keys else metrics)[name] = None
+    for name in params:
+        metrics.pop(name, None)
     return [*SPEC_COLUMNS, *params, *RUN_COLUMNS, *metrics, *TIMING_COLUMNS]
 
 
@@ -273,4 +283,5 @@ def _csv_cell(value: Any) -> Any:
     return value
 
 
-__all__ = ["ResultStore", "STATUSES", "TIMING_COLUMNS", "clean_row", "ordered_columns", "strip_timing"]
+__all__ = ["ResultStore", "STATUSES", "TIMING_COLUMNS", "clean_row", "ordered_columns", "override_keys",
+           "strip_timing"]

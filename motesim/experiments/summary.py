@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
-from motesim.experiments.store import RUN_COLUMNS, SPEC_COLUMNS, TIMING_COLUMNS
+from motesim.experiments.store import RUN_COLUMNS, SPEC_COLUMNS, TIMING_COLUMNS, override_keys
 
 KEY_METRICS = ("l_t", "l_r", "ratio", "messages")
 """Shown by default when the rows have them (else the first few numeric metrics)."""
@@ -88,8 +88,9 @@ def numeric_metrics(rows: Iterable[Mapping[str, Any]]) -> list[str]:
     for row in rows:
         if row.get("status") != "ok":
             continue
+        params = set(override_keys(row))
         for name, value in row.items():
-            if (name not in _NOT_METRICS and "." not in name and isinstance(value, (int, float))
+            if (name not in _NOT_METRICS and name not in params and isinstance(value, (int, float))
                     and not isinstance(value, bool)):
                 names[name] = None
     return list(names)
@@ -116,7 +117,7 @@ def summarize(rows: Iterable[Mapping[str, Any]], metrics: Sequence[str] | None =
         groups.setdefault((row["scenario"], row["kind"], row["overrides"]), []).append(row)
     cells = []
     for (scenario, kind, _), members in groups.items():
-        params = {name: value for name, value in members[0].items() if "." in name}
+        params = {name: members[0].get(name) for name in override_keys(members[0])}
         ok = [row for row in members if row.get("status") == "ok"]
         cell = Cell(scenario, kind, params, n=len(members), failed=len(members) - len(ok))
         if any("arrived" in row for row in ok):
