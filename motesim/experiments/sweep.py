@@ -221,7 +221,7 @@ class _DaskBackend(_Backend):
         self.client.close()
 
 
-def _backend(jobs: int | None, scheduler: str | None) -> _Backend:
+def _backend(jobs: int | None, scheduler: str | None, runs: int) -> _Backend:
     if scheduler is not None:
         if jobs is not None:
             raise SweepError("give either jobs (local worker processes) or a scheduler (a Dask cluster), not both")
@@ -230,7 +230,7 @@ def _backend(jobs: int | None, scheduler: str | None) -> _Backend:
         jobs = default_jobs()
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise SweepError(f"jobs must be a positive number of worker processes, got {jobs!r}")
-    return _Backend() if jobs == 1 else _LocalBackend(jobs)
+    return _Backend() if jobs == 1 else _LocalBackend(min(jobs, runs))  # no idle workers for a short sweep
 
 
 # --- progress --------------------------------------------------------------------------------------------------
@@ -309,7 +309,7 @@ def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None 
             pending.setdefault(key, spec)
     unique = len(set(keys))
     if pending:
-        backend = _backend(jobs, scheduler)
+        backend = _backend(jobs, scheduler, len(pending))
         try:
             if isinstance(backend, _LocalBackend):  # Dask sends functions with cloudpickle, which takes lambdas too
                 _check_picklable(runner)
