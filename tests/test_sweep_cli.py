@@ -92,9 +92,12 @@ def test_grid_values_split_on_top_level_commas_only() -> None:
 
 
 def test_dry_run_writes_nothing(tmp_path, capsys) -> None:
-    """--dry-run counts the runs and creates no folder and no store."""
+    """--dry-run counts the runs (as text or JSON) and creates no folder and no store."""
     out = tmp_path / "never"
     assert main(["sweep", "rect-grid", "--grid", "radio.k=1,1.15,1.3", "--seeds", "4", "--out", str(out),
                  "--dry-run"]) == 0
     assert "12 runs (3 grid cells x 4 seeds): 12 to do, 0 already in" in capsys.readouterr().out
+    assert main(["sweep", "rect-grid", "--grid", "radio.k=1,1.3", "--seeds", "2", "--out", str(out), "--dry-run",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["todo"] == 4
     assert not out.exists()

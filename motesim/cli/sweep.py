@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
     store_path = args.out / STORE_NAME
     keys = {spec.key() for spec in specs}
     if args.dry_run and not store_path.exists():  # nothing is written by a dry run
-        print(dry_run_line(len(specs), len(seeds), len(keys), store_path))
+        print(dry_run_line(len(specs), len(seeds), len(keys), store_path, args.json))
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
     try:
@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
         statuses = ("ok",) if args.retry_errors else ("ok", "error", "crashed")
         todo = len(keys - store.done(statuses))
         if args.dry_run:
-            print(dry_run_line(len(specs), len(seeds), todo, store_path))
+            print(dry_run_line(len(specs), len(seeds), todo, store_path, args.json))
             return 0
         start = time.perf_counter()
         try:
@@ -179,8 +179,11 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def dry_run_line(runs: int, seeds: int, todo: int, store: Path) -> str:
+def dry_run_line(runs: int, seeds: int, todo: int, store: Path, as_json: bool = False) -> str:
     cells = runs // seeds
+    if as_json:
+        return json.dumps({"runs": runs, "cells": cells, "seeds": seeds, "todo": todo, "done": runs - todo,
+                           "store": str(store)})
     return (f"{runs} runs ({cells} grid cell{'s' * (cells != 1)} x {seeds} seeds): {todo} to do, {runs - todo} "
             f"already in {store}")
 
