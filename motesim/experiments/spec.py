@@ -1,10 +1,10 @@
 """What one run of an experiment is: a small, picklable, hashable :class:`RunSpec`, and :func:`expand` to build the
 cross product of a parameter grid and seeds.
 
-A spec names a scenario (packaged name or path), ``--set`` style overrides, a seed and a kind. Its :meth:`RunSpec.key`
-is a content hash (the scenario file's text, a topology file it reads, the overrides, the seed, the kind and the
-motesim version), so a results store can tell a finished run from a new one even if the scenario file is edited in
-place.
+A spec names a scenario (packaged name or path), ``--set`` style overrides, a seed and a kind. Its
+:meth:`RunSpec.key` is a content hash (the scenario file's text, a topology file it reads, the overrides, the seed,
+the kind, the motesim version and :func:`code_digest`), so a results store can tell a finished run from one whose
+inputs or code have changed since.
 """
 
 from __future__ import annotations
