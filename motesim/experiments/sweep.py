@@ -140,11 +140,11 @@ class _LocalBackend(_Backend):
     def __init__(self, jobs: int) -> None:
         self.slots = jobs
         self.name = f"{jobs} local worker process{'es' if jobs > 1 else ''}"
-        # fork (POSIX): workers start as copies of this process, so a script without an ``if __name__ ==
+        # fork (Linux): workers start as copies of this process, so a script without an ``if __name__ ==
         # "__main__"`` guard, or read from stdin, works as it does with jobs=1. The pool is started before the
-        # progress bar's thread, and the bar is paused while a broken pool is rebuilt.
-        methods = multiprocessing.get_all_start_methods()
-        self._context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        # progress bar's thread, and the bar is paused while a broken pool is rebuilt. Elsewhere (macOS, where
+        # fork is unsafe with system frameworks; Windows) workers are spawned and re-import the main script.
+        self._context = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
         if self._context.get_start_method() == "spawn":
             main_file = getattr(sys.modules.get("__main__"), "__file__", None)
             if main_file is not None and not os.path.exists(main_file):
