@@ -30,6 +30,9 @@ def test_sweep_prints_a_summary_and_writes_store_and_csv(tmp_path, capsys) -> No
     data = json.loads(capsys.readouterr().out)
     assert data["runs"] == 4 and data["new"] == 0 and [c["params"]["robot.step"] for c in data["cells"]] == [10, 15]
     assert data["cells"][0]["n"] == 2 and set(data["cells"][0]["metrics"]) == {"l_t", "l_r", "ratio", "messages"}
+    assert main([*ARGS, "--out", str(out), "--metrics", "l_t,lenght", "--seeds", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "--metrics 'lenght' is not a numeric metric" in err and "l_r" in err
     assert main([*ARGS, "--out", str(out), "--dry-run", "--seeds", "3"]) == 0
     assert "6 runs (2 grid cells x 3 seeds): 2 to do, 4 already in" in capsys.readouterr().out
 

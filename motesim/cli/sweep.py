@@ -109,7 +109,7 @@ def parse_grid(items: list[str]) -> dict[str, list[str]]:
 
 def run(args: argparse.Namespace) -> int:
     from motesim.experiments import ResultStore, expand, run_sweep
-    from motesim.experiments.summary import numeric_metrics, summarize
+    from motesim.experiments.summary import summarize
 
     if args.scheduler is not None and not args.scheduler.strip():
         raise UsageError("motesim sweep: --scheduler needs the scheduler's address, e.g. tcp://10.0.0.5:8786")
@@ -143,6 +143,8 @@ def run(args: argparse.Namespace) -> int:
         if args.dry_run:
             print(dry_run_line(len(specs), len(seeds), todo, store_path, args.json))
             return 0
+        if wanted is not None:  # refuse a misspelt metric before running, when earlier runs show the names
+            check_metrics(wanted, store.rows(status="ok") if len(store) else [], store.path)
         start = time.perf_counter()
         try:
             rows = run_sweep(specs, store, jobs=args.jobs, scheduler=args.scheduler,
@@ -159,11 +161,7 @@ def run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise UsageError(f"motesim sweep: cannot write --csv {csv_path}: {exc.strerror or exc}") from None
     if wanted is not None:
-        available = numeric_metrics(rows)
-        unknown = [name for name in wanted if name not in available]
-        if unknown and available:
-            raise UsageError(f"motesim sweep: --metrics {unknown[0]!r} is not a numeric metric of these runs; they "
-                             f"have {', '.join(available)} (the runs are stored in {store.path})")
+        check_metrics(wanted, rows, store.path)
     cells = summarize(rows, wanted)
     failed = sum(1 for row in rows if row["status"] != "ok")
     info = {"scenario": args.scenario, "runs": len(rows), "new": todo, "failed": failed,
@@ -177,6 +175,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"motesim sweep: {failed} of {len(rows)} runs failed; e.g. {first['overrides'] or 'no overrides'} "
               f"seed {first['seed']}: {first['error']} (see the error column of {csv_path})", file=sys.stderr)
     return 0
+
+
+def check_metrics(wanted: list[str], rows: list[dict[str, Any]], store: Path) -> None:
+    from motesim.experiments.summary import numeric_metrics
+
+    available = numeric_metrics(rows)
+    unknown = [name for name in wanted if name not in available]
+    if unknown and available:
+        raise UsageError(f"motesim sweep: --metrics {unknown[0]!r} is not a numeric metric of these runs; they have "
+                         f"{', '.join(available)} (the runs are stored in {store})")
 
 
 def dry_run_line(runs: int, seeds: int, todo: int, store: Path, as_json: bool = False) -> str:
