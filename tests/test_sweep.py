@@ -26,6 +26,11 @@ def test_expand_is_the_ordered_cross_product() -> None:
     assert [s.seed for s in specs[:4]] == [1, 2, 1, 2]
     assert specs[2].overrides[-1] == "robot.step=10" and specs[4].overrides[1] == "radio.k=1.3"
     assert len({s.key() for s in specs}) == 8
+    typed = expand("rect-grid", {"radio.k": [1.3], "robot.stray_step": [2]}, [1])
+    assert typed[0].overrides == ("radio.k=1.3", "robot.stray_step=2")
+    flags = expand("narrow-corridor", {"world.obstacles.0.blocks_radio": [True, False]}, [1])
+    assert [s.overrides for s in flags] == [("world.obstacles.0.blocks_radio=true",),
+                                            ("world.obstacles.0.blocks_radio=false",)]
 
 
 @pytest.mark.parametrize("grid, seeds, base, needle", [

@@ -189,6 +189,13 @@ def _content_digest(scenario: str) -> str:
     return digest if topology is None else f"{digest}+{_file_digest(topology)}"
 
 
+def _as_text(value: Any) -> str:
+    """A grid value as override text: strings as given, Python booleans and numbers as TOML writes them."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value).strip()
+
+
 def _check_value(scenario: str, base: Sequence[str], key: str, value: str) -> None:
     try:
         load(scenario, (*base, f"{key}={value}"))
@@ -197,12 +204,13 @@ def _check_value(scenario: str, base: Sequence[str], key: str, value: str) -> No
         raise ScenarioError(f"grid {key}={value}: {message}") from None
 
 
-def expand(scenario: str, grid: Mapping[str, Sequence[str]], seeds: Sequence[int], base: Sequence[str] = (),
+def expand(scenario: str, grid: Mapping[str, Sequence[Any]], seeds: Sequence[int], base: Sequence[str] = (),
            kind: str = "mission", check: bool = True) -> list[RunSpec]:
     """The runs of a sweep: every combination of ``grid`` values (keys in the order given, the last varying fastest)
     times every seed (fastest of all), each with the ``base`` overrides first, then the cell's.
 
-    ``expand("rect-grid", {"radio.k": ["1", "1.15", "1.3"]}, range(1, 21))`` is 60 specs. With ``check`` every cell
+    ``expand("rect-grid", {"radio.k": ["1", "1.15", "1.3"]}, range(1, 21))`` is 60 specs (values may also be
+    Python numbers or booleans). With ``check`` every cell
     is loaded once, so a bad key or value is refused (:class:`~motesim.scenarios.ScenarioError`) before anything
     runs."""
     seeds = list(seeds)
@@ -226,7 +234,7 @@ def expand(scenario: str, grid: Mapping[str, Sequence[str]], seeds: Sequence[int
             raise SweepError(f"grid key {key!r} must be a dotted path such as robot.step or radio.k")
         if isinstance(values, str):
             raise SweepError(f"grid {key}: give a list of values, got the string {values!r}")
-        values = [str(v).strip() for v in values]
+        values = [_as_text(v) for v in values]
         if not values or any(not v for v in values):
             raise SweepError(f"grid {key}: needs one or more non-empty values, got {list(values)!r}")
         if len(set(values)) != len(values):
