@@ -114,7 +114,8 @@ def test_store_keeps_types_and_each_row_is_committed_at_once(tmp_path) -> None:
 
 
 def test_store_refuses_what_is_not_a_store(tmp_path) -> None:
-    """A text file, a folder or an SQLite file of another format is refused by name, not overwritten."""
+    """A text file, a folder, a store of another format and another program's SQLite database are refused by name
+    and left as they were."""
     text = tmp_path / "notes.txt"
     text.write_text("hello")
     for path, needle in ((text, "not a motesim results store"), (tmp_path, "is a folder")):
@@ -127,6 +128,16 @@ def test_store_refuses_what_is_not_a_store(tmp_path) -> None:
     db.commit()
     with pytest.raises(SweepError, match="format 'something-else'"):
         ResultStore(foreign)
+    other = tmp_path / "app.sqlite"
+    db = sqlite3.connect(other)
+    db.execute("CREATE TABLE runs (id INTEGER)")
+    db.commit()
+    db.close()
+    with pytest.raises(SweepError, match="another program"):
+        ResultStore(other)
+    check = sqlite3.connect(other)
+    tables = {name for (name,) in check.execute("SELECT name FROM sqlite_master")}
+    assert tables == {"runs"} and check.execute("PRAGMA journal_mode").fetchone()[0] == "delete"
     assert text.read_text() == "hello"
 
 

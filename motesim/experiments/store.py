@@ -90,20 +90,33 @@ class ResultStore:
                 raise SweepError(f"{self.path}: not a motesim results store (not an SQLite file)")
         try:
             self._db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
-            self._db.execute("PRAGMA journal_mode=WAL")
-            self._db.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: a killed process loses no commit
-            with self._transaction():
-                for statement in filter(str.strip, _SCHEMA.split(";")):
-                    self._db.execute(statement)
-                found = self._db.execute("SELECT value FROM meta WHERE name = 'format'").fetchone()
-                if found is None:
-                    self._db.execute("INSERT INTO meta VALUES ('format', ?)", (_FORMAT,))
-                elif found[0] != _FORMAT:
-                    raise SweepError(f"{self.path}: results store format {found[0]!r}, this motesim reads "
-                                     f"{_FORMAT!r}")
+        except sqlite3.Error as exc:
+            raise SweepError(f"{self.path}: cannot open the results store: {exc}") from None
+        try:
+            self._open()
         except sqlite3.DatabaseError as exc:
+            self._db.close()
             raise SweepError(f"{self.path}: not a usable motesim results store: {exc}") from None
+        except SweepError:
+            self._db.close()
+            raise
         self._columns: list[str] | None = None
+
+    def _open(self) -> None:
+        tables = {name for (name,) in self._db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if tables and "meta" not in tables:
+            raise SweepError(f"{self.path}: an SQLite database of another program (tables "
+                             f"{', '.join(sorted(tables))}), not a motesim results store; it is left as it was")
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: a killed process loses no commit
+        with self._transaction():
+            for statement in filter(str.strip, _SCHEMA.split(";")):
+                self._db.execute(statement)
+            found = self._db.execute("SELECT value FROM meta WHERE name = 'format'").fetchone()
+            if found is None:
+                self._db.execute("INSERT INTO meta VALUES ('format', ?)", (_FORMAT,))
+            elif found[0] != _FORMAT:
+                raise SweepError(f"{self.path}: results store format {found[0]!r}, this motesim reads {_FORMAT!r}")
 
     def _transaction(self) -> Any:
         return _Transaction(self._db)
