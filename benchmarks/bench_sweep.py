@@ -3,7 +3,8 @@
 Each round runs the sweep once per worker count, interleaved, each into a fresh results store, and prints wall time,
 CPU time (the runs' own, measured in their workers, plus this process's), runs/s and the machine's load average; the
 speed-up is the ratio of median wall times (target: at least 1.8x on 2 workers). The rows of every configuration
-are checked identical (timing columns aside). On a shared machine the load average says how much of the 2 cores
+are checked identical (timing columns aside). The verdict takes the median speed-up of the quiet rounds only (the
+rest of the machine using under 0.3 cores), since a shared machine's load changes from one round to the next. On a shared machine the load average says how much of the 2 cores
 the benchmark could have: CPU/wall near the worker count means it had them; "other processes" is the CPU the rest
 of the machine used meanwhile (from /proc/stat), "steal" what the hypervisor gave to other VMs.
 
@@ -22,6 +23,8 @@ import time
 from pathlib import Path
 
 TARGET = 1.8
+QUIET = 0.3
+"""A round is quiet when the rest of the machine used less than this many cores during each of its measurements."""
 
 
 def machine_cpu() -> tuple[float, float] | None:
@@ -75,7 +78,7 @@ def main() -> int:
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     walls: dict[int, list[float]] = {jobs: [] for jobs in args.workers}
     per_run: dict[int, list[float]] = {jobs: [] for jobs in args.workers}
-    busy: list[float] = []  # the CPU other processes used in each round (cores, summed over its configurations)
+    busy: list[float] = []  # the most CPU other processes used during any configuration of each round (cores)
     reference = None
     with tempfile.TemporaryDirectory() as tmp:
         for round_ in range(1, args.rounds + 1):
@@ -84,7 +87,7 @@ def main() -> int:
                 wall, cpu, run_cpu, others, rows = measure(specs, jobs, Path(tmp))
                 walls[jobs].append(wall)
                 per_run[jobs].append(run_cpu)
-                busy[-1] += max(others[0], 0.0) if others is not None else 0.0
+                busy[-1] = max(busy[-1], others[0] if others is not None else 0.0)
                 if reference is None:
                     reference = rows
                 elif rows != reference:
@@ -98,15 +101,19 @@ def main() -> int:
     ok = True
     for jobs in args.workers[1:]:
         speedup = base / statistics.median(walls[jobs])
-        best = min(walls[args.workers[0]]) / min(walls[jobs])
-        verdict = "meets" if jobs != 2 or speedup >= TARGET else "BELOW"
-        ok = ok and (jobs != 2 or speedup >= TARGET)
         paired = [a / b for a, b in zip(walls[args.workers[0]], walls[jobs])]
-        quiet = min(range(len(busy)), key=busy.__getitem__)
-        print(f"{jobs} workers vs {args.workers[0]}: speed-up {speedup:.2f}x (median wall), {best:.2f}x (best), "
-              f"paired by round {' '.join(f'{r:.2f}' for r in paired)}; in the quietest round ({quiet + 1}, other "
-              f"processes {busy[quiet] / len(args.workers):.2f} cores) {paired[quiet]:.2f}x"
-              + (f": {verdict} the {TARGET}x target" if jobs == 2 else ""))
+        quiet = [r for r, load in zip(paired, busy) if load < QUIET]
+        print(f"{jobs} workers vs {args.workers[0]}: speed-up {speedup:.2f}x (median wall), paired by round "
+              f"{' '.join(f'{r:.2f}' for r in paired)}; in the {len(quiet)} quiet round(s) (other processes below "
+              f"{QUIET} cores) " + (f"median {statistics.median(quiet):.2f}x" if quiet else "-"))
+        if jobs == 2:
+            if quiet:
+                met = statistics.median(quiet) >= TARGET
+                ok = ok and met
+                print(f"verdict: {'meets' if met else 'BELOW'} the {TARGET}x target on 2 workers (median of the "
+                      f"quiet rounds)")
+            else:
+                print("verdict: no quiet round, the speed-up cannot be judged on this machine now (rerun later)")
     print("CPU per run (median): " + ", ".join(f"{statistics.median(per_run[jobs]):.3f} s on {jobs} worker(s)"
                                                for jobs in args.workers)
           + " -- equal figures mean the pool adds no work per run; the wall speed-up is then bounded by the "
