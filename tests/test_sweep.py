@@ -26,6 +26,11 @@ def test_expand_is_the_ordered_cross_product() -> None:
     assert [s.seed for s in specs[:4]] == [1, 2, 1, 2]
     assert specs[2].overrides[-1] == "robot.step=10" and specs[4].overrides[1] == "radio.k=1.3"
     assert len({s.key() for s in specs}) == 8
+    typed = expand("rect-grid", {"radio.k": [1.3], "robot.stray_step": [2]}, [1])
+    assert typed[0].overrides == ("radio.k=1.3", "robot.stray_step=2")
+    flags = expand("narrow-corridor", {"world.obstacles.0.blocks_radio": [True, False]}, [1])
+    assert [s.overrides for s in flags] == [("world.obstacles.0.blocks_radio=true",),
+                                            ("world.obstacles.0.blocks_radio=false",)]
 
 
 @pytest.mark.parametrize("grid, seeds, base, needle", [
@@ -109,7 +114,8 @@ def test_store_keeps_types_and_each_row_is_committed_at_once(tmp_path) -> None:
 
 
 def test_store_refuses_what_is_not_a_store(tmp_path) -> None:
-    """A text file, a folder or an SQLite file of another format is refused by name, not overwritten."""
+    """A text file, a folder, a store of another format and another program's SQLite database are refused by name
+    and left as they were."""
     text = tmp_path / "notes.txt"
     text.write_text("hello")
     for path, needle in ((text, "not a motesim results store"), (tmp_path, "is a folder")):
@@ -122,6 +128,16 @@ def test_store_refuses_what_is_not_a_store(tmp_path) -> None:
     db.commit()
     with pytest.raises(SweepError, match="format 'something-else'"):
         ResultStore(foreign)
+    other = tmp_path / "app.sqlite"
+    db = sqlite3.connect(other)
+    db.execute("CREATE TABLE runs (id INTEGER)")
+    db.commit()
+    db.close()
+    with pytest.raises(SweepError, match="another program"):
+        ResultStore(other)
+    check = sqlite3.connect(other)
+    tables = {name for (name,) in check.execute("SELECT name FROM sqlite_master")}
+    assert tables == {"runs"} and check.execute("PRAGMA journal_mode").fetchone()[0] == "delete"
     assert text.read_text() == "hello"
 
 
@@ -213,11 +229,13 @@ def test_summary_means_and_confidence_intervals() -> None:
     assert estimate.n == 4 and estimate.mean == 2.5 and estimate.half_width == pytest.approx(2.0543, abs=1e-4)
     assert mean_ci([5]).half_width is None and mean_ci([]).mean is None
     rows = [{"scenario": "s", "kind": "mission", "overrides": "radio.k=1", "radio.k": 1, "status": "ok",
-             "arrived": i != 0, "l_t": float(i)} for i in range(3)]
+             "arrived": i != 0, "l_t": float(i), "guides.lost": i} for i in range(3)]
     rows.append(dict(rows[0], status="error", error="E: x", arrived=None, l_t=None))
     (cell,) = summarize(rows)
     assert (cell.n, cell.failed, cell.arrived, cell.params) == (4, 1, 2, {"radio.k": 1})
     assert cell.estimates["l_t"].mean == 1.0 and cell.errors == ["E: x"]
+    (lost,) = summarize(rows, metrics=["guides.lost"])  # a metric with a dot in its name is a metric, not a param
+    assert lost.params == {"radio.k": 1} and lost.estimates["guides.lost"].mean == 1.0
 
 
 KILLED_SWEEP = """

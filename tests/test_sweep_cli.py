@@ -30,6 +30,9 @@ def test_sweep_prints_a_summary_and_writes_store_and_csv(tmp_path, capsys) -> No
     data = json.loads(capsys.readouterr().out)
     assert data["runs"] == 4 and data["new"] == 0 and [c["params"]["robot.step"] for c in data["cells"]] == [10, 15]
     assert data["cells"][0]["n"] == 2 and set(data["cells"][0]["metrics"]) == {"l_t", "l_r", "ratio", "messages"}
+    assert main([*ARGS, "--out", str(out), "--metrics", "l_t,lenght", "--seeds", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "--metrics 'lenght' is not a numeric metric" in err and "l_r" in err
     assert main([*ARGS, "--out", str(out), "--dry-run", "--seeds", "3"]) == 0
     assert "6 runs (2 grid cells x 3 seeds): 2 to do, 4 already in" in capsys.readouterr().out
 
@@ -59,6 +62,8 @@ def test_failed_runs_are_reported_and_kept(tmp_path, capsys) -> None:
     (["--jobs", "0"], "expected a positive integer"),
     (["--jobs", "2", "--scheduler", "tcp://127.0.0.1:1"], "not allowed with argument --jobs"),
     (["--metrics", ","], "--metrics needs one or more"),
+    (["--scheduler", " "], "--scheduler needs the scheduler's address"),
+    (["--set", "run.seed=4"], "run.seed cannot be set in a sweep"),
 ])
 def test_bad_arguments_exit_2_with_one_paragraph(tmp_path, capsys, extra, needle) -> None:
     """Each bad argument is refused before any run, with exit status 2, a message naming it, and no traceback."""
@@ -90,9 +95,12 @@ def test_grid_values_split_on_top_level_commas_only() -> None:
 
 
 def test_dry_run_writes_nothing(tmp_path, capsys) -> None:
-    """--dry-run counts the runs and creates no folder and no store."""
+    """--dry-run counts the runs (as text or JSON) and creates no folder and no store."""
     out = tmp_path / "never"
     assert main(["sweep", "rect-grid", "--grid", "radio.k=1,1.15,1.3", "--seeds", "4", "--out", str(out),
                  "--dry-run"]) == 0
     assert "12 runs (3 grid cells x 4 seeds): 12 to do, 0 already in" in capsys.readouterr().out
+    assert main(["sweep", "rect-grid", "--grid", "radio.k=1,1.3", "--seeds", "2", "--out", str(out), "--dry-run",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["todo"] == 4
     assert not out.exists()

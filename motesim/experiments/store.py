@@ -20,12 +20,13 @@ import csv
 import datetime
 import json
 import math
+import shlex
 import sqlite3
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from motesim._version import __version__
-from motesim.experiments.spec import RunSpec, SweepError, code_digest
+from motesim.experiments.spec import RunSpec, SweepError, code_digest, split_override
 
 STATUSES = ("ok", "error", "crashed")
 SPEC_COLUMNS = ("scenario", "overrides", "seed", "kind")
@@ -89,20 +90,33 @@ class ResultStore:
                 raise SweepError(f"{self.path}: not a motesim results store (not an SQLite file)")
         try:
             self._db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
-            self._db.execute("PRAGMA journal_mode=WAL")
-            self._db.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: a killed process loses no commit
-            with self._transaction():
-                for statement in filter(str.strip, _SCHEMA.split(";")):
-                    self._db.execute(statement)
-                found = self._db.execute("SELECT value FROM meta WHERE name = 'format'").fetchone()
-                if found is None:
-                    self._db.execute("INSERT INTO meta VALUES ('format', ?)", (_FORMAT,))
-                elif found[0] != _FORMAT:
-                    raise SweepError(f"{self.path}: results store format {found[0]!r}, this motesim reads "
-                                     f"{_FORMAT!r}")
+        except sqlite3.Error as exc:
+            raise SweepError(f"{self.path}: cannot open the results store: {exc}") from None
+        try:
+            self._open()
         except sqlite3.DatabaseError as exc:
+            self._db.close()
             raise SweepError(f"{self.path}: not a usable motesim results store: {exc}") from None
+        except SweepError:
+            self._db.close()
+            raise
         self._columns: list[str] | None = None
+
+    def _open(self) -> None:
+        tables = {name for (name,) in self._db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if tables and "meta" not in tables:
+            raise SweepError(f"{self.path}: an SQLite database of another program (tables "
+                             f"{', '.join(sorted(tables))}), not a motesim results store; it is left as it was")
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: a killed process loses no commit
+        with self._transaction():
+            for statement in filter(str.strip, _SCHEMA.split(";")):
+                self._db.execute(statement)
+            found = self._db.execute("SELECT value FROM meta WHERE name = 'format'").fetchone()
+            if found is None:
+                self._db.execute("INSERT INTO meta VALUES ('format', ?)", (_FORMAT,))
+            elif found[0] != _FORMAT:
+                raise SweepError(f"{self.path}: results store format {found[0]!r}, this motesim reads {_FORMAT!r}")
 
     def _transaction(self) -> Any:
         return _Transaction(self._db)
@@ -236,6 +250,12 @@ def _row(key: str, scenario: str, overrides: str, seed: int, kind: str, params: 
     return row
 
 
+def override_keys(row: Mapping[str, Any]) -> list[str]:
+    """The override keys of a row (its ``overrides`` column), in order, each once."""
+    text = row.get("overrides") or ""
+    return list(dict.fromkeys(split_override(item)[0] for item in shlex.split(text)))
+
+
 def strip_timing(row: Mapping[str, Any]) -> dict[str, Any]:
     """``row`` without the columns that vary between two runs of one spec (:data:`TIMING_COLUMNS`)."""
     return {k: v for k, v in row.items() if k not in TIMING_COLUMNS}
@@ -248,10 +268,13 @@ def ordered_columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:
     params: dict[str, None] = {}
     metrics: dict[str, None] = {}
     for row in rows:
+        keys = override_keys(row)
         for name in row:
             if name in fixed:
                 continue
-            (params if "." in name else metrics)[name] = None
+            (params if name in keys else metrics)[name] = None
+    for name in params:
+        metrics.pop(name, None)
     return [*SPEC_COLUMNS, *params, *RUN_COLUMNS, *metrics, *TIMING_COLUMNS]
 
 
@@ -273,4 +296,5 @@ def _csv_cell(value: Any) -> Any:
     return value
 
 
-__all__ = ["ResultStore", "STATUSES", "TIMING_COLUMNS", "clean_row", "ordered_columns", "strip_timing"]
+__all__ = ["ResultStore", "STATUSES", "TIMING_COLUMNS", "clean_row", "ordered_columns", "override_keys",
+           "strip_timing"]

@@ -140,11 +140,11 @@ class _LocalBackend(_Backend):
     def __init__(self, jobs: int) -> None:
         self.slots = jobs
         self.name = f"{jobs} local worker process{'es' if jobs > 1 else ''}"
-        # fork (POSIX): workers start as copies of this process, so a script without an ``if __name__ ==
+        # fork (Linux): workers start as copies of this process, so a script without an ``if __name__ ==
         # "__main__"`` guard, or read from stdin, works as it does with jobs=1. The pool is started before the
-        # progress bar's thread, and the bar is paused while a broken pool is rebuilt.
-        methods = multiprocessing.get_all_start_methods()
-        self._context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        # progress bar's thread, and the bar is paused while a broken pool is rebuilt. Elsewhere (macOS, where
+        # fork is unsafe with system frameworks; Windows) workers are spawned and re-import the main script.
+        self._context = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
         if self._context.get_start_method() == "spawn":
             main_file = getattr(sys.modules.get("__main__"), "__file__", None)
             if main_file is not None and not os.path.exists(main_file):
@@ -221,7 +221,7 @@ class _DaskBackend(_Backend):
         self.client.close()
 
 
-def _backend(jobs: int | None, scheduler: str | None) -> _Backend:
+def _backend(jobs: int | None, scheduler: str | None, runs: int) -> _Backend:
     if scheduler is not None:
         if jobs is not None:
             raise SweepError("give either jobs (local worker processes) or a scheduler (a Dask cluster), not both")
@@ -230,7 +230,7 @@ def _backend(jobs: int | None, scheduler: str | None) -> _Backend:
         jobs = default_jobs()
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise SweepError(f"jobs must be a positive number of worker processes, got {jobs!r}")
-    return _Backend() if jobs == 1 else _LocalBackend(jobs)
+    return _Backend() if jobs == 1 else _LocalBackend(min(jobs, runs))  # no idle workers for a short sweep
 
 
 # --- progress --------------------------------------------------------------------------------------------------
@@ -309,7 +309,7 @@ def run_sweep(specs: Sequence[RunSpec], store: ResultStore, *, jobs: int | None 
             pending.setdefault(key, spec)
     unique = len(set(keys))
     if pending:
-        backend = _backend(jobs, scheduler)
+        backend = _backend(jobs, scheduler, len(pending))
         try:
             if isinstance(backend, _LocalBackend):  # Dask sends functions with cloudpickle, which takes lambdas too
                 _check_picklable(runner)
