@@ -229,15 +229,27 @@ class Mote:
             self._state_topic.publish(StateChanged(self.kernel.now, self.id, name, value, parent))
 
     def __repr__(self) -> str:
-        shown = ", ".join(f"{k}={_short(v)}" for k, v in list(self.state.items())[:4])
-        power = "on" if self.on else "off"
-        return f"Mote({self.id}{', ' + shown if shown else ''}, {power})"
+        shown = "".join(f", {k}={format_value(v)}" for k, v in list(self.state.items())[:4])
+        return f"Mote({self.id}{shown}, {self.power_state}{', robot' if 'robot' in self.tags else ''})"
+
+    @property
+    def power_state(self) -> str:
+        """``booted``, ``booting`` (on, Boot.booted not yet signalled), ``not booted yet`` (its first boot is still
+        to come) or ``off``."""
+        if self.on:
+            return "booted" if self.booted else "booting"
+        pending = (self.boot_at is not None and not self.sim._started) or self.sim.boot_pending(self.id)
+        return "not booted yet" if pending else "off"
 
 
 _MISSING = object()
 
 
-def _short(value: Any) -> str:
+def format_value(value: Any) -> str:
+    """A state value for reprs: INFINITY (0x7FFF, no hop count yet) as ∞, floats short, long values cut."""
+    if value == 0x7FFF and isinstance(value, int) and not isinstance(value, bool):
+        return "∞"
     if isinstance(value, float):
         return f"{value:g}"
-    return repr(value)
+    text = repr(value)
+    return text if len(text) <= 40 else text[:39] + "…"

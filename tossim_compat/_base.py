@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
+from motesim.mote import format_value
+
 if TYPE_CHECKING:
     from motesim.mote import Mote
 
@@ -68,14 +70,8 @@ def _name(fn: Any) -> str:
     return getattr(fn, "__qualname__", None) or getattr(fn, "__name__", None) or repr(fn)
 
 
-def fmt_value(value: Any) -> str:
-    """A state value for reprs: INFINITY (no hop count yet) as ∞, floats short."""
-    if value == INFINITY and isinstance(value, int) and not isinstance(value, bool):
-        return "∞"
-    if isinstance(value, float):
-        return f"{value:g}"
-    text = repr(value)
-    return text if len(text) <= 40 else text[:39] + "…"
+fmt_value = format_value
+"""A state value for reprs: INFINITY (no hop count yet) as ∞, floats short (the motes' own repr uses it)."""
 
 
 def read_variable(mote: "Mote", var: str) -> Any:

@@ -285,19 +285,11 @@ def shell(args: argparse.Namespace) -> int:
 def _displayhook() -> None:
     """Show motesim motes with their power, boot state and ∞ for INFINITY at the prompt."""
     from motesim.mote import Mote
-    from tossim_compat.tython import fmt_value
 
     previous = sys.displayhook
 
     def show_mote(m: Mote) -> str:
-        state = "".join(f", {k}={fmt_value(v)}" for k, v in list(m.state.items())[:4])
-        if m.on:
-            power = "booted" if m.booted else "booting"
-        else:
-            power = "not booted yet" if (m.boot_at is not None and not m.sim._started) or \
-                m.sim.boot_pending(m.id) else "off"
-        robot = ", robot" if "robot" in m.tags else ""
-        return f"Mote({m.id}{state}, {power}{robot})"
+        return repr(m)
 
     def hook(value: Any) -> None:
         if isinstance(value, Mote):
