@@ -67,7 +67,7 @@ def _count(rows: Rows, label: str, test: Callable[[dict[str, Any]], bool]) -> tu
 def _fig3(rows: Rows) -> list[Claim]:
     out = []
     for k in K_VALUES:
-        out.append(Claim("fig3", f"Pull reduces backward links (Fig. 3(b) vs 3(a)), regular grid, k = {k}",
+        out.append(Claim("fig3", f"Pull reduces backward links, Fig. 3(b) vs 3(a) (regular grid, k = {k})",
                          C.paired_less(_col(rows, f"pull k={k}", "backward_links"),
                                        _col(rows, f"no pull k={k}", "backward_links"),
                                        "backward links, with Pull - without")))
@@ -102,11 +102,11 @@ def _smooth(rows: Rows, grids: Sequence[str], shorter: bool, name: str) -> list[
                                             f"({grid}, k = {k})",
                                  C.paired_less(_col(rows, label, "l_t"), _col(rows, label, "l_r"),
                                                "l_t - l_r (ft)")))
-                out.append(Claim(name, f"... counted to the same end (l_t + distance left to the owner vs "
-                                            f"l_r; {grid}, k = {k})",
+                out.append(Claim(name, f"... counted to the same end: l_t + distance left to the owner vs "
+                                            f"l_r ({grid}, k = {k})",
                                  C.paired_less(_col(rows, label, "l_t_owner"), _col(rows, label, "l_r"),
                                                "l_t_owner - l_r (ft)")))
-                out.append(Claim(name, f"... shorter than the shortest path over reliable links (ETX; {grid}, "
+                out.append(Claim(name, f"... shorter than the shortest path over reliable links, ETX ({grid}, "
                                             f"k = {k})",
                                  C.paired_less(_col(rows, label, "l_t_owner"), _col(rows, label, "l_etx"),
                                                "l_t_owner - l_etx (ft)")))
