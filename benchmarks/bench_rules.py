@@ -33,8 +33,8 @@ def bench_compile(repeat: int = 20) -> float:
 
 
 def bench_flood(motes: int, firmware: str, seed: int, seconds: float) -> tuple[float, dict[str, int], int]:
-    from firmware.flood import FloodAppC
-    from firmware.rule_sensor import RuleSensorAppC, sensor_program
+    from motesim.firmware.flood import FloodAppC
+    from motesim.firmware.rule_sensor import RuleSensorAppC, sensor_program
     from motesim.radio.channel import EmpiricalChannel
     from motesim.simulation import Simulation
     from motesim.topology import grid
@@ -55,7 +55,7 @@ def bench_flood(motes: int, firmware: str, seed: int, seconds: float) -> tuple[f
 
 
 def bench_bfs(seeds: int, seconds: float = 60.0) -> None:
-    from firmware.rule_sensor import RuleSensorAppC, sensor_program
+    from motesim.firmware.rule_sensor import RuleSensorAppC, sensor_program
     from motesim.flood import backward_links, hopcount_report
     from motesim.radio.channel import EmpiricalChannel
     from motesim.simulation import Simulation

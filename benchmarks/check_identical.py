@@ -20,8 +20,8 @@ import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from firmware.flood import FloodAppC
-from firmware.rule_sensor import RuleSensorAppC
+from motesim.firmware.flood import FloodAppC
+from motesim.firmware.rule_sensor import RuleSensorAppC
 from motesim.flood import build_flood, default_owner, make_topology, run_flood
 from motesim.simulation import Simulation
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from firmware.flood import FloodAppC
+from motesim.firmware.flood import FloodAppC
 from motesim.flood import build_flood, make_topology, run_flood
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from firmware.flood import INFINITY, FloodAppC
+from motesim.firmware.flood import INFINITY, FloodAppC
 from motesim import UnitDiskChannel, grid
 from motesim.flood import bfs_hops, build_flood, make_topology, run_flood
 

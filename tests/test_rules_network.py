@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from firmware.flood import FloodAppC
-from firmware.rule_robot import RuleRobotAppC, robot_program
-from firmware.rule_sensor import RuleSensorAppC, sensor_program
+from motesim.firmware.flood import FloodAppC
+from motesim.firmware.rule_robot import RuleRobotAppC, robot_program
+from motesim.firmware.rule_sensor import RuleSensorAppC, sensor_program
 from motesim.lang import INFINITY
 from motesim.flood import backward_links, bfs_hops, hopcount_report
 from motesim.radio.channel import EmpiricalChannel

@@ -343,7 +343,7 @@ def test_the_key_follows_the_code_that_computes_runs(tmp_path, monkeypatch) -> N
     package.mkdir()
     (package / "__init__.py").write_text("X = 1\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setattr(spec_module, "_CODE_PACKAGES", ("fakesim",))
+    monkeypatch.setattr(spec_module, "_CODE_PACKAGES", (("fakesim", "fakesim"),))
     spec_module.code_digest.cache_clear()
     try:
         first = spec_module.code_digest()

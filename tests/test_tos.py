@@ -5,7 +5,7 @@ from __future__ import annotations
 import io
 from typing import Any
 
-from firmware.blink import BlinkAppC
+from motesim.firmware.blink import BlinkAppC
 from motesim import EBUSY, SUCCESS, Component, Configuration, Simulation, UnitDiskChannel, Wiring
 from motesim.tos import Boot, ExternalEventC, MainC, Notify, Read, SensorC
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from firmware.blink import BlinkAppC
+from motesim.firmware.blink import BlinkAppC
 from motesim.simulation import Simulation
 from motesim.topology import grid
 from motesim.trace import Recorder, TraceWriteError, open_trace

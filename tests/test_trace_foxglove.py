@@ -8,8 +8,8 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from firmware.blink import BlinkAppC
-from firmware.flood import FloodAppC
+from motesim.firmware.blink import BlinkAppC
+from motesim.firmware.flood import FloodAppC
 from motesim.radio.channel import EmpiricalChannel
 from motesim.simulation import Simulation
 from motesim.topology import grid

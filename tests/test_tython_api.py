@@ -58,7 +58,7 @@ def test_time_is_tossim_4mhz_and_simtime_converts():
 def test_exec_forms_and_their_errors(tmp_path):
     """sim.exec takes module:Class, rule files, a scenario or a ported TinyOS app; bad forms name the problem."""
     t = Tython()
-    t.sim.exec("firmware.blink:BlinkAppC", 3, "-b=0")
+    t.sim.exec("motesim.firmware.blink:BlinkAppC", 3, "-b=0")
     assert len(t.motes) == 3 and t.motes[0].isOn()
     t.sim.stop(), t.sim.reset()
     t.sim.exec("rules/wavefront.rules rules/pull.rules", 5, "-grid=10")
@@ -209,7 +209,7 @@ def test_a_handler_exception_pauses_cleanly_and_the_run_resumes_identically():
 def test_motes_index_slice_and_print():
     """motes[-1] is the last mote, slices give lists, print(motes) lists booted/not booted motes, ∞ hop counts."""
     t = Tython()
-    t.sim.exec("firmware.flood:FloodAppC", 3, "-b=0 -grid=10")
+    t.sim.exec("motesim.firmware.flood:FloodAppC", 3, "-b=0 -grid=10")
     assert t.motes[-1].getID() == 2 and [m.getID() for m in t.motes[0:2]] == [0, 1]
     assert "Mote 0: [power=on, not booted]" in repr(t.motes)
     t.comm.waitFor(simtime.onesec // 10)
@@ -246,7 +246,7 @@ def test_send_radio_message_reaches_the_firmware():
 
 def test_event_mask_and_dbg_modes_filter_events():
     """setEventMask keeps only the classes whose AM_TYPE bit is set; setDBG keeps only the chosen DBG modes."""
-    t = session("firmware.blink:BlinkAppC", 1)
+    t = session("motesim.firmware.blink:BlinkAppC", 1)
     kinds = []
     t.interp.addEventHandler(lambda ev: kinds.append(type(ev)))
     t.comm.setEventMask(LedEvent.AM_TYPE)
@@ -299,7 +299,7 @@ def test_tinyviz_only_calls_raise_naming_the_call():
 
 def test_dump_dbg_writes_each_line(tmp_path):
     """sim.dumpDBG writes every dbg message to a new file, refusing an existing one."""
-    t = session("firmware.blink:BlinkAppC", 1)
+    t = session("motesim.firmware.blink:BlinkAppC", 1)
     path = tmp_path / "dbg.txt"
     t.sim.dumpDBG(str(path))
     t.comm.waitFor(simtime.onesec)

@@ -7,7 +7,7 @@ Each keeps its TinyOS 1.x component names and variables, so ``motes[i].getInt("C
 * RfmToLeds: received IntMsgs shown on the LEDs.
 * SenseToLeds: the photo sensor (ADC port 1, ``"photo"``) read at 2 Hz, its top three bits of a 10-bit reading on
   the LEDs. SenseToRfm: the reading sent as an IntMsg.
-(Blink is :class:`firmware.blink.BlinkAppC`.)
+(Blink is :class:`motesim.firmware.blink.BlinkAppC`.)
 """
 
 from __future__ import annotations

@@ -3,9 +3,9 @@
 ``firmware`` may be
 
 * a motesim firmware configuration: an instance or subclass of :class:`motesim.nesc.Configuration`, or the text
-  ``"module:Class"`` (``"firmware.blink:BlinkAppC"``), called without arguments;
+  ``"module:Class"`` (``"motesim.firmware.blink:BlinkAppC"``), called without arguments;
 * rule files: a path ending in ``.rules``, several separated by spaces, or a list of them (compiled together,
-  run with :class:`firmware.rule_sensor.RuleSensorAppC`);
+  run with :class:`motesim.firmware.rule_sensor.RuleSensorAppC`);
 * a scenario: a packaged scenario name (``"fire-building"``) or a ``.toml`` path: the whole mission (its motes,
   robot and world); ``nummotes`` must then be omitted or match, and ``args`` may hold ``-seed=N`` and
   ``key=value`` overrides;
@@ -48,7 +48,7 @@ class Image:
 
 
 def _apps() -> dict[str, Any]:
-    from firmware.blink import BlinkAppC
+    from motesim.firmware.blink import BlinkAppC
     from tossim_compat import apps
 
     return {"Blink": BlinkAppC, **apps.APPS}
@@ -90,7 +90,7 @@ def _configuration(firmware: Any, call: str) -> Any:
     if isinstance(firmware, type) and issubclass(firmware, Configuration):
         return firmware()
     if isinstance(firmware, (list, tuple)) or (isinstance(firmware, str) and firmware.split()[0].endswith(".rules")):
-        from firmware.rule_sensor import RuleSensorAppC
+        from motesim.firmware.rule_sensor import RuleSensorAppC
         from motesim.lang import load_program
 
         paths = list(firmware) if isinstance(firmware, (list, tuple)) else firmware.split()

@@ -94,11 +94,11 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path]]:
     if args.hand:
         if args.rules or args.param:
             raise UsageError("motesim flood: --hand runs the hand-written firmware; it takes no --rules or --param")
-        from firmware.flood import FloodAppC
+        from motesim.firmware.flood import FloodAppC
 
         window = 128 if args.window is None else args.window
         return (lambda: FloodAppC(window_ms=window, pull=args.pull)), []
-    from firmware.rule_sensor import RuleSensorAppC
+    from motesim.firmware.rule_sensor import RuleSensorAppC
     from motesim.lang import RuleErrors, load_program, paper_rules
 
     if args.rules:

@@ -109,7 +109,8 @@ class RunSpec:
         load(self.scenario, self.overrides)
 
 
-_CODE_PACKAGES = ("motesim", "firmware", "rules")
+_CODE_PACKAGES = (("motesim", "motesim"), ("motesim.firmware", "firmware"), ("motesim.rules", "rules"))
+"""(package, the name its files are hashed under; the names the digest has always used)."""
 _NOT_RESULT_CODE = ("motesim/cli/", "motesim/experiments/", "motesim/trace/", "motesim/testing/", "motesim/plot.py")
 """Code that does not change a run's metrics: the command line, the sweep machinery (but for its runner), traces,
 the pytest plugin and the figures."""
@@ -121,12 +122,17 @@ def code_digest() -> str:
     data and scenarios, and ``motesim/experiments/runner.py``. Part of every :meth:`RunSpec.key`, so a fix to the
     simulator makes the runs new, while edits to the CLI, the sweep machinery, traces or plotting do not."""
     digest = hashlib.sha256()
-    for package in _CODE_PACKAGES:
+    roots: dict[str, Path] = {}
+    for package, label in _CODE_PACKAGES:
         spec = importlib.util.find_spec(package)
-        if spec is None or not spec.submodule_search_locations:
-            continue
-        root = Path(next(iter(spec.submodule_search_locations)))
-        for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
+        if spec is not None and spec.submodule_search_locations:
+            roots[label] = Path(next(iter(spec.submodule_search_locations))).resolve()
+    for package, root in roots.items():
+        # motesim.firmware and motesim.rules are folders of motesim in a wheel and beside it in a checkout: each
+        # file is hashed once, under the same name either way.
+        inner = [other for other in roots.values() if other != root and other.is_relative_to(root)]
+        for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts
+                           and not any(p.is_relative_to(other) for other in inner)):
             relative = f"{package}/{path.relative_to(root).as_posix()}"
             if path.suffix in (".pyc", ".pyo") or (relative.startswith(_NOT_RESULT_CODE)
                                                     and relative != "motesim/experiments/runner.py"):

@@ -1,7 +1,7 @@
 """The rule language: the paper's defrule tables as firmware (grammar, parser, checker, compiler, engine).
 
     from motesim.lang import load_program, paper_rules
-    from firmware.rule_sensor import RuleSensorAppC
+    from motesim.firmware.rule_sensor import RuleSensorAppC
     program = load_program(paper_rules("wavefront", "pull"), {"window": 128})
     sim.add_mote(i, x, y, RuleSensorAppC(program))
 

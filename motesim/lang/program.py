@@ -43,8 +43,8 @@ TRIGGERS = (A.BootTrigger, A.OwnerTrigger, A.ReceiveTrigger, A.UpdatedTrigger)
 def rules_dir() -> Path:
     """The folder of the paper's rule files shipped with motesim (``rules/``)."""
     try:
-        return Path(str(resources.files("rules")))
-    except ModuleNotFoundError:  # an editable install made before rules/ became a package
+        return Path(str(resources.files("motesim.rules")))
+    except ModuleNotFoundError:  # an editable install made before rules/ became motesim.rules
         return Path(__file__).resolve().parents[2] / "rules"
 
 

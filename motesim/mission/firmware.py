@@ -14,7 +14,7 @@ def _rules_error(what: str, exc: Exception) -> ScenarioError:
 
 
 def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Configuration:
-    """The static sensors' firmware: ``reference`` = :class:`firmware.flood.FloodAppC` (Tables I + II by hand),
+    """The static sensors' firmware: ``reference`` = :class:`motesim.firmware.flood.FloodAppC` (Tables I + II by hand),
     ``rules`` = the rule-compiled wavefront.rules + pull.rules (``sensors.pull = false``: Table I alone)."""
     s = scn.section("sensors")
     pull = bool(s["pull"])
@@ -22,7 +22,7 @@ def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Confi
         cache = {} if cache is None else cache
         try:
             if "sensor" not in cache:
-                from firmware.rule_sensor import RuleSensorAppC
+                from motesim.firmware.rule_sensor import RuleSensorAppC
                 from motesim.lang import load_program, paper_rules
 
                 files = paper_rules("wavefront", "pull") if pull else paper_rules("wavefront")
@@ -34,7 +34,7 @@ def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Confi
             raise
         except Exception as exc:  # the rule language reports its own errors; say which firmware failed
             raise _rules_error("sensors", exc) from None
-    from firmware.flood import FloodAppC
+    from motesim.firmware.flood import FloodAppC
 
     return FloodAppC(pull=pull, window_ms=s["window_ms"])
 
@@ -52,7 +52,7 @@ def robot_firmware_name(scn: Scenario) -> str:
 
 def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Configuration:
     """The robot's firmware: ``rules`` = the rule-compiled robot.rules + escape.rules (Eq. (2) only),
-    ``reference`` = :class:`firmware.robot_reference.RobotReferenceAppC` (Tables III + IV by hand); ``auto``
+    ``reference`` = :class:`motesim.firmware.robot_reference.RobotReferenceAppC` (Tables III + IV by hand); ``auto``
     (default) picks by :func:`robot_firmware_name`."""
     r = scn.section("robot")
     name = robot_firmware_name(scn)
@@ -67,7 +67,7 @@ def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Config
             raise ScenarioError("robot.gradient = 1 (Eq. 1) needs robot.firmware = 'reference': robot.rules "
                                 "computes the gradient by equation 2")
         try:
-            from firmware.rule_robot import RuleRobotAppC, robot_program
+            from motesim.firmware.rule_robot import RuleRobotAppC, robot_program
 
             program = robot_program(True, {
                 "step_size": f"{r['step']} ft", "escaping_step_size": f"{r['escape_step']} ft",
@@ -76,7 +76,7 @@ def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Config
             return RuleRobotAppC(program)
         except Exception as exc:
             raise _rules_error("robot", exc) from None
-    from firmware.robot_reference import RobotReferenceAppC
+    from motesim.firmware.robot_reference import RobotReferenceAppC
 
     return RobotReferenceAppC(step=r["step"], escape_step=r["escape_step"], alert=r["alert"],
                               equation=r["gradient"], converge_ms=round(r["converge"] * 1024),

@@ -140,7 +140,7 @@ class RuleMote(_Observed):
         self.sim = Simulation(seed=seed, channel=UnitDiskChannel(15.0))
         self.id = mote_id
         if robot:
-            from firmware.rule_robot import RuleRobotAppC
+            from motesim.firmware.rule_robot import RuleRobotAppC
             from motesim.testing.fakes import FakeHeatSourceDetectorC, FakeMotorC
 
             devices = dict(devices or {})
@@ -148,7 +148,7 @@ class RuleMote(_Observed):
                                           heat_detector=devices.get("heat_detector", FakeHeatSourceDetectorC),
                                           heat_args=devices.get("heat_args", ()))
         else:
-            from firmware.rule_sensor import RuleSensorAppC
+            from motesim.firmware.rule_sensor import RuleSensorAppC
 
             firmware = RuleSensorAppC(program)
         self.mote = self.sim.add_mote(mote_id, 0.0, 0.0, firmware, boot_at=0.0)
@@ -214,7 +214,7 @@ class RuleNetwork(_Observed):
 
     def __init__(self, program: Program, topology: Iterable[tuple[int, float, float]], channel: Any = None,
                  seed: int = 0) -> None:
-        from firmware.rule_sensor import RuleSensorAppC
+        from motesim.firmware.rule_sensor import RuleSensorAppC
         from motesim.radio.channel import UnitDiskChannel
         from motesim.simulation import Simulation
 
