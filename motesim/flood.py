@@ -178,8 +178,8 @@ def run_flood(sim: Simulation, owner: int, *, start: float = 0.5, limit: float =
     unsubscribe = sim.bus.subscribe("mote.state", changed)
     sim.run(until=limit)
     unsubscribe()
-    hopcounts = {m.id: int(m.state.get("hopcount", INFINITY)) for m in sim}
-    parents = {m.id: m.parents.get("hopcount") for m in sim}
+    hopcounts = {m.id: int(m.state.get("hopcount", INFINITY)) for m in sim.motes.values()}
+    parents = {m.id: m.parents.get("hopcount") for m in sim.motes.values()}
     stats = sim.stats()
     reach = bfs_hops(sim, owner, min_prr=0.0)
     got = sum(1 for h in hopcounts.values() if h != INFINITY)

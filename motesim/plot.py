@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence, TypeGuard
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -110,7 +110,7 @@ def _invalid_hop(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and not 0 <= value <= INFINITY
 
 
-def _valid_hop(value: Any) -> bool:
+def _valid_hop(value: object) -> TypeGuard[int]:
     return isinstance(value, int) and not isinstance(value, bool) and 0 <= value < INFINITY
 
 
@@ -155,25 +155,25 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
         ax.annotate("", xy=(x1, y1), xytext=(x0, y0), zorder=3,
                     arrowprops=dict(arrowstyle="-|>", color="0.45", lw=0.9, shrinkA=4, shrinkB=4, mutation_scale=9))
 
-    valid = [figure.hopcounts.get(m) for m in sensors if _valid_hop(figure.hopcounts.get(m))]
-    top = max(valid, default=0)
+    counts = {m: h for m in sensors if _valid_hop(h := figure.hopcounts.get(m))}
+    top = max(counts.values(), default=0)
     cmap = colormaps["viridis"].resampled(max(top + 1, 2))
     norm = BoundaryNorm([h - 0.5 for h in range(top + 2)], cmap.N)
-    have = [m for m in sensors if _valid_hop(figure.hopcounts.get(m))]
+    have = list(counts)
     invalid = [m for m in sensors if m not in have and _invalid_hop(figure.hopcounts.get(m))]
     never = [m for m in sensors if m not in have and m not in invalid]
     off = set(figure.off)
     if have:
         xs = [positions[m][0] for m in have]
         ys = [positions[m][1] for m in have]
-        cs = [figure.hopcounts[m] for m in have]
+        cs = [counts[m] for m in have]
         sc = ax.scatter(xs, ys, c=cs, cmap=cmap, norm=norm, s=70, edgecolors="black", linewidths=0.5, zorder=4)
         bar = fig.colorbar(sc, ax=ax, ticks=range(top + 1), fraction=0.046, pad=0.04)
         bar.set_label("final hop count")
         if len(have) <= 400:
             for m in have:
-                ax.annotate(str(figure.hopcounts[m]), positions[m], fontsize=6, ha="center", va="center",
-                            color="white" if figure.hopcounts[m] < top * 0.6 else "black", zorder=6)
+                ax.annotate(str(counts[m]), positions[m], fontsize=6, ha="center", va="center",
+                            color="white" if counts[m] < top * 0.6 else "black", zorder=6)
     if never:
         ax.scatter([positions[m][0] for m in never], [positions[m][1] for m in never], s=50,
                    facecolors=["none" if m in off else "0.8" for m in never], edgecolors="0.4", linewidths=0.7,
@@ -190,12 +190,12 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
         ax.plot(*positions[robot], marker="s", color="red", markersize=8, zorder=7, linestyle="none",
                 label="robot" if robot == robots[0] else None)
     if figure.trajectory:
-        xs, ys = zip(*figure.trajectory)
-        ax.plot(xs, ys, color="red", linewidth=1.8, zorder=6, label="robot trajectory")
-        ax.plot([xs[0]], [ys[0]], marker="o", color="red", markersize=6, zorder=7)
+        tx, ty = zip(*figure.trajectory)
+        ax.plot(tx, ty, color="red", linewidth=1.8, zorder=6, label="robot trajectory")
+        ax.plot([tx[0]], [ty[0]], marker="o", color="red", markersize=6, zorder=7)
     if figure.routing_path:
-        xs, ys = zip(*figure.routing_path)
-        ax.plot(xs, ys, color="blue", linewidth=1.6, linestyle=":", zorder=6, label="reversed routing path")
+        px, py = zip(*figure.routing_path)
+        ax.plot(px, py, color="blue", linewidth=1.6, linestyle=":", zorder=6, label="reversed routing path")
     if figure.extent is not None:
         x0, y0, x1, y1 = figure.extent
         ax.set_xlim(x0, x1)

@@ -877,7 +877,8 @@ def _ranges(ids: list[int]) -> str:
         return "none"
     out: list[str] = []
     start = prev = ids[0]
-    for i in ids[1:] + [None]:  # type: ignore[list-item]
+    ends: list[int | None] = [*ids[1:], None]
+    for i in ends:
         if i is not None and i == prev + 1:
             prev = i
             continue

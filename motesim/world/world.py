@@ -334,7 +334,7 @@ class World:
         sim.set_sensor("temperature", lambda mote: self.temperature(mote.x, mote.y))
         sim.set_sensor("impassable", lambda mote: 1 if self.is_impassable(mote.x, mote.y) else 0)
         ids = set(static_ids) if static_ids is not None else set(sim.motes)
-        off = self.switched_off((m.id, m._start_xy[0], m._start_xy[1]) for m in sim if m.id in ids)
+        off = self.switched_off((m.id, m._start_xy[0], m._start_xy[1]) for m in sim.motes.values() if m.id in ids)
         for node_id in off:
             sim.keep_off(node_id)
         sim.metadata.setdefault("world", {})["switched_off"] = off
