@@ -98,7 +98,7 @@ def describe_world(world: Any) -> dict[str, Any] | None:
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise ValueError(f"world description cannot be drawn: {type(exc).__name__}: {exc} (obstacles are rect with "
                          f"x0 y0 x1 y1, circle with x y r, or polygon with points; see World.describe())") from None
-    return described  # type: ignore[no-any-return]
+    return described
 
 
 class _Channel:
@@ -149,9 +149,10 @@ class _Tap:
         if now >= recorder._window_end:
             recorder._next_window(now)
         t = getattr(record, "time", None)
-        timed = type(t) is int
-        if not timed:
-            t = now
+        if type(t) is int:
+            timed = True
+        else:
+            t, timed = now, False
         pending = self.pending
         if pending is None or pending.type is not type(record) or (not timed and t != pending.first):
             pending = recorder._open(self, type(record), t)
@@ -190,8 +191,10 @@ class _Tap:
         timed = type(t) is int and "time" in same
         if not timed:
             times = each.get("time")
-            timed = times is not None and all(type(v) is int for v in times)
-            t = times[0] if timed else now  # type: ignore[index]
+            if times is not None and all(type(v) is int for v in times):
+                t, timed = times[0], True
+            else:
+                t = now
         pending = self.pending
         if pending is None or pending.type is not columns.record_type or (not timed and t != pending.first) \
                 or pending.n + n > MAX_BATCH:
@@ -246,7 +249,7 @@ class Recorder:
         self._link: BackgroundLink | InlineLink = link(str(self.path), self.compression, chunk_size,
                                                        self._flush_period)
         self._closed = False
-        self._channels: dict[tuple[str, type], _Channel] = {}
+        self._channels: dict[tuple[str, type | None], _Channel] = {}
         self.records = 0  # gathered so far; at close, what the file holds
         self.messages = 0  # known at close
         self.omitted: dict[str, int] = {}  # known at close: what --trace-omit-noise left out
@@ -306,7 +309,7 @@ class Recorder:
     # -- channels ------------------------------------------------------------------------------------------
     def _channel(self, topic: str, record_type: type | None) -> _Channel:
         key = (topic, record_type)
-        channel = self._channels.get(key)  # type: ignore[arg-type]
+        channel = self._channels.get(key)
         if channel is not None:
             return channel
         if record_type is None:
@@ -316,7 +319,7 @@ class Recorder:
         channel = _Channel(len(self._channels), _codec_of(record_type))
         self._link.send(("channel", channel.key, topic, schema_name(record_type), _schema_of(record_type, topic,
                          description), description, channel.codec.names))
-        self._channels[key] = channel  # type: ignore[index]
+        self._channels[key] = channel
         return channel
 
     # -- recording -----------------------------------------------------------------------------------------
@@ -474,7 +477,7 @@ def _plain_batch(batch: tuple[Any, ...]) -> tuple[Any, ...]:
         return batch
     except ValueError:
         pass
-    plain = []
+    plain: list[list[Any] | tuple[Any, ...]] = []  # ["r", rows] and ("c", n, same, each) parts
     for part in parts:
         if part[0] == "r":
             plain.append(["r", [tuple(json.loads(dumps(list(row)))) for row in part[1]]])

@@ -36,14 +36,14 @@ def summarize(trace: Trace, topics: Iterable[str] | None = None, start: float | 
     outcomes: Counter[str] = Counter()
     motes: set[int] = set()
     messages = 0
-    first = last = None
+    span: tuple[int, int] | None = None  # log times of the first and last record
     for channel, message in trace.messages(topics, start, end):
         events = trace.message_events(channel, message, start, end)
         if not events:
             continue
         messages += 1
-        first = min(events[0].log_time, first if first is not None else events[0].log_time)
-        last = max(events[-1].log_time, last if last is not None else events[-1].log_time)
+        lo, hi = events[0].log_time, events[-1].log_time
+        span = (lo, hi) if span is None else (min(lo, span[0]), max(hi, span[1]))
         per_topic[channel.topic] += len(events)
         if not channel.batched:
             continue
@@ -62,7 +62,7 @@ def summarize(trace: Trace, topics: Iterable[str] | None = None, start: float | 
     return {
         "file": str(trace.path), "complete": trace.complete, "warning": trace.warning,
         "messages": messages, "records": sum(per_topic.values()),
-        "span": None if first is None else (first / 1e9, last / 1e9),
+        "span": None if span is None else (span[0] / 1e9, span[1] / 1e9),
         "topics": dict(sorted(per_topic.items(), key=lambda kv: (is_visual(kv[0]), kv[0]))),
         "motes": len(set(field_motes) | motes), "outcomes": dict(outcomes.most_common()),
         "argv": trace.argv, "seed": trace.seed, "version": trace.version, "metrics": trace.metrics,
@@ -237,7 +237,7 @@ def field_from_trace(trace: Trace, title: str | None = None) -> FieldFigure:
         elif event.topic == "mote.moved":
             if mote not in moves:
                 moves[mote] = [positions[mote]] if mote in positions else []
-            moves[mote].append((float(d.get("x")), float(d.get("y"))))
+            moves[mote].append((float(d["x"]), float(d["y"])))
     for mote in list(hop) + list(moves):
         if mote not in positions:
             positions[mote] = moves[mote][0] if moves.get(mote) else (0.0, 0.0)
@@ -255,9 +255,11 @@ def field_from_trace(trace: Trace, title: str | None = None) -> FieldFigure:
     if mover is not None:
         figure.trajectory = moves[mover]
         figure.routing_path = routing_path(figure, figure.trajectory[0])
+    ended = list(figure.positions)
     for robot in robots:  # robots are drawn where they ended
         if moves.get(robot):
-            figure.positions[ids.index(robot)] = moves[robot][-1]  # type: ignore[index]
+            ended[ids.index(robot)] = moves[robot][-1]
+    figure.positions = ended
     return figure
 
 

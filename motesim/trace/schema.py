@@ -96,14 +96,12 @@ def sanitize(value: Any) -> Any:
 
 
 _FAST = json.JSONEncoder(separators=(",", ":"), allow_nan=False, default=to_json_value)
-try:  # the C encoder made once (json.JSONEncoder.encode makes one per call): same output, less work per message
-    from json.encoder import c_make_encoder as _c_make_encoder
-    from json.encoder import encode_basestring_ascii as _ascii
-
-    _C_ENCODE = _c_make_encoder(None, to_json_value, _ascii, None, ":", ",", False, False, False) \
-        if _c_make_encoder is not None else None
-except ImportError:  # pragma: no cover - CPython always has it
-    _C_ENCODE = None
+# The C encoder made once (json.JSONEncoder.encode makes one per call): same output, less work per message.
+# json.encoder.c_make_encoder is CPython's accelerator (None without it), absent from the typing stubs.
+_c_make_encoder: Callable[..., Callable[[Any, int], Iterable[str]]] | None = \
+    getattr(json.encoder, "c_make_encoder", None)
+_C_ENCODE = _c_make_encoder(None, to_json_value, encode_basestring_ascii, None, ":", ",", False,
+                            False, False) if _c_make_encoder is not None else None
 
 
 def _encode(value: Any) -> str:
@@ -301,7 +299,7 @@ def _fragment(values: Sequence[Any]) -> tuple[str, bool, Any]:
     return dumps_text(values)[1:-1], _uniform(values), first
 
 
-class _TextMemo(dict):  # type: ignore[type-arg]
+class _TextMemo(dict[Any, str]):
     """JSON texts of scalars of one type, made on first use and kept (up to ``MAX_MEMO`` of them) when ``keep``
     says the text is the value's only one (not for zeros, whose sign a float key forgets, nor NaN)."""
 
@@ -323,7 +321,7 @@ def _float_json(value: float) -> str:
     return '"NaN"' if value != value else ('"Infinity"' if value > 0 else '"-Infinity"')
 
 
-class _PlainMemo(dict):  # type: ignore[type-arg]
+class _PlainMemo(dict[str, bool]):
     """Whether a string is its own JSON text between quotes (nothing to escape), memoised for short strings."""
 
     def __missing__(self, value: str) -> bool:
@@ -366,6 +364,12 @@ def _runs(parts: Sequence[Any], name: str) -> list[list[Any]]:
     return pairs
 
 
+def _one_field(name: str) -> Callable[[Any], tuple[Any, ...]]:
+    """A record's one field as a 1-tuple (attrgetter of one name gives the bare value)."""
+    get = operator.attrgetter(name)
+    return lambda record: (get(record),)
+
+
 class BatchCodec:
     """Encodes records of one type as a column-wise batch, and decodes batches back into rows."""
 
@@ -378,8 +382,7 @@ class BatchCodec:
         if self.names == ("value",) and not _has_value_field(record_type):
             self.row: Callable[[Any], tuple[Any, ...]] = lambda record: (record,)
         else:  # attrgetter gives a tuple for two names or more
-            self.row = operator.attrgetter(*self.names) if len(self.names) > 1 else (
-                lambda record, _g=operator.attrgetter(self.names[0]): (_g(record),))
+            self.row = operator.attrgetter(*self.names) if len(self.names) > 1 else _one_field(self.names[0])
 
     @classmethod
     def for_rows(cls, names: Sequence[str]) -> "BatchCodec":
@@ -539,6 +542,7 @@ def rebuild(record_type: type, row: dict[str, Any]) -> Any:
     if dataclasses.is_dataclass(record_type):
         names = {f.name for f in dataclasses.fields(record_type) if f.init}
         return record_type(**{k: v for k, v in row.items() if k in names})
-    if isinstance(getattr(record_type, "_fields", None), tuple):
-        return record_type(**{k: row[k] for k in record_type._fields if k in row})
+    fields = getattr(record_type, "_fields", None)  # a NamedTuple
+    if isinstance(fields, tuple):
+        return record_type(**{k: row[k] for k in fields if k in row})
     return row.get("value")

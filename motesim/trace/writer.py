@@ -29,7 +29,7 @@ try:
 except ImportError:  # not on Windows
     pass
 from dataclasses import dataclass
-from typing import IO, Any, Callable, Iterable
+from typing import IO, Any, Callable, Iterable, Literal, overload
 
 from mcap.writer import CompressionType, IndexType, Writer
 
@@ -115,12 +115,12 @@ class TraceWriter:
         """Open the file; ``omit_noise`` names the topics whose records of outcome ``noise`` are left out."""
         self._omit_noise = set(omit_noise)
         self._writer.start(profile=profile, library=library)
-        for name, data in metadata:
-            self._writer.add_metadata(name, data)
-        for name, media, data in attachments:
-            self._writer.add_attachment(create_time=0, log_time=0, name=name, media_type=media, data=data)
-        for topic, schema, data in fx_channels:
-            self._fx_channel(topic, schema, data)
+        for name, values in metadata:
+            self._writer.add_metadata(name, values)
+        for name, media, blob in attachments:
+            self._writer.add_attachment(create_time=0, log_time=0, name=name, media_type=media, data=blob)
+        for topic, schema, schema_data in fx_channels:
+            self._fx_channel(topic, schema, schema_data)
 
     def job_channel(self, key: int, topic: str, schema_name: str, schema: bytes, description: str,
                     names: tuple[str, ...]) -> None:
@@ -290,8 +290,14 @@ class TraceWriter:
                                                      "world": self._world})
         entities = [dumps(e).decode("ascii") for e in fx.world_entities(t, self._world)]
         if first:
-            entities = [self._mote_json(t, i) for i in sorted(self._xy)] + entities  # type: ignore[misc]
+            entities = [self._mote_json(t, i) for i in sorted(self._xy)] + entities
         self._emit(fx.SCENE_TOPIC, "foxglove.SceneUpdate", t, fx.scene_update_json(entities))
+
+    @overload
+    def _mote_json(self, t: int, mote: int, force: Literal[True] = True) -> str: ...
+
+    @overload
+    def _mote_json(self, t: int, mote: int, force: bool) -> str | None: ...
 
     def _mote_json(self, t: int, mote: int, force: bool = True) -> str | None:
         """The mote's scene entity, or None when it would look as it did last time (and ``force`` is False)."""
