@@ -19,11 +19,12 @@ from motesim.lang.errors import (
     RuleSyntaxError,
     RuleTypeError,
 )
-from motesim.lang.program import INFINITY, MessageType, Program, check_file, load_program, paper_rules, rules_dir
+from motesim.lang.loader import check_file, load_program, paper_rules, rules_dir
+from motesim.lang.model import INFINITY, MessageType, Program
 
 if TYPE_CHECKING:
     from motesim.lang.ast import RuleFile
-    from motesim.lang.engine import CompiledProgram
+    from motesim.lang.compiler import CompiledProgram
 
 
 def parse_text(text: str, filename: str = "<string>") -> "RuleFile":
@@ -35,7 +36,7 @@ def parse_text(text: str, filename: str = "<string>") -> "RuleFile":
 
 def compile_program(program: Program) -> "CompiledProgram":
     """Compile a program into its rule-engine component class and dispatch tables (cached on the program)."""
-    from motesim.lang.engine import compile_program as _compile
+    from motesim.lang.compiler import compile_program as _compile
 
     return _compile(program)
 

@@ -9,7 +9,7 @@ E`` is an :class:`Assign` and ``h is at least two hops smaller than mine`` is ``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
+from typing import Iterable, Union
 
 
 INFINITY = 0x7FFF
@@ -155,6 +155,8 @@ class UpdatedTrigger:
 
 
 Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger]
+TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger)
+"""The condition terms that name an event (every other term is a test); a rule has at most one."""
 Term = Union[Trigger, Expr]
 
 
@@ -345,3 +347,11 @@ class RuleFile:
 
     def rules(self) -> list[Rule]:
         return [item for item in self.items if isinstance(item, Rule)]
+
+
+def walk_actions(actions: Iterable[Action]) -> Iterable[Action]:
+    """Every action of a body, nested ones (the branches of ``if``) right after the action holding them."""
+    for a in actions:
+        yield a
+        if isinstance(a, If):
+            yield from walk_actions([a.then])

@@ -1,0 +1,439 @@
+"""The checker: names, types, message layouts and ranges, activations and unreachable rules. It collects every
+problem into a list; nothing here raises."""
+
+from __future__ import annotations
+
+import math
+import struct
+from typing import Any
+
+from motesim.lang import ast as A
+from motesim.lang.errors import RuleError, RuleNameError, RuleStructureError, RuleTypeError, did_you_mean
+from motesim.lang.model import FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, RuleSpec, param_value
+from motesim.lang.scope import Scope, SourceFile
+
+NUMERIC = ("int", "double")
+
+
+class Checker:
+    """Type and name checks of one rule in the scope of its file."""
+
+    def __init__(self, scope: Scope, errors: list[RuleError]) -> None:
+        self.scope = scope
+        self.errors = errors
+        self.used_states: set[str] = set()
+
+    def err(self, cls: type[RuleError], message: str, span: A.Span, hint: str | None = None) -> None:
+        self.errors.append(cls(message, span, hint))
+
+    def _all_names(self, locals_: dict[str, str]) -> list[str]:
+        return list(locals_) + list(self.scope.states) + list(self.scope.params)
+
+    def state_type(self, name: str) -> str:
+        kind = self.scope.states[name][0].type.kind
+        return {"integer": "int", "long": "int", "double": "double", "bool": "bool"}.get(kind, kind)
+
+    def expr(self, e: A.Expr, locals_: dict[str, str], receive: A.MessageDef | None) -> str:
+        """Check an expression; returns its type: int double bool vector struct list any."""
+        if isinstance(e, A.Num):
+            return "double" if isinstance(e.value, float) else "int"
+        if isinstance(e, A.Bool):
+            return "bool"
+        if isinstance(e, A.Infinity):
+            return "int"
+        if isinstance(e, A.Name):
+            if e.name in locals_:
+                return locals_[e.name]
+            if e.name in self.scope.states:
+                self.used_states.add(e.name)
+                kind = self.state_type(e.name)
+                return "vector" if kind == "struct" and _is_vector(self.scope.states[e.name][0].type) else kind
+            if e.name in self.scope.params:
+                value = self.scope.params[e.name][0].value
+                return "bool" if isinstance(value, A.Bool) else ("double" if isinstance(value, A.Num)
+                                                                 and isinstance(value.value, float) else "int")
+            self.err(RuleNameError, f"undefined name {e.name}", e.span,
+                     did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it")
+            return "any"
+        if isinstance(e, A.Dotted):
+            if e.base not in self.scope.states:
+                self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)))
+                return "any"
+            self.used_states.add(e.base)
+            ref = self.scope.states[e.base][0].type
+            if ref.kind != "struct" or len(e.fields) != 1:
+                self.err(RuleTypeError, f"{e.base} is not a struct with field {'.'.join(e.fields)}", e.span)
+                return "any"
+            for f in ref.fields:
+                if f.name == e.fields[0]:
+                    return {"integer": "int", "long": "int"}.get(f.type, f.type)
+            self.err(RuleNameError, f"struct {e.base} has no field {e.fields[0]}", e.span,
+                     did_you_mean(e.fields[0], [f.name for f in ref.fields]))
+            return "any"
+        if isinstance(e, A.Mine):
+            if receive is None:
+                self.err(RuleNameError, "'mine' only means something in a rule triggered by a received message", e.span)
+                return "any"
+            if receive.name not in self.scope.states:
+                self.err(RuleNameError, f"'mine' needs a state variable named {receive.name}", e.span,
+                         f"define or import state {receive.name}")
+                return "any"
+            self.used_states.add(receive.name)
+            return self.state_type(receive.name)
+        if isinstance(e, A.Received):
+            if receive is None:
+                self.err(RuleNameError, "'received' only means something in a rule triggered by a received message",
+                         e.span)
+                return "any"
+            fdef = _message_field(receive, e.field)
+            if fdef is None:
+                self.err(RuleNameError, f"message {receive.name} has no field {e.field}", e.span,
+                         did_you_mean(e.field, [x.name for x in receive.fields]))
+                return "any"
+            return {"integer": "int", "long": "int"}.get(fdef.type, fdef.type)
+        if isinstance(e, A.Norm):
+            t = self.expr(e.operand, locals_, receive)
+            if t not in NUMERIC + ("vector", "any"):
+                self.err(RuleTypeError, f"|...| needs a number or a vector, not {t}", e.span)
+            return "int" if t == "int" else "double"
+        if isinstance(e, A.Tuple):
+            types = [self.expr(item, locals_, receive) for item in e.items]
+            return "vector" if len(types) == 2 and all(t in NUMERIC + ("any",) for t in types) else "tuple"
+        if isinstance(e, A.Sensed):
+            if e.sensor not in self.scope.sensors:
+                self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
+                         did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read at boot.")
+            if e.value is not None:
+                t = self.expr(e.value, locals_, receive)
+                if t not in NUMERIC + ("any",):
+                    self.err(RuleTypeError, f"a sensor reading is compared with a number, not {t}", e.value.span)
+            return "bool"
+        if isinstance(e, A.Unary):
+            t = self.expr(e.operand, locals_, receive)
+            if e.op == "not":
+                if t not in ("bool", "any"):
+                    self.err(RuleTypeError, f"'not' needs a truth value, not {t}", e.span)
+                return "bool"
+            if e.op == "jitter":
+                if t not in NUMERIC + ("any",):
+                    self.err(RuleTypeError, f"jitter needs a number, not {t}", e.span)
+                return "int"
+            if t not in NUMERIC + ("vector", "any"):
+                self.err(RuleTypeError, f"'{e.op}' needs a number, not {t}", e.span)
+            return t
+        if isinstance(e, A.Binary):
+            lt = self.expr(e.left, locals_, receive)
+            rt = self.expr(e.right, locals_, receive)
+            if "any" in (lt, rt):
+                return "bool" if e.op in ("and", "or", "=", "!=", "<", "<=", ">", ">=") else "any"
+            if e.op in ("and", "or"):
+                if lt != "bool" or rt != "bool":
+                    self.err(RuleTypeError, f"'{e.op}' needs truth values, not {lt} and {rt}", e.span)
+                return "bool"
+            if e.op in ("=", "!="):
+                if (lt in NUMERIC) != (rt in NUMERIC) or ((lt not in NUMERIC) and lt != rt):
+                    self.err(RuleTypeError, f"cannot compare {lt} with {rt}", e.span)
+                return "bool"
+            if e.op in ("<", "<=", ">", ">="):
+                if lt not in NUMERIC or rt not in NUMERIC:
+                    self.err(RuleTypeError, f"'{e.op}' compares numbers, not {lt} and {rt}", e.span)
+                return "bool"
+            if "vector" in (lt, rt):
+                ok = (e.op in "+-" and lt == rt == "vector") or (e.op == "*" and {lt, rt} <= {"vector", "int", "double"}
+                                                                  and not lt == rt == "vector") \
+                    or (e.op == "/" and lt == "vector" and rt in NUMERIC)
+                if not ok:
+                    self.err(RuleTypeError, f"cannot apply '{e.op}' to {lt} and {rt}", e.span,
+                             "vectors add to vectors and scale by numbers (g / |g| * step)")
+                return "vector"
+            if lt not in NUMERIC or rt not in NUMERIC:
+                self.err(RuleTypeError, f"'{e.op}' needs numbers, not {lt} and {rt}", e.span)
+                return "any"
+            return "int" if lt == rt == "int" else "double"
+        return "any"
+
+    def assignable(self, target: str, value: str, span: A.Span) -> None:
+        if value == "any" or target == "any":
+            return
+        if target == value or (target == "double" and value == "int") or (target == "vector" and value == "vector"):
+            return
+        self.err(RuleTypeError, f"cannot assign a {value} to a {target}", span,
+                 "an integer takes no fractions; use a double" if (target, value) == ("int", "double") else None)
+
+
+def _is_vector(ref: A.TypeRef) -> bool:
+    return ref.kind == "struct" and len(ref.fields) == 2 and all(f.type in ("double", "integer", "long")
+                                                                 for f in ref.fields)
+
+
+def _message_field(message: A.MessageDef, name: str) -> A.FieldDef | None:
+    for f in message.fields:
+        if f.name == name:
+            return f
+    return message.fields[0] if name == message.name and message.fields else None
+
+
+def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
+    """Check one rule; returns the state variables it uses."""
+    c = Checker(scope, errors)
+    locals_: dict[str, str] = {}
+    receive: A.MessageDef | None = None
+    triggers = [t for t in (rule.condition or ()) if isinstance(t, A.TRIGGERS)]
+    if len(triggers) > 1:
+        c.err(RuleStructureError, f"rule {rule.name} has {len(triggers)} triggers; a rule reacts to one event",
+              triggers[1].span, "split it into two rules")
+    for term in rule.condition or ():
+        if isinstance(term, A.ReceiveTrigger):
+            if term.message not in scope.messages:
+                c.err(RuleNameError, f"unknown message type {term.message}", term.span,
+                      did_you_mean(term.message, scope.messages) or "declare it: message NAME <integer field> as AM type N.")
+                continue
+            receive = scope.messages[term.message][0]
+            if len(term.binders) > len(receive.fields):
+                c.err(RuleTypeError, f"message {receive.name} has {len(receive.fields)} field(s), "
+                      f"{len(term.binders)} names bound", term.span)
+            for b, f in zip(term.binders, receive.fields):
+                locals_[b] = {"integer": "int", "long": "int"}.get(f.type, f.type)
+            if term.sender:
+                locals_[term.sender] = "int"
+            if term.angle:
+                locals_[term.angle] = "double"
+        elif isinstance(term, A.UpdatedTrigger):
+            if term.variable not in scope.states:
+                c.err(RuleNameError, f"undefined state variable {term.variable}", term.span,
+                      did_you_mean(term.variable, scope.states))
+            else:
+                c.used_states.add(term.variable)
+                if term.to is not None:
+                    c.expr(term.to, locals_, None)
+    for term in rule.condition or ():
+        if not isinstance(term, A.TRIGGERS):
+            t = c.expr(term, locals_, receive)
+            if t not in ("bool", "any"):
+                c.err(RuleTypeError, f"a condition must be true or false, this is a {t}", term.span,
+                      "compare it: x = 1, x > 0")
+    for action in A.walk_actions(rule.actions):
+        _check_action(c, action, locals_, receive)
+    return c.used_states
+
+
+def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.MessageDef | None) -> None:
+    scope = c.scope
+    if isinstance(a, A.Assign):
+        value = c.expr(a.value, locals_, receive)
+        base = a.target[0]
+        if base in scope.params:
+            c.err(RuleNameError, f"{base} is a parameter; parameters are constant", a.span,
+                  "scenarios override parameters; use a state variable to change it at run time")
+            return
+        if base not in scope.states:
+            c.err(RuleNameError, f"undefined state variable {base}", a.span,
+                  did_you_mean(base, list(scope.states) + list(locals_)))
+            return
+        c.used_states.add(base)
+        ref = scope.states[base][0].type
+        if len(a.target) == 1:
+            target = c.state_type(base)
+            if target == "struct":
+                target = "vector" if _is_vector(ref) else "struct"
+            if target == "list":
+                c.err(RuleTypeError, f"{base} is a list; use append and clear", a.span)
+                return
+            c.assignable(target, value, a.value.span)
+        else:
+            fields = {f.name: f.type for f in ref.fields}
+            if ref.kind != "struct" or a.target[1] not in fields or len(a.target) > 2:
+                c.err(RuleNameError, f"{base} has no field {'.'.join(a.target[1:])}", a.span,
+                      did_you_mean(a.target[1], fields))
+                return
+            c.assignable({"integer": "int", "long": "int"}.get(fields[a.target[1]], fields[a.target[1]]), value,
+                         a.value.span)
+    elif isinstance(a, A.Send):
+        if a.message not in scope.messages:
+            c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages))
+            return
+        message = scope.messages[a.message][0]
+        if a.value is None:
+            for f in message.fields:
+                if f.name not in scope.states:
+                    c.err(RuleNameError, f"'send my {a.message}' needs my state variable {f.name}", a.span,
+                          did_you_mean(f.name, scope.states) or f"define or import state {f.name}")
+                else:
+                    c.used_states.add(f.name)
+        else:
+            items = a.value.items if isinstance(a.value, A.Tuple) else (a.value,)
+            if len(items) != len(message.fields):
+                c.err(RuleTypeError, f"message {a.message} has {len(message.fields)} field(s), {len(items)} given",
+                      a.span)
+            for item, f in zip(items, message.fields):
+                t = c.expr(item, locals_, receive)
+                c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, item.span)
+        if not isinstance(a.dest, str):
+            if c.expr(a.dest, locals_, receive) not in ("int", "any"):
+                c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
+            elif isinstance(a.dest, A.Num) and not 0 <= a.dest.value <= 0xFFFF:
+                c.err(RuleTypeError, f"mote {a.dest.value} is not an address: mote ids are 16-bit (0..65535)",
+                      a.dest.span, "a send to a computed address outside 0..65535 fails at run time with EINVAL")
+    elif isinstance(a, A.Activate):
+        if a.rule not in scope.rules:
+            c.err(RuleNameError, f"unknown rule {a.rule} in activate", a.span,
+                  did_you_mean(a.rule, scope.rules) or "define it, or import rule NAME from \"file.rules\"")
+        elif scope.rules[a.rule][0].condition is not None:
+            c.err(RuleStructureError, f"rule {a.rule} has a condition; only rules without one can be activated",
+                  a.span, "drop its condition, or move its body into a rule without one")
+    elif isinstance(a, A.Wait):
+        if c.expr(a.duration, locals_, receive) not in NUMERIC + ("any",):
+            c.err(RuleTypeError, "a waiting time is a number of milliseconds", a.duration.span)
+    elif isinstance(a, A.Gradient):
+        _need_list(c, a.guides, a.span, ("hopcount", "aoa"))
+        if "hopcount" not in scope.states:
+            c.err(RuleNameError, "the reversed gradient needs my state variable hopcount", a.span)
+        else:
+            c.used_states.add("hopcount")
+        if isinstance(a.equation, str):
+            if a.equation not in scope.params:
+                c.err(RuleNameError, f"undefined parameter {a.equation}", a.span,
+                      did_you_mean(a.equation, scope.params) or "write 1 or 2, or a parameter holding one")
+            elif param_value(scope.params[a.equation][0].value) not in (1, 2):
+                c.err(RuleTypeError, f"parameter {a.equation} must be 1 or 2 (the paper's equations)", a.span)
+        elif a.equation not in (1, 2):
+            c.err(RuleTypeError, f"the paper has equations 1 and 2, not {a.equation}", a.span)
+        locals_[a.target] = "vector"
+    elif isinstance(a, A.EscapeVector):
+        locals_[a.target] = "vector"
+    elif isinstance(a, A.MoveStep):
+        if a.force in locals_:
+            if locals_[a.force] != "vector":
+                c.err(RuleTypeError, f"{a.force} is not a vector", a.span)
+        elif a.force not in scope.states:
+            c.err(RuleNameError, f"undefined name {a.force}", a.span, did_you_mean(a.force, scope.states))
+        else:
+            c.used_states.add(a.force)
+            if not _is_vector(scope.states[a.force][0].type):
+                c.err(RuleTypeError, f"{a.force} must be a struct of two numbers (dx, dy)", a.span)
+    elif isinstance(a, A.ClearList):
+        _need_list(c, a.name, a.span, ())
+    elif isinstance(a, A.Append):
+        lref = _need_list(c, a.name, a.span, ())
+        types = [c.expr(x, locals_, receive) for x in a.item.items]
+        if lref is not None:
+            if len(types) != len(lref.fields):
+                c.err(RuleTypeError, f"list {a.name} holds <{', '.join(f.name for f in lref.fields)}>: "
+                      f"{len(lref.fields)} values, {len(types)} given", a.item.span)
+            for t, f, x in zip(types, lref.fields, a.item.items):
+                c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, x.span)
+    elif isinstance(a, A.If):
+        if c.expr(a.condition, locals_, receive) not in ("bool", "any"):
+            c.err(RuleTypeError, "the condition of 'if' must be true or false", a.condition.span)
+    elif isinstance(a, A.SetLeds):
+        if c.expr(a.value, locals_, receive) not in ("int", "any"):
+            c.err(RuleTypeError, "the LEDs show an integer", a.value.span)
+    elif isinstance(a, A.ToggleLed):
+        if a.led not in (0, 1, 2):
+            c.err(RuleTypeError, f"there are LEDs 0, 1 and 2, not {a.led}", a.span)
+    elif isinstance(a, A.Dbg):
+        for x in a.args:
+            c.expr(x, locals_, receive)
+
+
+def _need_list(c: Checker, name: str, span: A.Span, fields: tuple[str, ...]) -> A.TypeRef | None:
+    if name not in c.scope.states:
+        c.err(RuleNameError, f"undefined list {name}", span, did_you_mean(name, c.scope.states))
+        return None
+    c.used_states.add(name)
+    ref = c.scope.states[name][0].type
+    if ref.kind != "list":
+        c.err(RuleTypeError, f"{name} is not a list", span)
+        return None
+    names = [f.name for f in ref.fields]
+    for needed in fields:
+        if needed not in names:
+            c.err(RuleTypeError, f"list {name} needs a field {needed} for the gradient", span)
+    return ref
+
+
+FIELD_LIMITS = {"integer": (-0x8000, 0x7FFF), "long": (-0x80000000, 0x7FFFFFFF)}
+
+
+def _check_range(f: A.FieldDef, message: str, errors: list[RuleError]) -> None:
+    """A message field's ``from LOW to HIGH``: numeric fields only, LOW <= HIGH, within the field's width."""
+    if f.low is None or f.high is None:
+        return
+    if f.type == "bool":
+        errors.append(RuleTypeError(f"field {f.name} of message {message} is a bool; a range needs a number", f.span))
+        return
+    if f.low > f.high:
+        errors.append(RuleTypeError(f"field {f.name} of message {message}: the range {f.low} to {f.high} is empty",
+                                    f.span, f"write from {f.high} to {f.low}"))
+    lo, hi = FIELD_LIMITS.get(f.type, (-math.inf, math.inf))
+    if f.type in FIELD_LIMITS and (not float(f.low).is_integer() or not float(f.high).is_integer()):
+        errors.append(RuleTypeError(f"field {f.name} of message {message} is an {f.type}; its range needs whole "
+                                    f"numbers, got {f.low} to {f.high}", f.span))
+    elif f.low < lo or f.high > hi:
+        errors.append(RuleTypeError(f"field {f.name} of message {message}: the range {f.low} to {f.high} exceeds "
+                                    f"what an {f.type} holds ({lo} to {hi})", f.span))
+
+
+def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) -> None:
+    assert entry.tree is not None
+    for item in entry.tree.items:
+        if isinstance(item, A.MessageDef):
+            size = sum(struct.calcsize("<" + FIELD_FORMATS[f.type]) for f in item.fields)
+            if size > MAX_PAYLOAD:
+                errors.append(RuleTypeError(f"message {item.name} needs {size} bytes; the payload holds {MAX_PAYLOAD}",
+                                            item.span, "drop fields or use narrower types"))
+            if not 0 <= item.am_type <= 255:
+                errors.append(RuleTypeError(f"AM type {item.am_type} is outside 0..255", item.span))
+            names = [f.name for f in item.fields]
+            for f in item.fields:
+                _check_range(f, item.name, errors)
+            for f in item.fields:
+                if names.count(f.name) > 1:
+                    errors.append(RuleNameError(f"field {f.name} appears twice in message {item.name}", f.span))
+                    break
+        elif isinstance(item, A.StateDef):
+            for f in item.type.fields:
+                if f.low is not None:
+                    errors.append(RuleTypeError(f"field {f.name} of {item.type.kind} {item.name} has a range; only "
+                                                f"message fields declare one (what a received frame may carry)",
+                                                f.span))
+            if item.init is not None:
+                c = Checker(scope, errors)
+                t = c.expr(item.init, {}, None)
+                c.assignable({"integer": "int", "long": "int"}.get(item.type.kind, item.type.kind), t, item.init.span)
+                bounds = INT_RANGES.get(item.type.kind)
+                if bounds is not None and isinstance(item.init, A.Num) and not bounds[0] <= item.init.value <= bounds[1]:
+                    errors.append(RuleTypeError(f"{item.init.value} does not fit in {item.type.kind} "
+                                                f"({bounds[0]}..{bounds[1]})", item.init.span,
+                                                "use long (32 bits) or double for larger values"))
+        elif isinstance(item, A.SensorDef) and item.period is not None:
+            Checker(scope, errors).expr(item.period, {}, None)
+        elif isinstance(item, A.LedsDisplay):
+            if item.variable not in scope.states:
+                errors.append(RuleNameError(f"undefined state variable {item.variable}", item.span,
+                                            did_you_mean(item.variable, scope.states)))
+    ams: dict[int, str] = {}
+    for name, (message, _) in scope.messages.items():
+        if message.am_type in ams and ams[message.am_type] != name:
+            errors.append(RuleTypeError(f"messages {ams[message.am_type]} and {name} share AM type "
+                                        f"{message.am_type:#04x}", message.span))
+        ams[message.am_type] = name
+
+
+def check_reachability(rules: list[RuleSpec], errors: list[RuleError]) -> None:
+    activated = {a.rule for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Activate)}
+    seen: dict[tuple[Any, ...], str] = {}
+    for spec in rules:
+        rule = spec.rule
+        if rule.condition is None:
+            if rule.name not in activated:
+                errors.append(RuleStructureError(f"rule {rule.name} has no condition and no rule activates it: "
+                                                 "it can never run", rule.span,
+                                                 f"add 'activate rule {rule.name}' somewhere, or give it a condition"))
+            continue
+        key = tuple(rule.condition)
+        if key in seen:
+            errors.append(RuleStructureError(f"rule {rule.name} can never fire: rule {seen[key]} has the same "
+                                             "condition and comes first", rule.span))
+        else:
+            seen[key] = rule.name

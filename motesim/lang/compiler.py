@@ -1,0 +1,338 @@
+"""The compiler: a checked :class:`~motesim.lang.model.Program` becomes a rule-engine component (nesC-like) and
+its dispatch tables. Expressions and actions compile to Python closures over the syntax tree (never eval/exec);
+the run time is :mod:`motesim.lang.runtime`, the wiring :mod:`motesim.lang.wiring`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, assert_never, cast
+
+from motesim.lang import ast as A
+from motesim.lang.builtins import reversed_gradient
+from motesim.lang.model import INFINITY, UNIT_SCALE, Program
+from motesim.lang.runtime import RuleEngineC
+from motesim.radio.message import AM_BROADCAST_ADDR
+from motesim.lang.values import BINARY, address, div, mul, norm, show, vec
+from motesim.robot.interfaces import HeatSourceDetector, Motor
+from motesim.tos import AMSend, Boot, Leds, Notify, Read, Receive, SplitControl, Timer
+
+Fn = Callable[[RuleEngineC, dict[str, Any]], Any]
+
+
+class _Compiler:
+    """One ``match`` per purpose: :meth:`expr` turns an expression into a closure, :meth:`action` an action."""
+
+    def __init__(self, program: Program) -> None:
+        self.program = program
+
+    def expr(self, e: A.Expr, rule: CompiledRule) -> Fn:
+        match e:
+            case A.Num(value=number, unit=unit):
+                scaled = number * UNIT_SCALE[unit]
+                return lambda eng, loc: scaled
+            case A.Bool(value=truth):
+                return lambda eng, loc: truth
+            case A.Infinity():
+                return lambda eng, loc: INFINITY
+            case A.Name(name=n):
+                if n in rule.local_names:
+                    return lambda eng, loc: loc[n]
+                if n in self.program.states:
+                    return lambda eng, loc: eng.vars[n]
+                param = self.program.params[n]
+                return lambda eng, loc: param
+            case A.Dotted(base=base, fields=fields):
+                fld = fields[0]
+                return lambda eng, loc: eng.vars[base][fld]
+            case A.Mine():
+                mine = rule.message or ""
+                return lambda eng, loc: eng.vars[mine]
+            case A.Received(field=received):
+                key = "@" + rule.field_of(received)
+                return lambda eng, loc: loc[key]
+            case A.Norm(operand=operand):
+                inner = self.expr(operand, rule)
+                return lambda eng, loc: norm(inner(eng, loc))
+            case A.Tuple(items=items):
+                parts = [self.expr(x, rule) for x in items]
+                return lambda eng, loc: tuple(f(eng, loc) for f in parts)
+            case A.Sensed():
+                return self._sensed(e, rule)
+            case A.Unary(op=op, operand=operand):
+                inner = self.expr(operand, rule)
+                if op == "not":
+                    return lambda eng, loc: not inner(eng, loc)
+                if op == "-":
+                    return lambda eng, loc: mul(-1, inner(eng, loc))
+                if op == "half":
+                    return lambda eng, loc: div(inner(eng, loc), 2)
+                return lambda eng, loc: eng.jitter(inner(eng, loc))
+            case A.Binary(op=op, left=l_expr, right=r_expr):
+                left, right = self.expr(l_expr, rule), self.expr(r_expr, rule)
+                if op == "and":
+                    return lambda eng, loc: bool(left(eng, loc)) and bool(right(eng, loc))
+                if op == "or":
+                    return lambda eng, loc: bool(left(eng, loc)) or bool(right(eng, loc))
+                if op == "<=":
+                    return lambda eng, loc: left(eng, loc) <= right(eng, loc)
+                if op == ">=":
+                    return lambda eng, loc: left(eng, loc) >= right(eng, loc)
+                binary = BINARY[op]
+                return lambda eng, loc: binary(left(eng, loc), right(eng, loc))
+        assert_never(e)
+
+    def _sensed(self, e: A.Sensed, rule: CompiledRule) -> Fn:
+        s = e.sensor
+        if e.op == "nonzero" or e.value is None:
+            return lambda eng, loc: bool(eng.sensor_values.get(s, 0))
+        limit = self.expr(e.value, rule)
+        if e.op == "above":
+            return lambda eng, loc: eng.sensor_values.get(s, None) is not None and eng.sensor_values[s] > limit(eng, loc)
+        return lambda eng, loc: eng.sensor_values.get(s, None) is not None and eng.sensor_values[s] < limit(eng, loc)
+
+    # ---- actions ----------------------------------------------------------------------------------------
+    def action(self, a: A.Action, rule: CompiledRule) -> Fn:
+        match a:
+            case A.Nothing():
+                return lambda eng, loc: None
+            case A.Assign(target=target, value=v_expr):
+                value = self.expr(v_expr, rule)
+                return lambda eng, loc: eng.assign(target, value(eng, loc), loc)
+            case A.Send():
+                return self._send(a, rule)
+            case A.Activate(rule=activated):
+                return lambda eng, loc: eng.activate(activated)
+            case A.Wait(kind=wait_kind, duration=d_expr):
+                duration = self.expr(d_expr, rule)
+                kind = "converge" if wait_kind == "converge" else "timer"
+                return lambda eng, loc: (kind, max(0, int(duration(eng, loc))))
+            case A.Gradient():
+                return self._gradient(a)
+            case A.EscapeVector(target=escape):
+                return lambda eng, loc: ("heat", escape)
+            case A.MoveStep(force=force):
+                if force in rule.local_names:
+                    return lambda eng, loc: ("move", vec(loc[force]))
+                return lambda eng, loc: ("move", vec(eng.vars[force]))
+            case A.StopMotor():
+                return lambda eng, loc: eng.stop_motor()
+            case A.ClearList(name=cleared):
+                return lambda eng, loc: eng.assign((cleared,), [], loc)
+            case A.Append(item=item, name=listed):
+                keys = [f.name for f in self.program.states[listed].type.fields]
+                parts = [self.expr(x, rule) for x in item.items]
+                return lambda eng, loc: eng.assign(
+                    (listed,), eng.vars[listed] + [{k: f(eng, loc) for k, f in zip(keys, parts)}], loc)
+            case A.If(condition=c_expr, then=then_action):
+                cond, then = self.expr(c_expr, rule), self.action(then_action, rule)
+                return lambda eng, loc: then(eng, loc) if cond(eng, loc) else None
+            case A.SetLeds(value=v_expr):
+                leds = self.expr(v_expr, rule)
+                return lambda eng, loc: eng.set_leds(int(leds(eng, loc)))
+            case A.ToggleLed(led=led):
+                bit = 1 << led
+                return lambda eng, loc: eng.set_leds(eng.mote.leds ^ bit)
+            case A.Dbg(channel=channel, text=text, args=args):
+                shown = [self.expr(x, rule) for x in args]
+                return lambda eng, loc: eng.mote.dbg(channel, " ".join([text] + [show(f(eng, loc)) for f in shown]) + "\n")
+        assert_never(a)
+
+    def _send(self, a: A.Send, rule: CompiledRule) -> Fn:
+        message = self.program.messages[a.message]
+        values: Fn
+        if a.value is None:
+            names = [f.name for f in message.fields]
+            values = lambda eng, loc: [eng.vars[n] for n in names]
+        elif isinstance(a.value, A.Tuple):
+            items = [self.expr(x, rule) for x in a.value.items]
+            values = lambda eng, loc: [f(eng, loc) for f in items]
+        else:
+            one = self.expr(a.value, rule)
+            values = lambda eng, loc: [one(eng, loc)]
+        dest: Fn
+        if a.dest == "vicinity":
+            dest = lambda eng, loc: AM_BROADCAST_ADDR
+        elif a.dest == "myself":
+            dest = lambda eng, loc: eng.mote.id
+        elif isinstance(a.dest, str):
+            raise TypeError(f"cannot compile destination {a.dest!r}")
+        else:
+            dest = self.expr(a.dest, rule)
+        name = a.message
+        return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc))
+
+    def _gradient(self, a: A.Gradient) -> Fn:
+        guides, target = a.guides, a.target
+        equation = int(self.program.params[a.equation]) if isinstance(a.equation, str) else a.equation
+
+        def gradient(eng: RuleEngineC, loc: dict[str, Any]) -> None:
+            items = eng.vars[guides]
+            nbrs = [g["nbr"] for g in items] if items and "nbr" in items[0] else None
+            loc[target] = reversed_gradient([g["aoa"] for g in items], [g["hopcount"] for g in items],
+                                            eng.vars["hopcount"], equation, nbrs)
+        return gradient
+
+
+# ---- compiled program ------------------------------------------------------------------------------------
+@dataclass
+class CompiledRule:
+    index: int
+    name: str
+    trigger: str  # boot owner receive updated sensor activate guard
+    key: tuple[Any, ...]
+    message: str | None = None
+    fields: tuple[str, ...] = ()
+    binders: tuple[str, ...] = ()
+    sender: str | None = None
+    angle: str | None = None
+    local_names: set[str] = field(default_factory=set)
+    condition: Callable[["RuleEngineC", dict], bool] | None = None
+    actions: list[Fn] = field(default_factory=list)
+    sensors: tuple[str, ...] = ()
+    needs_timer: bool = False
+    binds: bool = False  # binds names of its own (fields, sender, angle) on top of the received fields
+
+    @property
+    def is_guard(self) -> bool:
+        return self.trigger == "guard"
+
+    def field_of(self, name: str) -> str:
+        return name if name in self.fields else (self.fields[0] if self.fields else name)
+
+
+@dataclass
+class CompiledProgram:
+    program: Program
+    rules: list[CompiledRule]
+    by_name: dict[str, CompiledRule]
+    candidates: dict[tuple[Any, ...], list[CompiledRule]]
+    guards: list[CompiledRule]
+    updated_watch: set[str]
+    engine_class: type[RuleEngineC]
+    field_keys: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+
+def _sensors_in(e: Any) -> list[str]:
+    found: list[str] = []
+    if isinstance(e, A.Sensed):
+        found.append(e.sensor)
+    for name in getattr(e, "__dataclass_fields__", {}):
+        value = getattr(e, name)
+        if isinstance(value, tuple):
+            for v in value:
+                found.extend(_sensors_in(v))
+        elif hasattr(value, "__dataclass_fields__") and not isinstance(value, A.Span):
+            found.extend(_sensors_in(value))
+    return found
+
+
+def compile_program(program: Program) -> CompiledProgram:
+    """Compile once per program (cached on it)."""
+    if program._compiled is not None:
+        return program._compiled  # type: ignore[no-any-return]
+    compiler = _Compiler(program)
+    rules: list[CompiledRule] = []
+    for index, spec in enumerate(program.rules):
+        rule = spec.rule
+        terms = rule.condition
+        trigger = next((t for t in terms or () if isinstance(t, A.TRIGGERS)), None)
+        kind, key = _dispatch_key(rule, trigger)
+        cr = CompiledRule(index, rule.name, kind, key)
+        if isinstance(trigger, A.ReceiveTrigger):
+            message = program.messages[trigger.message]
+            cr.message = trigger.message
+            cr.fields = tuple(f.name for f in message.fields)
+            cr.binders, cr.sender, cr.angle = trigger.binders, trigger.sender, trigger.angle
+            cr.local_names |= set(trigger.binders) | {n for n in (trigger.sender, trigger.angle) if n}
+            cr.binds = bool(trigger.binders or trigger.sender or trigger.angle)
+        for a in A.walk_actions(rule.actions):
+            if isinstance(a, (A.Gradient, A.EscapeVector)):
+                cr.local_names.add(a.target)
+            if isinstance(a, A.Wait):
+                cr.needs_timer = True
+        tests: list[Callable[[RuleEngineC, dict], Any]] = []
+        for t in terms or ():
+            if isinstance(t, A.UpdatedTrigger) and t.to is not None:
+                tests.append(_updated_to(compiler.expr(t.to, cr)))
+            elif not isinstance(t, A.TRIGGERS):
+                tests.append(compiler.expr(t, cr))
+        if not tests:
+            cr.condition = None
+        elif len(tests) == 1:
+            cr.condition = tests[0]
+        else:
+            cr.condition = lambda eng, loc, tests=tests: all(f(eng, loc) for f in tests)
+        cr.sensors = tuple(dict.fromkeys(s for t in terms or () for s in _sensors_in(t)))
+        cr.actions = [compiler.action(a, cr) for a in rule.actions]
+        rules.append(cr)
+    guards = [r for r in rules if r.is_guard]
+    keys = {r.key for r in rules if r.trigger not in ("guard", "activate")}
+    candidates = {key: [r for r in rules if r.key == key or r.is_guard] for key in keys}
+    updated_watch = {r.key[1] for r in rules if r.trigger == "updated"}
+    for name in program.messages:
+        candidates.setdefault(("receive", name), list(guards))
+    compiled = CompiledProgram(program, rules, {r.name: r for r in rules}, candidates, guards, updated_watch,
+                               _engine_class(program, rules),
+                               {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()})
+    program._compiled = compiled
+    return compiled
+
+
+def _dispatch_key(rule: A.Rule, trigger: A.Term | None) -> tuple[str, tuple[str, ...]]:
+    """The kind of event a rule waits for and the key of its candidate list."""
+    if rule.condition is None:
+        return "activate", ("activate", rule.name)
+    match trigger:
+        case A.BootTrigger():
+            return "boot", ("boot",)
+        case A.OwnerTrigger():
+            return "owner", ("owner",)
+        case A.ReceiveTrigger(message=message):
+            return "receive", ("receive", message)
+        case A.UpdatedTrigger(variable=variable):
+            return "updated", ("updated", variable)
+    return "guard", ("guard",)
+
+
+def _updated_to(to: Fn) -> Fn:
+    """The test of ``my X is updated to E``: the new value equals E."""
+    return lambda eng, loc: loc["@value"] == to(eng, loc)
+
+
+def _engine_class(program: Program, rules: list[CompiledRule]) -> type[RuleEngineC]:
+    uses: dict[str, type] = {"Boot": Boot, "Leds": Leds}
+    if program.messages:
+        uses["RadioControl"] = SplitControl
+    for name in program.messages:
+        uses[f"Send_{name}"] = AMSend
+        uses[f"Receive_{name}"] = Receive
+    for r in rules:
+        if r.needs_timer:
+            uses[f"Timer_{r.name}"] = Timer
+    for s, spec in program.sensors.items():
+        uses[f"Sensor_{s}"] = Read
+        if spec.period_ms:
+            uses[f"SensorTimer_{s}"] = Timer
+    actions = [a for spec in program.rules for a in A.walk_actions(spec.rule.actions)]
+    terms = [t for spec in program.rules for t in spec.rule.condition or ()]
+    if any(isinstance(t, A.OwnerTrigger) for t in terms):
+        uses["Owner"] = Notify
+    if any(isinstance(a, (A.MoveStep, A.StopMotor)) for a in actions):
+        uses["Motor"] = Motor
+    if any(isinstance(a, A.EscapeVector) for a in actions):
+        uses["Heat"] = HeatSourceDetector
+    # event handlers are methods of the generated class (no per-mote closures): <port>_<event>
+    ns: dict[str, Any] = {"uses": uses}
+    for name in program.messages:
+        ns[f"Receive_{name}_receive"] = lambda self, msg, payload, length, _n=name: self._receive(_n, msg, payload,
+                                                                                                   length)
+        ns[f"Send_{name}_sendDone"] = lambda self, msg, error, _n=name: self._sent(_n, msg, error)
+    for r in rules:
+        if r.needs_timer:
+            ns[f"Timer_{r.name}_fired"] = lambda self, _i=r.index: self._timer(self._instances[_i])
+    for s, spec in program.sensors.items():
+        ns[f"Sensor_{s}_readDone"] = lambda self, error, value, _s=s: self._sensor(_s, error, value)
+        if spec.period_ms:
+            ns[f"SensorTimer_{s}_fired"] = lambda self, _s=s: getattr(self, f"Sensor_{_s}").read()
+    return cast(type[RuleEngineC], type("RuleEngineC", (RuleEngineC,), ns))

@@ -1,0 +1,253 @@
+"""The checked program and its parts: message types (packed layouts, saturation, declared ranges), state
+variables, sensors, rules, parameters (with overrides) and constant expressions. Built by :mod:`motesim.lang.loader`,
+compiled by :mod:`motesim.lang.compiler`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from motesim.lang import ast as A
+from motesim.lang.errors import RuleError, RuleErrors, RuleNameError, RuleTypeError, did_you_mean
+
+INFINITY = A.INFINITY
+TICKS_PER_SECOND_MS = 1024  # TinyOS binary milliseconds per second
+MAX_PAYLOAD = 28
+FIELD_FORMATS = {"integer": "h", "long": "i", "double": "f", "bool": "B"}
+UNIT_SCALE = {None: 1, "ms": 1, "s": TICKS_PER_SECOND_MS, "ft": 1}
+
+
+@dataclass(frozen=True)
+class MessageType:
+    """A message type: AM type id and packed little-endian layout (integer int16, long int32, double float32,
+    bool uint8) within the 28-byte payload."""
+
+    name: str
+    am_type: int
+    fields: tuple[A.FieldDef, ...]
+    layout: struct.Struct
+
+    @property
+    def length(self) -> int:
+        return self.layout.size
+
+    def encode(self, values: Sequence[Any]) -> bytes:
+        """The payload: integers saturate to int16 / int32 (NaN sends 0), doubles beyond float32 become +-inf."""
+        packed: list[int | float] = []
+        for f, v in zip(self.fields, values):
+            if f.type == "integer":
+                packed.append(saturate(v, 0x7FFF))
+            elif f.type == "long":
+                packed.append(saturate(v, 0x7FFFFFFF))
+            elif f.type == "bool":
+                packed.append(1 if v else 0)
+            else:
+                x = float(v)
+                packed.append(x if not math.isfinite(x) or abs(x) <= FLOAT32_MAX else math.copysign(math.inf, x))
+        return self.layout.pack(*packed)
+
+    def out_of_range(self, values: Sequence[Any]) -> str | None:
+        """The first field whose value lies outside its declared range, as ``name=value``; None when all fit."""
+        for f, v in zip(self.fields, values):
+            if f.low is not None and not f.low <= v <= f.high:  # type: ignore[operator]
+                return f"{f.name}={v}"
+        return None
+
+    @property
+    def ranged(self) -> bool:
+        """Whether any field declares a range (received frames then get checked)."""
+        return any(f.low is not None for f in self.fields)
+
+    def decode(self, payload: bytes | memoryview) -> tuple[Any, ...]:
+        values = self.layout.unpack_from(payload)
+        if not any(f.type == "bool" for f in self.fields):
+            return values  # type: ignore[no-any-return]
+        return tuple(bool(v) if f.type == "bool" else v for f, v in zip(self.fields, values))
+
+
+FLOAT32_MAX = 3.4028234663852886e38
+INT_RANGES = {"integer": (-0x8000, 0x7FFF), "long": (-0x80000000, 0x7FFFFFFF)}
+
+
+def saturate(value: Any, high: int) -> int:
+    if isinstance(value, float) and not math.isfinite(value):
+        return 0 if math.isnan(value) else high if value > 0 else -high - 1
+    return max(-high - 1, min(high, int(value)))
+
+
+@dataclass(frozen=True)
+class StateVar:
+    name: str
+    type: A.TypeRef
+    init: A.Expr | None
+    origin: str
+    span: A.Span
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    name: str
+    period_ms: int | None  # None: read once at boot
+    period: A.Expr | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class RuleSpec:
+    rule: A.Rule
+    origin: str
+
+    @property
+    def name(self) -> str:
+        return self.rule.name
+
+
+@dataclass
+class Program:
+    """A checked program: what the compiler (:mod:`motesim.lang.engine`) turns into a rule-engine component."""
+
+    files: list[str]
+    states: dict[str, StateVar]
+    messages: dict[str, MessageType]
+    params: dict[str, Any]
+    sensors: dict[str, SensorSpec]
+    leds: str | None
+    rules: list[RuleSpec]
+    sources: dict[str, str] = field(default_factory=dict, repr=False)
+    _compiled: Any = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        names = ", ".join(Path(f).name for f in self.files)
+        return f"Program({names}: {len(self.rules)} rules, params={self.params})"
+
+    def rule(self, name: str) -> RuleSpec:
+        for spec in self.rules:
+            if spec.name == name:
+                return spec
+        raise KeyError(f"no rule {name!r} (rules: {', '.join(r.name for r in self.rules)})")
+
+    @property
+    def rule_names(self) -> list[str]:
+        return [r.name for r in self.rules]
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> "Program":
+        """A copy with parameters replaced (names checked, values converted like in the rule files)."""
+        params = dict(self.params)
+        errors: list[RuleError] = []
+        for name, value in overrides.items():
+            if name not in params:
+                errors.append(RuleNameError(f"unknown parameter {name!r} in overrides", None,
+                                            did_you_mean(name, params) or f"parameters: {', '.join(params) or 'none'}"))
+                continue
+            try:
+                params[name] = convert_parameter(value, params[name])
+            except RuleTypeError as exc:
+                errors.append(exc)
+        for spec in self.rules:
+            for a in A.walk_actions(spec.rule.actions):
+                if isinstance(a, A.Gradient) and isinstance(a.equation, str) and params.get(a.equation) not in (1, 2):
+                    errors.append(RuleTypeError(f"parameter {a.equation} must be 1 or 2 (the paper's equations), "
+                                                f"got {params.get(a.equation)!r}", a.span))
+        sensors = {}
+        for name, s in self.sensors.items():
+            try:
+                sensors[name] = SensorSpec(name, sensor_period(s.period, params), s.period)
+            except RuleError as exc:
+                errors.append(exc)
+        if errors:
+            raise RuleErrors(errors)
+        return Program(self.files, self.states, self.messages, params, sensors, self.leds, self.rules,
+                       self.sources)
+
+
+_VALUE = re.compile(r"^\s*(-?\d+(?:\.\d+)?)\s*(ms|s|ft)?\s*$")
+
+
+def convert_parameter(value: Any, current: Any) -> Any:
+    """Turn an override (number, bool, or text like ``"12 ft"`` / ``"2 s"`` / ``"TRUE"``) into a parameter value
+    of the same kind as ``current``."""
+    if isinstance(value, str):
+        text = value.strip()
+        if text in ("TRUE", "FALSE", "true", "false"):
+            value = text.lower() == "true"
+        elif text == "INFINITY":
+            value = INFINITY
+        else:
+            match = _VALUE.match(text)
+            if not match:
+                raise RuleTypeError(f"cannot read parameter value {value!r}", None,
+                                    "write a number with an optional unit (ms, s, ft), TRUE or FALSE")
+            digits = match.group(1)
+            if len(digits) > 30:
+                raise RuleTypeError(f"parameter value {value[:30]!r}... is out of range ({len(digits)} digits)")
+            number = float(digits) if "." in digits else int(digits)
+            value = number * UNIT_SCALE[match.group(2)]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise RuleTypeError(f"parameter value {value!r} is not a finite number")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**63:
+        raise RuleTypeError(f"parameter value {value!r} is out of range (at most 64 bits)")
+    if isinstance(current, bool) != isinstance(value, bool):
+        raise RuleTypeError(f"parameter value {value!r} is not of the parameter's kind ({type(current).__name__})")
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if isinstance(current, int) and float(value).is_integer():
+            return int(value)
+        return float(value) if isinstance(current, float) or isinstance(value, float) else int(value)
+    return value
+
+
+# ---- parameters and constant expressions -----------------------------------------------------------------
+def param_value(value: A.Num | A.Bool | A.Infinity) -> Any:
+    if isinstance(value, A.Bool):
+        return value.value
+    if isinstance(value, A.Infinity):
+        return INFINITY
+    scaled = value.value * UNIT_SCALE[value.unit]
+    return scaled
+
+
+def constant(e: A.Expr, params: Mapping[str, Any]) -> Any:
+    """Evaluate a constant expression (state initial values, sensor periods)."""
+    if isinstance(e, A.Num):
+        return e.value * UNIT_SCALE[e.unit]
+    if isinstance(e, A.Bool):
+        return e.value
+    if isinstance(e, A.Infinity):
+        return INFINITY
+    if isinstance(e, A.Name) and e.name in params:
+        return params[e.name]
+    if isinstance(e, A.Unary) and e.op == "-":
+        return -constant(e.operand, params)
+    if isinstance(e, A.Unary) and e.op == "half":
+        v = constant(e.operand, params)
+        return v // 2 if isinstance(v, int) else v / 2
+    if isinstance(e, A.Binary) and e.op in "+-*/":
+        a, b = constant(e.left, params), constant(e.right, params)
+        if e.op == "+":
+            return a + b
+        if e.op == "-":
+            return a - b
+        if e.op == "*":
+            return a * b
+        return (a // b if isinstance(a, int) and isinstance(b, int) else a / b) if b else 0
+    raise RuleTypeError("this must be a constant (numbers and parameters only)", e.span)
+
+
+MAX_PERIOD = 2**32 - 1  # TinyOS timers count 32-bit binary milliseconds
+
+
+def sensor_period(expr: A.Expr | None, params: Mapping[str, Any]) -> int | None:
+    """A sensor's period in binary milliseconds (None: read once), checked: a constant from 1 ms to 2^32 - 1 ms."""
+    if expr is None:
+        return None
+    value = constant(expr, params)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RuleTypeError(f"the sensor period must be a finite time, got {value!r}", expr.span)
+    period = int(value)
+    if not 1 <= period <= MAX_PERIOD:
+        raise RuleTypeError(f"the sensor period must be from 1 ms to {MAX_PERIOD} ms (32-bit timer), got {value!r}",
+                            expr.span)
+    return period

@@ -1,0 +1,367 @@
+"""The rule engine at run time, one component per mote (docs/rule-language.md has the full story):
+
+* every event (boot, owner, a received message, a state variable updated, a sensor condition becoming true) is
+  offered to the rules in file order; the candidates are the rules triggered by that kind of event plus the *guards*
+  (rules whose condition has no event trigger, e.g. Impassable); the first whose condition holds fires;
+* a firing publishes ``RuleFired`` on ``rule.fired`` and runs the body until its first waiting action, which arms the
+  rule's own one-shot timer (or a split-phase call: Motor.move, HeatSourceDetector.read) and suspends the rule;
+* a rule that fires or is activated while it is still running restarts from its first action (the pending wait is
+  cancelled, like restarting a nesC one-shot timer); an activation of a rule that is executing right now (on the
+  call stack) is deferred to a task;
+* assigning a state variable a new value publishes it on ``mote.state`` (with the sender of the triggering message
+  as ``parent``) and, when some rule waits for "my X is updated", posts an update event.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import TYPE_CHECKING, Any, Callable
+
+from motesim.events import RuleFired
+from motesim.kernel.core import Priority
+from motesim.lang.model import constant
+from motesim.lang.values import public, status_name, vec
+from motesim.nesc import EBUSY, ECANCEL, SUCCESS, Component, Status
+from motesim.radio.message import Message
+
+if TYPE_CHECKING:
+    from motesim.lang.compiler import CompiledProgram, CompiledRule
+
+
+class _Instance:
+    __slots__ = ("rule", "gen", "pc", "locals", "running", "waiting", "quiet")
+
+    def __init__(self, rule: CompiledRule) -> None:
+        self.rule = rule
+        self.gen = 0
+        self.pc = 0
+        self.locals: dict = {}
+        self.running = False
+        self.waiting: str | None = None
+        self.quiet = 0
+
+
+class RuleEngineC(Component):
+    """Runs one compiled program on one mote. Ports are made per program by :func:`compile_program`."""
+
+    def __init__(self, mote: Any, compiled: CompiledProgram) -> None:
+        super().__init__(mote, "RuleEngineC")
+        self.compiled = compiled
+        self.program = compiled.program
+        self.vars: dict[str, Any] = {}
+        self.sensor_values: dict[str, Any] = {}
+        self._instances = [_Instance(r) for r in compiled.rules]
+        self._executing: set[int] = set()
+        self._msgs: dict[str, Message] = {}
+        self._busy: dict[str, bool] = {}
+        self._queue: dict[str, list[tuple[Any, ...]]] = {}
+        self._senders: dict[str, Any] = {}
+        self._rng = mote.rng("app")
+        self._fired = mote.kernel.bus.topic("rule.fired", RuleFired)
+        self._guard_truth: dict[int, bool] = {}
+        self._motor_waiter: tuple[_Instance, int] | None = None
+        self._cancels = 0
+        self._heat_waiter: tuple[_Instance, int] | None = None
+        self._converging: list[_Instance] = []
+        self.sent: deque[tuple[float, str, int, tuple[Any, ...]]] = deque(maxlen=10000)  # for tests and scripts
+        self.refused: deque[tuple[float, str, int, tuple[Any, ...], str]] = deque(maxlen=10000)  # (..., status)
+        for name in self.program.messages:
+            self._msgs[name] = Message(mote.sim.data_length)
+            self._busy[name] = False
+            self._queue[name] = []
+
+    # ---- boot ------------------------------------------------------------------------------------------
+    def Boot_booted(self) -> None:
+        params = self.program.params
+        for name, var in self.program.states.items():
+            kind = var.type.kind
+            if kind == "list":
+                value: Any = []
+            elif kind == "struct":
+                value = {f.name: (0.0 if f.type == "double" else 0) for f in var.type.fields}
+            else:
+                value = constant(var.init, params) if var.init is not None else 0
+                value = bool(value) if kind == "bool" else (float(value) if kind == "double" else int(value))
+            self.vars[name] = value
+            self.mote.set_state(name, public(value))
+        if self.program.messages:
+            self.RadioControl.start()
+        for s, spec in self.program.sensors.items():
+            getattr(self, f"Sensor_{s}").read()
+            if spec.period_ms:
+                getattr(self, f"SensorTimer_{s}").startPeriodic(spec.period_ms)
+        self.dispatch(("boot",), "boot", {})
+
+    def RadioControl_startDone(self, error: Status) -> None:
+        if error != SUCCESS:
+            self.RadioControl.start()
+
+    def RadioControl_stopDone(self, error: Status) -> None:
+        pass
+
+    def Owner_notify(self, value: Any) -> None:
+        self.dispatch(("owner",), "owner", {})
+
+    # ---- events ----------------------------------------------------------------------------------------
+    def dispatch(self, key: tuple[Any, ...], trigger: str, base: dict, make: Callable[[CompiledRule], dict] | None = None
+                 ) -> CompiledRule | None:
+        """Offer an event to the candidate rules in file order; fire the first whose condition holds."""
+        for rule in self.compiled.candidates.get(key, self.compiled.guards):
+            loc = make(rule) if make is not None else dict(base)
+            cond = rule.condition
+            if cond is None or cond(self, loc):
+                self._fire(rule, loc, trigger)
+                return rule
+        return None
+
+    def _receive(self, name: str, msg: Message, payload: memoryview, length: int) -> Message:
+        """Receive.receive for message type ``name``: decode, then offer it to the rules in file order."""
+        message = self.program.messages[name]
+        if length < message.length:
+            return msg
+        values = message.decode(payload)
+        src = msg.src
+        if src != self.mote.id and message.ranged:  # a frame from the air; the loop-back to myself is not one
+            bad = message.out_of_range(values)
+            if bad is not None:
+                self.mote.reject(f"{name} from {src}: {bad} outside its declared range")
+                return msg
+        for inst in self._converging:
+            if inst.waiting == "converge":
+                getattr(self, f"Timer_{inst.rule.name}").startOneShot(inst.quiet)
+        base = dict(zip(self.compiled.field_keys[name], values))
+        if src != self.mote.id:
+            base["@src"] = src
+        for rule in self.compiled.candidates[("receive", name)]:
+            if rule.binds:
+                loc = dict(base)
+                for b, v in zip(rule.binders, values):
+                    loc[b] = v
+                if rule.sender:
+                    loc[rule.sender] = src
+                if rule.angle:
+                    loc[rule.angle] = msg.aoa if msg.aoa is not None else 0.0
+            else:
+                loc = base
+            cond = rule.condition
+            if cond is None or cond(self, loc):
+                self._fire(rule, loc if loc is not base else dict(base), "receive")
+                break
+        return msg
+
+    def _updated(self, name: str, value: Any) -> None:
+        self.dispatch(("updated", name), "updated", {"@value": value})
+
+    def _sensor(self, sensor: str, error: Status, value: Any) -> None:
+        """Read.readDone of a declared sensor: store it; a guard condition turning true is a sensor event."""
+        self.sensor_values[sensor] = value if error == SUCCESS else 0
+        rose = False
+        for rule in self.compiled.guards:
+            if sensor in rule.sensors and rule.condition is not None:
+                now = bool(rule.condition(self, {}))
+                if now and not self._guard_truth.get(rule.index, False):
+                    rose = True
+                self._guard_truth[rule.index] = now
+        if rose:
+            self.dispatch(("sensor", sensor), "sensor", {})
+
+    # ---- running rules ---------------------------------------------------------------------------------
+    def _fire(self, rule: CompiledRule, loc: dict, trigger: str) -> None:
+        if self._fired.active:
+            bindings = {(k[1:] if k.startswith("@") else k): public(v) for k, v in loc.items() if k != "@value"}
+            if "src" in bindings:
+                bindings["sender"] = bindings.pop("src")
+            if "@value" in loc:
+                bindings["value"] = public(loc["@value"])
+            self._fired.publish(RuleFired(self.mote.kernel.now, self.mote.id, rule.name, trigger, bindings))
+        self._start(self._instances[rule.index], loc)
+
+    def _start(self, inst: _Instance, loc: dict) -> None:
+        inst.gen += 1
+        if inst.waiting is not None:
+            if inst.rule.needs_timer:
+                getattr(self, f"Timer_{inst.rule.name}").stop()
+            if inst in self._converging:
+                self._converging.remove(inst)
+        inst.waiting = None
+        inst.pc = 0
+        inst.locals = loc
+        inst.running = True
+        self._run(inst)
+
+    def _run(self, inst: _Instance) -> None:
+        actions = inst.rule.actions
+        index = inst.rule.index
+        self._executing.add(index)
+        gen = inst.gen
+        try:
+            while inst.pc < len(actions):
+                act = actions[inst.pc]
+                inst.pc += 1
+                request = act(self, inst.locals)
+                if inst.gen != gen:  # restarted by its own action (deferred activations make this rare)
+                    return
+                if request is not None:
+                    self._suspend(inst, request)
+                    return
+            inst.running = False
+        finally:
+            self._executing.discard(index)
+
+    def _suspend(self, inst: _Instance, request: tuple[Any, ...]) -> None:
+        kind = request[0]
+        if kind in ("timer", "converge"):
+            inst.waiting = kind
+            if kind == "converge":
+                inst.quiet = request[1]
+                self._converging.append(inst)
+            getattr(self, f"Timer_{inst.rule.name}").startOneShot(request[1])
+        elif kind == "send":
+            inst.waiting = "send"
+            self._queue[request[1]].append((inst, inst.gen) + tuple(request[2:]))
+        elif kind == "move":
+            dx, dy = request[1]
+            inst.waiting = "move"
+            self._motor_waiter = (inst, inst.gen)
+            status = self.Motor.move(float(dx), float(dy))
+            if status != SUCCESS:
+                self.mote.dbg("rules", f"{inst.rule.name}: Motor.move({dx:g}, {dy:g}) returned {status_name(status)}\n")
+                self._motor_waiter = None
+                inst.waiting = None
+                self.mote.schedule(0, self._resume, inst, inst.gen, priority=Priority.TASK)
+        elif kind == "heat":
+            inst.waiting = "heat"
+            inst.locals["@heat"] = request[1]
+            self._heat_waiter = (inst, inst.gen)
+            status = self.Heat.read()
+            if status == EBUSY:
+                return  # a reading is already on its way: this rule takes it
+            if status != SUCCESS:
+                self.mote.dbg("rules", f"{inst.rule.name}: HeatSourceDetector.read() returned {status_name(status)}\n")
+                self._heat_waiter = None
+                inst.locals[request[1]] = (0.0, 0.0)
+                self.mote.schedule(0, self._resume, inst, inst.gen, priority=Priority.TASK)
+
+    def _resume(self, inst: _Instance, gen: int) -> None:
+        if inst.gen == gen:
+            inst.waiting = None
+            self._run(inst)
+
+    def _timer(self, inst: _Instance) -> None:
+        """The rule's own timer fired: a timed wait is over."""
+        if inst.waiting in ("timer", "converge"):
+            if inst in self._converging:
+                self._converging.remove(inst)
+            inst.waiting = None
+            self._run(inst)
+
+    def Motor_moveDone(self, error: Status) -> None:
+        if error == ECANCEL and self._cancels:
+            self._cancels -= 1  # the answer to our own stop: its rule has already ended
+            return
+        waiter, self._motor_waiter = self._motor_waiter, None
+        if waiter is not None and waiter[0].gen == waiter[1] and waiter[0].waiting == "move":
+            waiter[0].waiting = None
+            if error == ECANCEL:  # somebody else stopped the motor: the rule driving it ends
+                waiter[0].running = False
+                return
+            self._run(waiter[0])
+
+    def Heat_readDone(self, error: Status, vector: Any) -> None:
+        waiter, self._heat_waiter = self._heat_waiter, None
+        if waiter is not None and waiter[0].gen == waiter[1] and waiter[0].waiting == "heat":
+            inst = waiter[0]
+            ex, ey = vector if error == SUCCESS and vector is not None else (0.0, 0.0)
+            inst.locals[inst.locals.pop("@heat")] = (float(ex), float(ey))
+            inst.waiting = None
+            self._run(inst)
+
+    # ---- effects ---------------------------------------------------------------------------------------
+    def activate(self, name: str) -> None:
+        inst = self._instances[self.compiled.by_name[name].index]
+        if inst.rule.index in self._executing:
+            self.mote.schedule(0, self._activate_now, inst, priority=Priority.TASK)
+        else:
+            self._activate_now(inst)
+
+    def _activate_now(self, inst: _Instance) -> None:
+        self._fire(inst.rule, {}, "activate")
+
+    def assign(self, target: tuple[str, ...], value: Any, loc: dict) -> None:
+        name = target[0]
+        var = self.program.states[name]
+        kind = var.type.kind
+        if len(target) > 1:
+            new = dict(self.vars[name])
+            new[target[1]] = value
+            value = new
+        elif kind == "struct":
+            x, y = vec(value)
+            a, b = (f.name for f in var.type.fields[:2])
+            value = {a: x, b: y}
+        elif kind in ("integer", "long"):
+            value = int(value)
+        elif kind == "double":
+            value = float(value)
+        elif kind == "bool":
+            value = bool(value)
+        old = self.vars.get(name)
+        self.vars[name] = value
+        if old == value and kind != "list":
+            return
+        src = loc.get("@src")
+        self.mote.set_state(name, public(value), src)
+        if name == self.program.leds:
+            self.Leds.set(int(value) & 0x7)
+        if name in self.compiled.updated_watch:
+            self.mote.schedule(0, self._updated, name, value, priority=Priority.TASK)
+
+    def jitter(self, bound: Any) -> int:
+        return int(self._rng.integers(0, max(1, int(bound))))
+
+    def set_leds(self, value: int) -> None:
+        self.Leds.set(value & 0x7)
+
+    def stop_motor(self) -> None:
+        """``stop the motor engine``: the rule waiting for the step ends now; the ECANCEL that follows is ignored."""
+        waiter, self._motor_waiter = self._motor_waiter, None
+        if waiter is not None:
+            if waiter[0].gen == waiter[1] and waiter[0].waiting == "move":
+                waiter[0].waiting = None
+                waiter[0].running = False
+            self._cancels += 1
+        self.Motor.stop()
+
+    def send(self, name: str, dest: int, values: list[Any]) -> tuple[Any, ...] | None:
+        """Send now, or, while this message type's sender is busy, suspend the rule until it is free."""
+        payload = self.program.messages[name].encode(values)
+        if self._busy[name]:
+            return ("send", name, dest, payload, tuple(values))
+        self._transmit(name, dest, payload, tuple(values))
+        return None
+
+    def _transmit(self, name: str, dest: int, payload: bytes, values: tuple[Any, ...]) -> None:
+        """AMSend.send; only an accepted send is recorded as sent (a radio still off answers EOFF, an address
+        outside 16 bits EINVAL: the message is dropped, as a TinyOS application ignoring the status would)."""
+        msg = self._msgs[name]
+        sender = getattr(self, f"Send_{name}")
+        view = sender.getPayload(msg, len(payload))
+        view[:] = payload
+        status = sender.send(dest, msg, len(payload))
+        if status == SUCCESS:
+            self._busy[name] = True
+            self.sent.append((self.mote.sim.now, name, dest, values))
+        else:
+            self.refused.append((self.mote.sim.now, name, dest, values, status_name(status)))
+
+    def _sent(self, name: str, msg: Message, error: Status) -> None:
+        """AMSend.sendDone: the sender is free; a rule waiting to send goes next."""
+        self._busy[name] = False
+        queue = self._queue[name]
+        while queue:
+            inst, gen, dest, payload, values = queue.pop(0)
+            if inst.gen == gen and inst.waiting == "send":
+                self._transmit(name, dest, payload, values)
+                inst.waiting = None
+                self._run(inst)
+                break

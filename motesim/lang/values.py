@@ -1,0 +1,94 @@
+"""Run-time values of the rule language: vector arithmetic (a vector is a pair or a two-field struct), integer
+division rounding towards zero, and the conversions for addresses, status names and published copies."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+
+def vec(v: Any) -> tuple[float, float]:
+    if isinstance(v, dict):
+        a, b = list(v.values())[:2]
+        return (float(a), float(b))
+    return v  # type: ignore[no-any-return]
+
+
+def is_vec(v: Any) -> bool:
+    return isinstance(v, (tuple, dict))
+
+
+def div(a: Any, b: Any) -> Any:
+    if is_vec(a):
+        x, y = vec(a)
+        return (x / b, y / b) if b else (0.0, 0.0)
+    if not b:
+        return 0
+    if isinstance(a, int) and isinstance(b, int) and not isinstance(a, bool):
+        q = abs(a) // abs(b)
+        return q if (a >= 0) == (b >= 0) else -q
+    return a / b
+
+
+def mul(a: Any, b: Any) -> Any:
+    if is_vec(a):
+        x, y = vec(a)
+        return (x * b, y * b)
+    if is_vec(b):
+        x, y = vec(b)
+        return (a * x, a * y)
+    return a * b
+
+
+def add(a: Any, b: Any) -> Any:
+    if is_vec(a):
+        (x, y), (u, v) = vec(a), vec(b)
+        return (x + u, y + v)
+    return a + b
+
+
+def sub(a: Any, b: Any) -> Any:
+    if is_vec(a):
+        (x, y), (u, v) = vec(a), vec(b)
+        return (x - u, y - v)
+    return a - b
+
+
+def norm(a: Any) -> Any:
+    if is_vec(a):
+        x, y = vec(a)
+        return math.hypot(x, y)
+    return abs(a)
+
+
+BINARY: dict[str, Callable[[Any, Any], Any]] = {
+    "+": add, "-": sub, "*": mul, "/": div,
+    "=": lambda a, b: a == b, "!=": lambda a, b: a != b, "<": lambda a, b: a < b, "<=": lambda a, b: a <= b,
+    ">": lambda a, b: a > b, ">=": lambda a, b: a >= b,
+}
+
+
+def show(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def address(value: Any) -> int:
+    """A computed destination as an integer; NaN and infinities are no address (-1: the send fails with EINVAL)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return -1
+    return int(value)
+
+
+def status_name(status: Any) -> str:
+    return getattr(status, "name", str(status))
+
+
+def public(value: Any) -> Any:
+    """A JSON-serialisable copy (lists of dicts, tuples as lists)."""
+    if isinstance(value, dict):
+        return {k: public(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [public(v) for v in value]
+    return value
