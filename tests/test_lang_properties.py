@@ -23,6 +23,8 @@ atoms = st.one_of(
     st.builds(A.Dotted, NAMES, st.tuples(NAMES)),
     st.builds(A.Mine),
     st.builds(A.Received, NAMES),
+    st.builds(A.MyId),
+    st.builds(A.Reading, NAMES),
 )
 
 
@@ -35,7 +37,7 @@ def _unary(op: str, operand: A.Expr) -> A.Expr:
 def _extend(children: st.SearchStrategy) -> st.SearchStrategy:
     return st.one_of(
         st.builds(_unary, st.sampled_from(["-", "not", "half", "jitter"]), children),
-        st.builds(A.Binary, st.sampled_from(["+", "-", "*", "/", "=", "!=", "<", "<=", ">", ">=", "and", "or"]),
+        st.builds(A.Binary, st.sampled_from(["+", "-", "*", "/", "%", "min", "max", "=", "!=", "<", "<=", ">", ">=", "and", "or"]),
                   children, children),
         st.builds(A.Norm, children),
         st.builds(A.Sensed, NAMES, st.sampled_from(["above", "below"]), children),
@@ -69,7 +71,11 @@ simple_actions = st.one_of(
     st.builds(A.ToggleLed, st.integers(0, 2)),
     st.builds(A.Dbg, TEXT, TEXT, st.lists(exprs, max_size=2).map(tuple)),
 )
-actions = st.one_of(simple_actions, st.builds(A.If, exprs, simple_actions))
+actions = st.recursive(simple_actions, lambda inner: st.one_of(
+    st.builds(A.If, exprs, inner),
+    st.builds(A.If, exprs, inner, otherwise=inner),
+    st.builds(A.Block, st.lists(inner, min_size=2, max_size=3).map(tuple)),
+), max_leaves=4)
 fields = st.lists(st.builds(A.FieldDef, st.sampled_from(["integer", "long", "double", "bool"]), NAMES),
                   min_size=1, max_size=3).map(tuple)
 params = st.one_of(numbers, st.builds(A.Bool, st.booleans()), st.builds(A.Infinity))

@@ -85,6 +85,21 @@ class Received:
 
 
 @dataclass(frozen=True, slots=True)
+class MyId:
+    """``my id``: the mote's own id (TOS_NODE_ID)."""
+
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Reading:
+    """``the temperature reading``: the latest completed reading of a declared sensor (0 before the first)."""
+
+    sensor: str
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
 class Unary:
     op: str  # "-", "not", "half", "jitter"
     operand: "Expr"
@@ -93,7 +108,7 @@ class Unary:
 
 @dataclass(frozen=True, slots=True)
 class Binary:
-    op: str  # + - * / = != < <= > >= and or
+    op: str  # + - * / % min max = != < <= > >= and or
     left: "Expr"
     right: "Expr"
     span: Span = _span()
@@ -124,7 +139,7 @@ class Tuple:
     span: Span = _span()
 
 
-Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, Unary, Binary, Norm, Sensed, Tuple]
+Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------
@@ -237,8 +252,19 @@ class Append:
 
 @dataclass(frozen=True, slots=True)
 class If:
+    """``if C then A`` or ``if C then A else B``; a branch of several actions is a :class:`Block`."""
+
     condition: Expr
     then: "Action"
+    span: Span = _span()
+    otherwise: "Action | None" = None
+
+
+@dataclass(frozen=True, slots=True)
+class Block:
+    """``(A; B; ...)``: actions run in order, as one branch of an ``if``."""
+
+    actions: tuple["Action", ...]
     span: Span = _span()
 
 
@@ -263,7 +289,7 @@ class Dbg:
 
 
 Action = Union[Nothing, Assign, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
-               If, SetLeds, ToggleLed, Dbg]
+               If, Block, SetLeds, ToggleLed, Dbg]
 WAITING_ACTIONS = (Wait, EscapeVector, MoveStep)
 
 
@@ -350,8 +376,11 @@ class RuleFile:
 
 
 def walk_actions(actions: Iterable[Action]) -> Iterable[Action]:
-    """Every action of a body, nested ones (the branches of ``if``) right after the action holding them."""
+    """Every action of a body, nested ones (the branches of ``if``, blocks) right after the action holding them."""
     for a in actions:
         yield a
-        if isinstance(a, If):
-            yield from walk_actions([a.then])
+        match a:
+            case If(then=then, otherwise=otherwise):
+                yield from walk_actions([then] if otherwise is None else [then, otherwise])
+            case Block(actions=inner):
+                yield from walk_actions(inner)

@@ -91,6 +91,13 @@ class Checker:
                          did_you_mean(e.field, [x.name for x in receive.fields]))
                 return "any"
             return {"integer": "int", "long": "int"}.get(fdef.type, fdef.type)
+        if isinstance(e, A.MyId):
+            return "int"
+        if isinstance(e, A.Reading):
+            if e.sensor not in self.scope.sensors:
+                self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
+                         did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read every 1 s.")
+            return "double"
         if isinstance(e, A.Norm):
             t = self.expr(e.operand, locals_, receive)
             if t not in NUMERIC + ("vector", "any"):

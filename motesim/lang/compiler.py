@@ -51,6 +51,10 @@ class _Compiler:
             case A.Received(field=received):
                 key = "@" + rule.field_of(received)
                 return lambda eng, loc: loc[key]
+            case A.MyId():
+                return lambda eng, loc: eng.mote.id
+            case A.Reading(sensor=sensor):
+                return lambda eng, loc: eng.sensor_values.get(sensor, 0)
             case A.Norm(operand=operand):
                 inner = self.expr(operand, rule)
                 return lambda eng, loc: norm(inner(eng, loc))
@@ -92,6 +96,32 @@ class _Compiler:
         return lambda eng, loc: eng.sensor_values.get(s, None) is not None and eng.sensor_values[s] < limit(eng, loc)
 
     # ---- actions ----------------------------------------------------------------------------------------
+    def body(self, actions: tuple[A.Action, ...], rule: CompiledRule) -> list[Fn]:
+        """A rule body as one flat list: branches become jumps (a step returning ``("jump", pc)``), so a waiting
+        action inside a branch resumes where it stopped."""
+        out: list[Fn] = []
+        self._emit(actions, rule, out)
+        return out
+
+    def _emit(self, actions: tuple[A.Action, ...], rule: CompiledRule, out: list[Fn]) -> None:
+        for a in actions:
+            match a:
+                case A.Block(actions=inner):
+                    self._emit(inner, rule, out)
+                case A.If(condition=c_expr, then=then, otherwise=otherwise):
+                    cond = self.expr(c_expr, rule)
+                    test_at = len(out)
+                    out.append(cond)  # placeholder, replaced below
+                    self._emit((then,), rule, out)
+                    if otherwise is not None:
+                        skip_at = len(out)
+                        out.append(cond)
+                        self._emit((otherwise,), rule, out)
+                        out[skip_at] = _jump(len(out))
+                    out[test_at] = _jump_unless(cond, skip_at + 1 if otherwise is not None else len(out))
+                case _:
+                    out.append(self.action(a, rule))
+
     def action(self, a: A.Action, rule: CompiledRule) -> Fn:
         match a:
             case A.Nothing():
@@ -124,9 +154,8 @@ class _Compiler:
                 parts = [self.expr(x, rule) for x in item.items]
                 return lambda eng, loc: eng.assign(
                     (listed,), eng.vars[listed] + [{k: f(eng, loc) for k, f in zip(keys, parts)}], loc)
-            case A.If(condition=c_expr, then=then_action):
-                cond, then = self.expr(c_expr, rule), self.action(then_action, rule)
-                return lambda eng, loc: then(eng, loc) if cond(eng, loc) else None
+            case A.If() | A.Block():
+                raise TypeError(f"branches are compiled by body(), not as one action: {a!r}")
             case A.SetLeds(value=v_expr):
                 leds = self.expr(v_expr, rule)
                 return lambda eng, loc: eng.set_leds(int(leds(eng, loc)))
@@ -215,7 +244,7 @@ class CompiledProgram:
 
 def _sensors_in(e: Any) -> list[str]:
     found: list[str] = []
-    if isinstance(e, A.Sensed):
+    if isinstance(e, (A.Sensed, A.Reading)):
         found.append(e.sensor)
     for name in getattr(e, "__dataclass_fields__", {}):
         value = getattr(e, name)
@@ -264,7 +293,7 @@ def compile_program(program: Program) -> CompiledProgram:
         else:
             cr.condition = lambda eng, loc, tests=tests: all(f(eng, loc) for f in tests)
         cr.sensors = tuple(dict.fromkeys(s for t in terms or () for s in _sensors_in(t)))
-        cr.actions = [compiler.action(a, cr) for a in rule.actions]
+        cr.actions = compiler.body(rule.actions, cr)
         rules.append(cr)
     guards = [r for r in rules if r.is_guard]
     keys = {r.key for r in rules if r.trigger not in ("guard", "activate")}
@@ -277,6 +306,14 @@ def compile_program(program: Program) -> CompiledProgram:
                                {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()})
     program._compiled = compiled
     return compiled
+
+
+def _jump(target: int) -> Fn:
+    return lambda eng, loc: ("jump", target)
+
+
+def _jump_unless(cond: Fn, target: int) -> Fn:
+    return lambda eng, loc: None if cond(eng, loc) else ("jump", target)
 
 
 def _dispatch_key(rule: A.Rule, trigger: A.Term | None) -> tuple[str, tuple[str, ...]]:

@@ -349,6 +349,15 @@ class _ToAst(Transformer[Token, Any]):
         return A.If(c[0], c[-1], self._span(meta))
 
     @v_args(meta=True)
+    def if_then_else(self, meta: Any, c: list[Any]) -> A.If:
+        return A.If(c[0], c[-2], self._span(meta), c[-1])
+
+    @v_args(meta=True)
+    def block(self, meta: Any, c: list[Any]) -> A.Action:
+        actions = tuple(c[0])  # one bracketed action is that action: the brackets only group
+        return actions[0] if len(actions) == 1 else A.Block(actions, self._span(meta))
+
+    @v_args(meta=True)
     def set_leds(self, meta: Any, c: list[Any]) -> A.SetLeds:
         return A.SetLeds(c[0], self._span(meta))
 
@@ -457,12 +466,36 @@ class _ToAst(Transformer[Token, Any]):
         return A.Mine(self._span(meta))
 
     @v_args(meta=True)
+    def my_id(self, meta: Any, c: list[Any]) -> A.MyId:
+        return A.MyId(self._span(meta))
+
+    @v_args(meta=True)
+    def reading(self, meta: Any, c: list[Any]) -> A.Reading:
+        return A.Reading(str(c[0]), self._span(meta))
+
+    @v_args(meta=True)
+    def min_of(self, meta: Any, c: list[Any]) -> A.Expr:
+        return _fold("min", c, self._span(meta))
+
+    @v_args(meta=True)
+    def max_of(self, meta: Any, c: list[Any]) -> A.Expr:
+        return _fold("max", c, self._span(meta))
+
+    @v_args(meta=True)
     def received(self, meta: Any, c: list[Any]) -> A.Received:
         return A.Received(str(c[-1]), self._span(meta))
 
     @v_args(meta=True)
     def norm(self, meta: Any, c: list[Any]) -> A.Norm:
         return A.Norm(c[0], self._span(meta))
+
+
+def _fold(op: str, items: list[Any], span: A.Span) -> A.Expr:
+    """``min(a, b, c)`` as ``min(min(a, b), c)``."""
+    result: A.Expr = items[0]
+    for item in items[1:]:
+        result = A.Binary(op, result, item, span)
+    return result
 
 
 def _hop(kind: str, subject: Any, n: int, rhs: Any, span: A.Span) -> A.Binary:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from motesim.lang import ast as A
 
-_PRECEDENCE = {"or": 1, "and": 2, "=": 4, "!=": 4, "<": 4, "<=": 4, ">": 4, ">=": 4, "+": 5, "-": 5, "*": 6, "/": 6}
+_PRECEDENCE = {"or": 1, "and": 2, "=": 4, "!=": 4, "<": 4, "<=": 4, ">": 4, ">=": 4, "+": 5, "-": 5, "*": 6, "/": 6, "%": 6}
 
 
 def print_expr(e: A.Expr, parent: int = 0) -> str:
@@ -34,6 +34,12 @@ def print_expr(e: A.Expr, parent: int = 0) -> str:
         return "mine"
     if isinstance(e, A.Received):
         return f"the received {e.field}"
+    if isinstance(e, A.MyId):
+        return "my id"
+    if isinstance(e, A.Reading):
+        return f"the {e.sensor} reading"
+    if isinstance(e, A.Binary) and e.op in ("min", "max"):
+        return f"{e.op}({print_expr(e.left)}, {print_expr(e.right)})"
     if isinstance(e, A.Norm):
         return f"|{print_expr(e.operand)}|"
     if isinstance(e, A.Tuple):
@@ -88,6 +94,11 @@ def _dest(d: "str | A.Expr") -> str:
     return d if isinstance(d, str) else f"neighbor {print_expr(d, 8)}"
 
 
+def _dangles(a: A.Action) -> bool:
+    """Whether ``a`` printed ends in an 'if' without 'else' (an 'else' after it would be taken as its own)."""
+    return isinstance(a, A.If) and (a.otherwise is None or _dangles(a.otherwise))
+
+
 def print_action(a: A.Action) -> str:
     if isinstance(a, A.Nothing):
         return "do nothing"
@@ -118,7 +129,13 @@ def print_action(a: A.Action) -> str:
     if isinstance(a, A.Append):
         return f"append {print_expr(a.item)} to {a.name} list"
     if isinstance(a, A.If):
-        return f"if {print_expr(a.condition)}, then {print_action(a.then)}"
+        text = f"if {print_expr(a.condition)}, then "
+        if a.otherwise is None:
+            return text + print_action(a.then)
+        then = A.Block((a.then,)) if _dangles(a.then) else a.then  # else the 'else' would join an inner 'if'
+        return text + f"{print_action(then)} else {print_action(a.otherwise)}"
+    if isinstance(a, A.Block):
+        return "(" + "; ".join(print_action(x) for x in a.actions) + ")"
     if isinstance(a, A.SetLeds):
         return f"set leds to {print_expr(a.value)}"
     if isinstance(a, A.ToggleLed):

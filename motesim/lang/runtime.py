@@ -202,6 +202,9 @@ class RuleEngineC(Component):
                 if inst.gen != gen:  # restarted by its own action (deferred activations make this rare)
                     return
                 if request is not None:
+                    if request[0] == "jump":
+                        inst.pc = request[1]
+                        continue
                     self._suspend(inst, request)
                     return
             inst.running = False

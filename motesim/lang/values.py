@@ -54,6 +54,17 @@ def sub(a: Any, b: Any) -> Any:
     return a - b
 
 
+def mod(a: Any, b: Any) -> Any:
+    """``a % b`` as C computes it: the remainder of the division rounded towards zero (its sign is a's); 0 for
+    ``% 0``, as ``/ 0`` is 0."""
+    if not b:
+        return 0
+    if isinstance(a, int) and isinstance(b, int):
+        r = abs(a) % abs(b)
+        return r if a >= 0 else -r
+    return math.fmod(a, b)
+
+
 def norm(a: Any) -> Any:
     if is_vec(a):
         x, y = vec(a)
@@ -62,7 +73,7 @@ def norm(a: Any) -> Any:
 
 
 BINARY: dict[str, Callable[[Any, Any], Any]] = {
-    "+": add, "-": sub, "*": mul, "/": div,
+    "+": add, "-": sub, "*": mul, "/": div, "%": mod, "min": min, "max": max,
     "=": lambda a, b: a == b, "!=": lambda a, b: a != b, "<": lambda a, b: a < b, "<=": lambda a, b: a <= b,
     ">": lambda a, b: a > b, ">=": lambda a, b: a >= b,
 }
