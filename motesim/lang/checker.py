@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import struct
-from typing import Any
+from typing import Any, assert_never
 
 from motesim.lang import ast as A
 from motesim.lang.errors import RuleError, RuleNameError, RuleStructureError, RuleTypeError, did_you_mean
@@ -35,129 +35,130 @@ class Checker:
 
     def expr(self, e: A.Expr, locals_: dict[str, str], receive: A.MessageDef | None) -> str:
         """Check an expression; returns its type: int double bool vector struct list any."""
-        if isinstance(e, A.Num):
-            return "double" if isinstance(e.value, float) else "int"
-        if isinstance(e, A.Bool):
-            return "bool"
-        if isinstance(e, A.Infinity):
-            return "int"
-        if isinstance(e, A.Name):
-            if e.name in locals_:
-                return locals_[e.name]
-            if e.name in self.scope.states:
-                self.used_states.add(e.name)
-                kind = self.state_type(e.name)
-                return "vector" if kind == "struct" and _is_vector(self.scope.states[e.name][0].type) else kind
-            if e.name in self.scope.params:
-                value = self.scope.params[e.name][0].value
-                return "bool" if isinstance(value, A.Bool) else ("double" if isinstance(value, A.Num)
-                                                                 and isinstance(value.value, float) else "int")
-            self.err(RuleNameError, f"undefined name {e.name}", e.span,
-                     did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it")
-            return "any"
-        if isinstance(e, A.Dotted):
-            if e.base not in self.scope.states:
-                self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)))
-                return "any"
-            self.used_states.add(e.base)
-            ref = self.scope.states[e.base][0].type
-            if ref.kind != "struct" or len(e.fields) != 1:
-                self.err(RuleTypeError, f"{e.base} is not a struct with field {'.'.join(e.fields)}", e.span)
-                return "any"
-            for f in ref.fields:
-                if f.name == e.fields[0]:
-                    return {"integer": "int", "long": "int"}.get(f.type, f.type)
-            self.err(RuleNameError, f"struct {e.base} has no field {e.fields[0]}", e.span,
-                     did_you_mean(e.fields[0], [f.name for f in ref.fields]))
-            return "any"
-        if isinstance(e, A.Mine):
-            if receive is None:
-                self.err(RuleNameError, "'mine' only means something in a rule triggered by a received message", e.span)
-                return "any"
-            if receive.name not in self.scope.states:
-                self.err(RuleNameError, f"'mine' needs a state variable named {receive.name}", e.span,
-                         f"define or import state {receive.name}")
-                return "any"
-            self.used_states.add(receive.name)
-            return self.state_type(receive.name)
-        if isinstance(e, A.Received):
-            if receive is None:
-                self.err(RuleNameError, "'received' only means something in a rule triggered by a received message",
-                         e.span)
-                return "any"
-            fdef = _message_field(receive, e.field)
-            if fdef is None:
-                self.err(RuleNameError, f"message {receive.name} has no field {e.field}", e.span,
-                         did_you_mean(e.field, [x.name for x in receive.fields]))
-                return "any"
-            return {"integer": "int", "long": "int"}.get(fdef.type, fdef.type)
-        if isinstance(e, A.MyId):
-            return "int"
-        if isinstance(e, A.Reading):
-            if e.sensor not in self.scope.sensors:
-                self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
-                         did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read every 1 s.")
-            return "double"
-        if isinstance(e, A.Norm):
-            t = self.expr(e.operand, locals_, receive)
-            if t not in NUMERIC + ("vector", "any"):
-                self.err(RuleTypeError, f"|...| needs a number or a vector, not {t}", e.span)
-            return "int" if t == "int" else "double"
-        if isinstance(e, A.Tuple):
-            types = [self.expr(item, locals_, receive) for item in e.items]
-            return "vector" if len(types) == 2 and all(t in NUMERIC + ("any",) for t in types) else "tuple"
-        if isinstance(e, A.Sensed):
-            if e.sensor not in self.scope.sensors:
-                self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
-                         did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read at boot.")
-            if e.value is not None:
-                t = self.expr(e.value, locals_, receive)
-                if t not in NUMERIC + ("any",):
-                    self.err(RuleTypeError, f"a sensor reading is compared with a number, not {t}", e.value.span)
-            return "bool"
-        if isinstance(e, A.Unary):
-            t = self.expr(e.operand, locals_, receive)
-            if e.op == "not":
-                if t not in ("bool", "any"):
-                    self.err(RuleTypeError, f"'not' needs a truth value, not {t}", e.span)
+        match e:
+            case A.Num():
+                return "double" if isinstance(e.value, float) else "int"
+            case A.Bool():
                 return "bool"
-            if e.op == "jitter":
-                if t not in NUMERIC + ("any",):
-                    self.err(RuleTypeError, f"jitter needs a number, not {t}", e.span)
+            case A.Infinity():
                 return "int"
-            if t not in NUMERIC + ("vector", "any"):
-                self.err(RuleTypeError, f"'{e.op}' needs a number, not {t}", e.span)
-            return t
-        if isinstance(e, A.Binary):
-            lt = self.expr(e.left, locals_, receive)
-            rt = self.expr(e.right, locals_, receive)
-            if "any" in (lt, rt):
-                return "bool" if e.op in ("and", "or", "=", "!=", "<", "<=", ">", ">=") else "any"
-            if e.op in ("and", "or"):
-                if lt != "bool" or rt != "bool":
-                    self.err(RuleTypeError, f"'{e.op}' needs truth values, not {lt} and {rt}", e.span)
-                return "bool"
-            if e.op in ("=", "!="):
-                if (lt in NUMERIC) != (rt in NUMERIC) or ((lt not in NUMERIC) and lt != rt):
-                    self.err(RuleTypeError, f"cannot compare {lt} with {rt}", e.span)
-                return "bool"
-            if e.op in ("<", "<=", ">", ">="):
-                if lt not in NUMERIC or rt not in NUMERIC:
-                    self.err(RuleTypeError, f"'{e.op}' compares numbers, not {lt} and {rt}", e.span)
-                return "bool"
-            if "vector" in (lt, rt):
-                ok = (e.op in "+-" and lt == rt == "vector") or (e.op == "*" and {lt, rt} <= {"vector", "int", "double"}
-                                                                  and not lt == rt == "vector") \
-                    or (e.op == "/" and lt == "vector" and rt in NUMERIC)
-                if not ok:
-                    self.err(RuleTypeError, f"cannot apply '{e.op}' to {lt} and {rt}", e.span,
-                             "vectors add to vectors and scale by numbers (g / |g| * step)")
-                return "vector"
-            if lt not in NUMERIC or rt not in NUMERIC:
-                self.err(RuleTypeError, f"'{e.op}' needs numbers, not {lt} and {rt}", e.span)
+            case A.Name():
+                if e.name in locals_:
+                    return locals_[e.name]
+                if e.name in self.scope.states:
+                    self.used_states.add(e.name)
+                    kind = self.state_type(e.name)
+                    return "vector" if kind == "struct" and _is_vector(self.scope.states[e.name][0].type) else kind
+                if e.name in self.scope.params:
+                    value = self.scope.params[e.name][0].value
+                    return "bool" if isinstance(value, A.Bool) else ("double" if isinstance(value, A.Num)
+                                                                     and isinstance(value.value, float) else "int")
+                self.err(RuleNameError, f"undefined name {e.name}", e.span,
+                         did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it")
                 return "any"
-            return "int" if lt == rt == "int" else "double"
-        return "any"
+            case A.Dotted():
+                if e.base not in self.scope.states:
+                    self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)))
+                    return "any"
+                self.used_states.add(e.base)
+                ref = self.scope.states[e.base][0].type
+                if ref.kind != "struct" or len(e.fields) != 1:
+                    self.err(RuleTypeError, f"{e.base} is not a struct with field {'.'.join(e.fields)}", e.span)
+                    return "any"
+                for f in ref.fields:
+                    if f.name == e.fields[0]:
+                        return {"integer": "int", "long": "int"}.get(f.type, f.type)
+                self.err(RuleNameError, f"struct {e.base} has no field {e.fields[0]}", e.span,
+                         did_you_mean(e.fields[0], [f.name for f in ref.fields]))
+                return "any"
+            case A.Mine():
+                if receive is None:
+                    self.err(RuleNameError, "'mine' only means something in a rule triggered by a received message", e.span)
+                    return "any"
+                if receive.name not in self.scope.states:
+                    self.err(RuleNameError, f"'mine' needs a state variable named {receive.name}", e.span,
+                             f"define or import state {receive.name}")
+                    return "any"
+                self.used_states.add(receive.name)
+                return self.state_type(receive.name)
+            case A.Received():
+                if receive is None:
+                    self.err(RuleNameError, "'received' only means something in a rule triggered by a received message",
+                             e.span)
+                    return "any"
+                fdef = _message_field(receive, e.field)
+                if fdef is None:
+                    self.err(RuleNameError, f"message {receive.name} has no field {e.field}", e.span,
+                             did_you_mean(e.field, [x.name for x in receive.fields]))
+                    return "any"
+                return {"integer": "int", "long": "int"}.get(fdef.type, fdef.type)
+            case A.MyId():
+                return "int"
+            case A.Reading():
+                if e.sensor not in self.scope.sensors:
+                    self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
+                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read every 1 s.")
+                return "double"
+            case A.Norm():
+                t = self.expr(e.operand, locals_, receive)
+                if t not in NUMERIC + ("vector", "any"):
+                    self.err(RuleTypeError, f"|...| needs a number or a vector, not {t}", e.span)
+                return "int" if t == "int" else "double"
+            case A.Tuple():
+                types = [self.expr(item, locals_, receive) for item in e.items]
+                return "vector" if len(types) == 2 and all(t in NUMERIC + ("any",) for t in types) else "tuple"
+            case A.Sensed():
+                if e.sensor not in self.scope.sensors:
+                    self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
+                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read at boot.")
+                if e.value is not None:
+                    t = self.expr(e.value, locals_, receive)
+                    if t not in NUMERIC + ("any",):
+                        self.err(RuleTypeError, f"a sensor reading is compared with a number, not {t}", e.value.span)
+                return "bool"
+            case A.Unary():
+                t = self.expr(e.operand, locals_, receive)
+                if e.op == "not":
+                    if t not in ("bool", "any"):
+                        self.err(RuleTypeError, f"'not' needs a truth value, not {t}", e.span)
+                    return "bool"
+                if e.op == "jitter":
+                    if t not in NUMERIC + ("any",):
+                        self.err(RuleTypeError, f"jitter needs a number, not {t}", e.span)
+                    return "int"
+                if t not in NUMERIC + ("vector", "any"):
+                    self.err(RuleTypeError, f"'{e.op}' needs a number, not {t}", e.span)
+                return t
+            case A.Binary():
+                lt = self.expr(e.left, locals_, receive)
+                rt = self.expr(e.right, locals_, receive)
+                if "any" in (lt, rt):
+                    return "bool" if e.op in ("and", "or", "=", "!=", "<", "<=", ">", ">=") else "any"
+                if e.op in ("and", "or"):
+                    if lt != "bool" or rt != "bool":
+                        self.err(RuleTypeError, f"'{e.op}' needs truth values, not {lt} and {rt}", e.span)
+                    return "bool"
+                if e.op in ("=", "!="):
+                    if (lt in NUMERIC) != (rt in NUMERIC) or ((lt not in NUMERIC) and lt != rt):
+                        self.err(RuleTypeError, f"cannot compare {lt} with {rt}", e.span)
+                    return "bool"
+                if e.op in ("<", "<=", ">", ">="):
+                    if lt not in NUMERIC or rt not in NUMERIC:
+                        self.err(RuleTypeError, f"'{e.op}' compares numbers, not {lt} and {rt}", e.span)
+                    return "bool"
+                if "vector" in (lt, rt):
+                    ok = (e.op in "+-" and lt == rt == "vector") or (e.op == "*" and {lt, rt} <= {"vector", "int", "double"}
+                                                                      and not lt == rt == "vector") \
+                        or (e.op == "/" and lt == "vector" and rt in NUMERIC)
+                    if not ok:
+                        self.err(RuleTypeError, f"cannot apply '{e.op}' to {lt} and {rt}", e.span,
+                                 "vectors add to vectors and scale by numbers (g / |g| * step)")
+                    return "vector"
+                if lt not in NUMERIC or rt not in NUMERIC:
+                    self.err(RuleTypeError, f"'{e.op}' needs numbers, not {lt} and {rt}", e.span)
+                    return "any"
+                return "int" if lt == rt == "int" else "double"
+        assert_never(e)
 
     def assignable(self, target: str, value: str, span: A.Span) -> None:
         if value == "any" or target == "any":
@@ -226,121 +227,126 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
 
 def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.MessageDef | None) -> None:
     scope = c.scope
-    if isinstance(a, A.Assign):
-        value = c.expr(a.value, locals_, receive)
-        base = a.target[0]
-        if base in scope.params:
-            c.err(RuleNameError, f"{base} is a parameter; parameters are constant", a.span,
-                  "scenarios override parameters; use a state variable to change it at run time")
-            return
-        if base not in scope.states:
-            c.err(RuleNameError, f"undefined state variable {base}", a.span,
-                  did_you_mean(base, list(scope.states) + list(locals_)))
-            return
-        c.used_states.add(base)
-        ref = scope.states[base][0].type
-        if len(a.target) == 1:
-            target = c.state_type(base)
-            if target == "struct":
-                target = "vector" if _is_vector(ref) else "struct"
-            if target == "list":
-                c.err(RuleTypeError, f"{base} is a list; use append and clear", a.span)
+    match a:
+        case A.Assign():
+            value = c.expr(a.value, locals_, receive)
+            base = a.target[0]
+            if base in scope.params:
+                c.err(RuleNameError, f"{base} is a parameter; parameters are constant", a.span,
+                      "scenarios override parameters; use a state variable to change it at run time")
                 return
-            c.assignable(target, value, a.value.span)
-        else:
-            fields = {f.name: f.type for f in ref.fields}
-            if ref.kind != "struct" or a.target[1] not in fields or len(a.target) > 2:
-                c.err(RuleNameError, f"{base} has no field {'.'.join(a.target[1:])}", a.span,
-                      did_you_mean(a.target[1], fields))
+            if base not in scope.states:
+                c.err(RuleNameError, f"undefined state variable {base}", a.span,
+                      did_you_mean(base, list(scope.states) + list(locals_)))
                 return
-            c.assignable({"integer": "int", "long": "int"}.get(fields[a.target[1]], fields[a.target[1]]), value,
-                         a.value.span)
-    elif isinstance(a, A.Send):
-        if a.message not in scope.messages:
-            c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages))
-            return
-        message = scope.messages[a.message][0]
-        if a.value is None:
-            for f in message.fields:
-                if f.name not in scope.states:
-                    c.err(RuleNameError, f"'send my {a.message}' needs my state variable {f.name}", a.span,
-                          did_you_mean(f.name, scope.states) or f"define or import state {f.name}")
-                else:
-                    c.used_states.add(f.name)
-        else:
-            items = a.value.items if isinstance(a.value, A.Tuple) else (a.value,)
-            if len(items) != len(message.fields):
-                c.err(RuleTypeError, f"message {a.message} has {len(message.fields)} field(s), {len(items)} given",
-                      a.span)
-            for item, f in zip(items, message.fields):
-                t = c.expr(item, locals_, receive)
-                c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, item.span)
-        if not isinstance(a.dest, str):
-            if c.expr(a.dest, locals_, receive) not in ("int", "any"):
-                c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
-            elif isinstance(a.dest, A.Num) and not 0 <= a.dest.value <= 0xFFFF:
-                c.err(RuleTypeError, f"mote {a.dest.value} is not an address: mote ids are 16-bit (0..65535)",
-                      a.dest.span, "a send to a computed address outside 0..65535 fails at run time with EINVAL")
-    elif isinstance(a, A.Activate):
-        if a.rule not in scope.rules:
-            c.err(RuleNameError, f"unknown rule {a.rule} in activate", a.span,
-                  did_you_mean(a.rule, scope.rules) or "define it, or import rule NAME from \"file.rules\"")
-        elif scope.rules[a.rule][0].condition is not None:
-            c.err(RuleStructureError, f"rule {a.rule} has a condition; only rules without one can be activated",
-                  a.span, "drop its condition, or move its body into a rule without one")
-    elif isinstance(a, A.Wait):
-        if c.expr(a.duration, locals_, receive) not in NUMERIC + ("any",):
-            c.err(RuleTypeError, "a waiting time is a number of milliseconds", a.duration.span)
-    elif isinstance(a, A.Gradient):
-        _need_list(c, a.guides, a.span, ("hopcount", "aoa"))
-        if "hopcount" not in scope.states:
-            c.err(RuleNameError, "the reversed gradient needs my state variable hopcount", a.span)
-        else:
-            c.used_states.add("hopcount")
-        if isinstance(a.equation, str):
-            if a.equation not in scope.params:
-                c.err(RuleNameError, f"undefined parameter {a.equation}", a.span,
-                      did_you_mean(a.equation, scope.params) or "write 1 or 2, or a parameter holding one")
-            elif param_value(scope.params[a.equation][0].value) not in (1, 2):
-                c.err(RuleTypeError, f"parameter {a.equation} must be 1 or 2 (the paper's equations)", a.span)
-        elif a.equation not in (1, 2):
-            c.err(RuleTypeError, f"the paper has equations 1 and 2, not {a.equation}", a.span)
-        locals_[a.target] = "vector"
-    elif isinstance(a, A.EscapeVector):
-        locals_[a.target] = "vector"
-    elif isinstance(a, A.MoveStep):
-        if a.force in locals_:
-            if locals_[a.force] != "vector":
-                c.err(RuleTypeError, f"{a.force} is not a vector", a.span)
-        elif a.force not in scope.states:
-            c.err(RuleNameError, f"undefined name {a.force}", a.span, did_you_mean(a.force, scope.states))
-        else:
-            c.used_states.add(a.force)
-            if not _is_vector(scope.states[a.force][0].type):
-                c.err(RuleTypeError, f"{a.force} must be a struct of two numbers (dx, dy)", a.span)
-    elif isinstance(a, A.ClearList):
-        _need_list(c, a.name, a.span, ())
-    elif isinstance(a, A.Append):
-        lref = _need_list(c, a.name, a.span, ())
-        types = [c.expr(x, locals_, receive) for x in a.item.items]
-        if lref is not None:
-            if len(types) != len(lref.fields):
-                c.err(RuleTypeError, f"list {a.name} holds <{', '.join(f.name for f in lref.fields)}>: "
-                      f"{len(lref.fields)} values, {len(types)} given", a.item.span)
-            for t, f, x in zip(types, lref.fields, a.item.items):
-                c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, x.span)
-    elif isinstance(a, A.If):
-        if c.expr(a.condition, locals_, receive) not in ("bool", "any"):
-            c.err(RuleTypeError, "the condition of 'if' must be true or false", a.condition.span)
-    elif isinstance(a, A.SetLeds):
-        if c.expr(a.value, locals_, receive) not in ("int", "any"):
-            c.err(RuleTypeError, "the LEDs show an integer", a.value.span)
-    elif isinstance(a, A.ToggleLed):
-        if a.led not in (0, 1, 2):
-            c.err(RuleTypeError, f"there are LEDs 0, 1 and 2, not {a.led}", a.span)
-    elif isinstance(a, A.Dbg):
-        for x in a.args:
-            c.expr(x, locals_, receive)
+            c.used_states.add(base)
+            ref = scope.states[base][0].type
+            if len(a.target) == 1:
+                target = c.state_type(base)
+                if target == "struct":
+                    target = "vector" if _is_vector(ref) else "struct"
+                if target == "list":
+                    c.err(RuleTypeError, f"{base} is a list; use append and clear", a.span)
+                    return
+                c.assignable(target, value, a.value.span)
+            else:
+                fields = {f.name: f.type for f in ref.fields}
+                if ref.kind != "struct" or a.target[1] not in fields or len(a.target) > 2:
+                    c.err(RuleNameError, f"{base} has no field {'.'.join(a.target[1:])}", a.span,
+                          did_you_mean(a.target[1], fields))
+                    return
+                c.assignable({"integer": "int", "long": "int"}.get(fields[a.target[1]], fields[a.target[1]]), value,
+                             a.value.span)
+        case A.Send():
+            if a.message not in scope.messages:
+                c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages))
+                return
+            message = scope.messages[a.message][0]
+            if a.value is None:
+                for f in message.fields:
+                    if f.name not in scope.states:
+                        c.err(RuleNameError, f"'send my {a.message}' needs my state variable {f.name}", a.span,
+                              did_you_mean(f.name, scope.states) or f"define or import state {f.name}")
+                    else:
+                        c.used_states.add(f.name)
+            else:
+                items = a.value.items if isinstance(a.value, A.Tuple) else (a.value,)
+                if len(items) != len(message.fields):
+                    c.err(RuleTypeError, f"message {a.message} has {len(message.fields)} field(s), {len(items)} given",
+                          a.span)
+                for item, f in zip(items, message.fields):
+                    t = c.expr(item, locals_, receive)
+                    c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, item.span)
+            if not isinstance(a.dest, str):
+                if c.expr(a.dest, locals_, receive) not in ("int", "any"):
+                    c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
+                elif isinstance(a.dest, A.Num) and not 0 <= a.dest.value <= 0xFFFF:
+                    c.err(RuleTypeError, f"mote {a.dest.value} is not an address: mote ids are 16-bit (0..65535)",
+                          a.dest.span, "a send to a computed address outside 0..65535 fails at run time with EINVAL")
+        case A.Activate():
+            if a.rule not in scope.rules:
+                c.err(RuleNameError, f"unknown rule {a.rule} in activate", a.span,
+                      did_you_mean(a.rule, scope.rules) or "define it, or import rule NAME from \"file.rules\"")
+            elif scope.rules[a.rule][0].condition is not None:
+                c.err(RuleStructureError, f"rule {a.rule} has a condition; only rules without one can be activated",
+                      a.span, "drop its condition, or move its body into a rule without one")
+        case A.Wait():
+            if c.expr(a.duration, locals_, receive) not in NUMERIC + ("any",):
+                c.err(RuleTypeError, "a waiting time is a number of milliseconds", a.duration.span)
+        case A.Gradient():
+            _need_list(c, a.guides, a.span, ("hopcount", "aoa"))
+            if "hopcount" not in scope.states:
+                c.err(RuleNameError, "the reversed gradient needs my state variable hopcount", a.span)
+            else:
+                c.used_states.add("hopcount")
+            if isinstance(a.equation, str):
+                if a.equation not in scope.params:
+                    c.err(RuleNameError, f"undefined parameter {a.equation}", a.span,
+                          did_you_mean(a.equation, scope.params) or "write 1 or 2, or a parameter holding one")
+                elif param_value(scope.params[a.equation][0].value) not in (1, 2):
+                    c.err(RuleTypeError, f"parameter {a.equation} must be 1 or 2 (the paper's equations)", a.span)
+            elif a.equation not in (1, 2):
+                c.err(RuleTypeError, f"the paper has equations 1 and 2, not {a.equation}", a.span)
+            locals_[a.target] = "vector"
+        case A.EscapeVector():
+            locals_[a.target] = "vector"
+        case A.MoveStep():
+            if a.force in locals_:
+                if locals_[a.force] != "vector":
+                    c.err(RuleTypeError, f"{a.force} is not a vector", a.span)
+            elif a.force not in scope.states:
+                c.err(RuleNameError, f"undefined name {a.force}", a.span, did_you_mean(a.force, scope.states))
+            else:
+                c.used_states.add(a.force)
+                if not _is_vector(scope.states[a.force][0].type):
+                    c.err(RuleTypeError, f"{a.force} must be a struct of two numbers (dx, dy)", a.span)
+        case A.ClearList():
+            _need_list(c, a.name, a.span, ())
+        case A.Append():
+            lref = _need_list(c, a.name, a.span, ())
+            types = [c.expr(x, locals_, receive) for x in a.item.items]
+            if lref is not None:
+                if len(types) != len(lref.fields):
+                    c.err(RuleTypeError, f"list {a.name} holds <{', '.join(f.name for f in lref.fields)}>: "
+                          f"{len(lref.fields)} values, {len(types)} given", a.item.span)
+                for t, f, x in zip(types, lref.fields, a.item.items):
+                    c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, x.span)
+        case A.If():
+            if c.expr(a.condition, locals_, receive) not in ("bool", "any"):
+                c.err(RuleTypeError, "the condition of 'if' must be true or false", a.condition.span)
+        case A.SetLeds():
+            if c.expr(a.value, locals_, receive) not in ("int", "any"):
+                c.err(RuleTypeError, "the LEDs show an integer", a.value.span)
+        case A.ToggleLed():
+            if a.led not in (0, 1, 2):
+                c.err(RuleTypeError, f"there are LEDs 0, 1 and 2, not {a.led}", a.span)
+        case A.Dbg():
+            for x in a.args:
+                c.expr(x, locals_, receive)
+        case A.Nothing() | A.StopMotor() | A.Block():
+            pass  # nothing to check (a block's actions are walked on their own)
+        case _:
+            assert_never(a)
 
 
 def _need_list(c: Checker, name: str, span: A.Span, fields: tuple[str, ...]) -> A.TypeRef | None:
