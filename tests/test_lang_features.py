@@ -101,13 +101,15 @@ def test_new_forms_round_trip_through_the_printer():
 @pytest.mark.parametrize("text, message", [
     ("integer x := 0.\ndefrule R : boot => x := the humidity reading.\n", "sensor humidity is not declared"),
     ("integer x := 0.\nsensor light read at boot.\ndefrule R : boot => x := the light reading.\n",
-     "cannot assign a double"),
+     "cannot assign a double to an integer"),
+    ("message m <integer h> as AM type 0x30.\ndefrule R : boot => send 1.5 m to vicinity.\n",
+     "cannot assign a double to an integer (field h of message m)"),
     ("struct v <double dx, double dy>.\ndefrule R : boot => v := min(v, 2).\n", "cannot apply 'min' to vector"),
     ("integer x := 0.\ndefrule R : boot => if x then x := 1 else x := 2.\n", "the condition of 'if' must be true"),
 ])
 def test_checker_errors_of_the_new_forms(tmp_path, text, message):
-    """An undeclared sensor, a reading (a double) into an integer, min of a vector, and a non-boolean condition
-    with 'else' are each reported with a clear message."""
+    """An undeclared sensor, a reading (a double) into an integer, a double sent in an integer field (named), min of
+    a vector, and a non-boolean condition with 'else' are each reported with a clear message."""
     path = tmp_path / "bad.rules"
     path.write_text(text)
     with pytest.raises(RuleErrors) as info:

@@ -12,7 +12,8 @@ from motesim.lang.errors import RuleError, RuleNameError, RuleStructureError, Ru
 from motesim.lang.model import FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, RuleSpec, param_value
 from motesim.lang.scope import Scope, SourceFile
 
-NUMERIC = ("int", "double")
+NUMERIC = ("integer", "double")
+_VALUE_TYPE = {"long": "integer"}  # the checker's types: integer (any width), double, bool, vector, ...
 
 
 class Checker:
@@ -31,17 +32,17 @@ class Checker:
 
     def state_type(self, name: str) -> str:
         kind = self.scope.states[name][0].type.kind
-        return {"integer": "int", "long": "int", "double": "double", "bool": "bool"}.get(kind, kind)
+        return _VALUE_TYPE.get(kind, kind)
 
     def expr(self, e: A.Expr, locals_: dict[str, str], receive: A.MessageDef | None) -> str:
-        """Check an expression; returns its type: int double bool vector struct list any."""
+        """Check an expression; returns its type: integer double bool vector struct list any."""
         match e:
             case A.Num():
-                return "double" if isinstance(e.value, float) else "int"
+                return "double" if isinstance(e.value, float) else "integer"
             case A.Bool():
                 return "bool"
             case A.Infinity():
-                return "int"
+                return "integer"
             case A.Name():
                 if e.name in locals_:
                     return locals_[e.name]
@@ -52,7 +53,7 @@ class Checker:
                 if e.name in self.scope.params:
                     value = self.scope.params[e.name][0].value
                     return "bool" if isinstance(value, A.Bool) else ("double" if isinstance(value, A.Num)
-                                                                     and isinstance(value.value, float) else "int")
+                                                                     and isinstance(value.value, float) else "integer")
                 self.err(RuleNameError, f"undefined name {e.name}", e.span,
                          did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it")
                 return "any"
@@ -67,7 +68,7 @@ class Checker:
                     return "any"
                 for f in ref.fields:
                     if f.name == e.fields[0]:
-                        return {"integer": "int", "long": "int"}.get(f.type, f.type)
+                        return _VALUE_TYPE.get(f.type, f.type)
                 self.err(RuleNameError, f"struct {e.base} has no field {e.fields[0]}", e.span,
                          did_you_mean(e.fields[0], [f.name for f in ref.fields]))
                 return "any"
@@ -91,9 +92,9 @@ class Checker:
                     self.err(RuleNameError, f"message {receive.name} has no field {e.field}", e.span,
                              did_you_mean(e.field, [x.name for x in receive.fields]))
                     return "any"
-                return {"integer": "int", "long": "int"}.get(fdef.type, fdef.type)
+                return _VALUE_TYPE.get(fdef.type, fdef.type)
             case A.MyId():
-                return "int"
+                return "integer"
             case A.Reading():
                 if e.sensor not in self.scope.sensors:
                     self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
@@ -103,7 +104,7 @@ class Checker:
                 t = self.expr(e.operand, locals_, receive)
                 if t not in NUMERIC + ("vector", "any"):
                     self.err(RuleTypeError, f"|...| needs a number or a vector, not {t}", e.span)
-                return "int" if t == "int" else "double"
+                return "integer" if t == "integer" else "double"
             case A.Tuple():
                 types = [self.expr(item, locals_, receive) for item in e.items]
                 return "vector" if len(types) == 2 and all(t in NUMERIC + ("any",) for t in types) else "tuple"
@@ -125,7 +126,7 @@ class Checker:
                 if e.op == "jitter":
                     if t not in NUMERIC + ("any",):
                         self.err(RuleTypeError, f"jitter needs a number, not {t}", e.span)
-                    return "int"
+                    return "integer"
                 if t not in NUMERIC + ("vector", "any"):
                     self.err(RuleTypeError, f"'{e.op}' needs a number, not {t}", e.span)
                 return t
@@ -147,7 +148,7 @@ class Checker:
                         self.err(RuleTypeError, f"'{e.op}' compares numbers, not {lt} and {rt}", e.span)
                     return "bool"
                 if "vector" in (lt, rt):
-                    ok = (e.op in "+-" and lt == rt == "vector") or (e.op == "*" and {lt, rt} <= {"vector", "int", "double"}
+                    ok = (e.op in "+-" and lt == rt == "vector") or (e.op == "*" and {lt, rt} <= {"vector", "integer", "double"}
                                                                       and not lt == rt == "vector") \
                         or (e.op == "/" and lt == "vector" and rt in NUMERIC)
                     if not ok:
@@ -157,16 +158,23 @@ class Checker:
                 if lt not in NUMERIC or rt not in NUMERIC:
                     self.err(RuleTypeError, f"'{e.op}' needs numbers, not {lt} and {rt}", e.span)
                     return "any"
-                return "int" if lt == rt == "int" else "double"
+                return "integer" if lt == rt == "integer" else "double"
         assert_never(e)
 
-    def assignable(self, target: str, value: str, span: A.Span) -> None:
+    def assignable(self, target: str, value: str, span: A.Span, where: str | None = None) -> None:
+        """Report a value of type ``value`` that cannot go into a ``target``; ``where`` names the place (a field)."""
         if value == "any" or target == "any":
             return
-        if target == value or (target == "double" and value == "int") or (target == "vector" and value == "vector"):
+        if target == value or (target == "double" and value == "integer") or (target == "vector" and value == "vector"):
             return
-        self.err(RuleTypeError, f"cannot assign a {value} to a {target}", span,
-                 "an integer takes no fractions; use a double" if (target, value) == ("int", "double") else None)
+        place = f" ({where})" if where else ""
+        self.err(RuleTypeError, f"cannot assign {_a(value)} to {_a(target)}{place}", span,
+                 "an integer takes no fractions; use a double" if (target, value) == ("integer", "double") else None)
+
+
+def _a(type_name: str) -> str:
+    """A type name with its article: 'an integer', 'a double'."""
+    return ("an " if type_name[0] in "aeiou" else "a ") + type_name
 
 
 def _is_vector(ref: A.TypeRef) -> bool:
@@ -201,9 +209,9 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
                 c.err(RuleTypeError, f"message {receive.name} has {len(receive.fields)} field(s), "
                       f"{len(term.binders)} names bound", term.span)
             for b, f in zip(term.binders, receive.fields):
-                locals_[b] = {"integer": "int", "long": "int"}.get(f.type, f.type)
+                locals_[b] = _VALUE_TYPE.get(f.type, f.type)
             if term.sender:
-                locals_[term.sender] = "int"
+                locals_[term.sender] = "integer"
             if term.angle:
                 locals_[term.angle] = "double"
         elif isinstance(term, A.UpdatedTrigger):
@@ -255,7 +263,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                     c.err(RuleNameError, f"{base} has no field {'.'.join(a.target[1:])}", a.span,
                           did_you_mean(a.target[1], fields))
                     return
-                c.assignable({"integer": "int", "long": "int"}.get(fields[a.target[1]], fields[a.target[1]]), value,
+                c.assignable(_VALUE_TYPE.get(fields[a.target[1]], fields[a.target[1]]), value,
                              a.value.span)
         case A.Send():
             if a.message not in scope.messages:
@@ -276,9 +284,9 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                           a.span)
                 for item, f in zip(items, message.fields):
                     t = c.expr(item, locals_, receive)
-                    c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, item.span)
+                    c.assignable(_VALUE_TYPE.get(f.type, f.type), t, item.span, f"field {f.name} of message {a.message}")
             if not isinstance(a.dest, str):
-                if c.expr(a.dest, locals_, receive) not in ("int", "any"):
+                if c.expr(a.dest, locals_, receive) not in ("integer", "any"):
                     c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
                 elif isinstance(a.dest, A.Num) and not 0 <= a.dest.value <= 0xFFFF:
                     c.err(RuleTypeError, f"mote {a.dest.value} is not an address: mote ids are 16-bit (0..65535)",
@@ -330,12 +338,12 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                     c.err(RuleTypeError, f"list {a.name} holds <{', '.join(f.name for f in lref.fields)}>: "
                           f"{len(lref.fields)} values, {len(types)} given", a.item.span)
                 for t, f, x in zip(types, lref.fields, a.item.items):
-                    c.assignable({"integer": "int", "long": "int"}.get(f.type, f.type), t, x.span)
+                    c.assignable(_VALUE_TYPE.get(f.type, f.type), t, x.span, f"field {f.name} of list {a.name}")
         case A.If():
             if c.expr(a.condition, locals_, receive) not in ("bool", "any"):
                 c.err(RuleTypeError, "the condition of 'if' must be true or false", a.condition.span)
         case A.SetLeds():
-            if c.expr(a.value, locals_, receive) not in ("int", "any"):
+            if c.expr(a.value, locals_, receive) not in ("integer", "any"):
                 c.err(RuleTypeError, "the LEDs show an integer", a.value.span)
         case A.ToggleLed():
             if a.led not in (0, 1, 2):
@@ -413,7 +421,7 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
             if item.init is not None:
                 c = Checker(scope, errors)
                 t = c.expr(item.init, {}, None)
-                c.assignable({"integer": "int", "long": "int"}.get(item.type.kind, item.type.kind), t, item.init.span)
+                c.assignable(_VALUE_TYPE.get(item.type.kind, item.type.kind), t, item.init.span)
                 bounds = INT_RANGES.get(item.type.kind)
                 if bounds is not None and isinstance(item.init, A.Num) and not bounds[0] <= item.init.value <= bounds[1]:
                     errors.append(RuleTypeError(f"{item.init.value} does not fit in {item.type.kind} "
