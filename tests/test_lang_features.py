@@ -115,3 +115,45 @@ def test_checker_errors_of_the_new_forms(tmp_path, text, message):
     with pytest.raises(RuleErrors) as info:
         program_from([path], None, tmp_path)
     assert message in str(info.value)
+
+
+def test_local_variables(tmp_path):
+    """'let t := E' makes a local of the rule: later actions read and reassign it, each firing starts afresh, and
+    it never becomes state."""
+    text = """
+integer out := 0.
+defrule Boot : boot => activate rule Twice.
+defrule Twice : let t := my id * 2; t := t + 1; if t > 10 then (let u := t; out := out + u) else out := out + t.
+defrule Again : become an event owner => activate rule Twice.
+"""
+    m = _mote(tmp_path, text, mote_id=3)
+    m.assert_state(out=7)
+    m.owner().run(0.1)
+    m.assert_state(out=14)
+    assert "t" not in m.engine.vars
+
+
+@pytest.mark.parametrize("text, message", [
+    ("integer t := 0.\ndefrule R : boot => let t := 1.\n", "local t would hide the state variable t"),
+    ("defrule R : boot => let t := 1; let t := 2.\n", "t is already a name of this rule"),
+    ("defrule R : boot => let t := 1; t := 2.5.\n", "cannot assign a double to an integer (local t)"),
+])
+def test_local_variable_errors(tmp_path, text, message):
+    """A local may not shadow state or be declared twice, and keeps the type of its first value."""
+    path = tmp_path / "bad.rules"
+    path.write_text(text)
+    with pytest.raises(RuleErrors) as info:
+        program_from([path], None, tmp_path)
+    assert message in str(info.value)
+
+
+def test_a_local_of_a_branch_is_unknown_outside_it(tmp_path):
+    """A name bound inside one branch of an 'if' is not known in the other branch nor after the 'if' (it might
+    never have been set)."""
+    for text in ("integer out := 0.\ndefrule R : boot => if my id = 1 then let u := 1 else out := u.\n",
+                 "integer out := 0.\ndefrule R : boot => if my id = 1 then let u := 1; out := u.\n"):
+        path = tmp_path / "bad.rules"
+        path.write_text(text)
+        with pytest.raises(RuleErrors) as info:
+            program_from([path], None, tmp_path)
+        assert "undefined name u" in str(info.value)

@@ -59,6 +59,7 @@ simple_actions = st.one_of(
     st.builds(A.Assign, st.one_of(NAMES.map(lambda n: (n,)), st.tuples(NAMES, NAMES)), exprs),
     st.builds(A.Send, NAMES, st.none() | exprs | tuples, st.sampled_from(["vicinity", "myself"]) | exprs,
               st.booleans()).map(lambda s: s if s.value is None else A.Send(s.message, s.value, s.dest, False)),
+    st.builds(A.Let, NAMES, exprs),
     st.builds(A.Activate, RULE_NAMES),
     st.builds(A.Wait, st.sampled_from(["backoff", "wait", "still", "converge"]), exprs),
     st.builds(A.Gradient, NAMES, NAMES, st.sampled_from([1, 2]) | NAMES),

@@ -189,6 +189,15 @@ class Assign:
 
 
 @dataclass(frozen=True, slots=True)
+class Let:
+    """``let t := E``: a local variable of the rule, from here to the end of its body (one per firing)."""
+
+    name: str
+    value: Expr
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
 class Send:
     """Send message ``message``; ``value`` None means my state values of its fields (``send my hopcount``)."""
 
@@ -288,7 +297,7 @@ class Dbg:
     span: Span = _span()
 
 
-Action = Union[Nothing, Assign, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
+Action = Union[Nothing, Assign, Let, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
                If, Block, SetLeds, ToggleLed, Dbg]
 WAITING_ACTIONS = (Wait, EscapeVector, MoveStep)
 

@@ -228,17 +228,42 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
             if t not in ("bool", "any"):
                 c.err(RuleTypeError, f"a condition must be true or false, this is a {t}", term.span,
                       "compare it: x = 1, x > 0")
-    for action in A.walk_actions(rule.actions):
-        _check_action(c, action, locals_, receive)
+    _check_body(c, rule.actions, locals_, receive)
     return c.used_states
+
+
+def _check_body(c: Checker, actions: tuple[A.Action, ...], locals_: dict[str, str],
+                receive: A.MessageDef | None) -> None:
+    """Check actions in order; a name a branch of an ``if`` binds (``let``, a gradient) is known in that branch only."""
+    for a in actions:
+        _check_action(c, a, locals_, receive)
+        match a:
+            case A.If(then=then, otherwise=otherwise):
+                _check_body(c, (then,), dict(locals_), receive)
+                if otherwise is not None:
+                    _check_body(c, (otherwise,), dict(locals_), receive)
+            case A.Block(actions=inner):
+                _check_body(c, inner, locals_, receive)
 
 
 def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.MessageDef | None) -> None:
     scope = c.scope
     match a:
+        case A.Let():
+            value = c.expr(a.value, locals_, receive)
+            clash = (f"{a.name} is already a name of this rule" if a.name in locals_
+                     else f"local {a.name} would hide the state variable {a.name}" if a.name in scope.states
+                     else f"local {a.name} would hide the parameter {a.name}" if a.name in scope.params else None)
+            if clash is not None:
+                c.err(RuleNameError, clash, a.span, "choose another name")
+                return
+            locals_[a.name] = value  # 'any' after an error in E: no follow-on errors
         case A.Assign():
             value = c.expr(a.value, locals_, receive)
             base = a.target[0]
+            if len(a.target) == 1 and base in locals_:
+                c.assignable(locals_[base], value, a.value.span, f"local {base}")
+                return
             if base in scope.params:
                 c.err(RuleNameError, f"{base} is a parameter; parameters are constant", a.span,
                       "scenarios override parameters; use a state variable to change it at run time")

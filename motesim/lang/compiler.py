@@ -128,7 +128,11 @@ class _Compiler:
                 return lambda eng, loc: None
             case A.Assign(target=target, value=v_expr):
                 value = self.expr(v_expr, rule)
+                if len(target) == 1 and target[0] in rule.local_names:
+                    return _set_local(target[0], value)
                 return lambda eng, loc: eng.assign(target, value(eng, loc), loc)
+            case A.Let(name=local, value=v_expr):
+                return _set_local(local, self.expr(v_expr, rule))
             case A.Send():
                 return self._send(a, rule)
             case A.Activate(rule=activated):
@@ -278,6 +282,8 @@ def compile_program(program: Program) -> CompiledProgram:
         for a in A.walk_actions(rule.actions):
             if isinstance(a, (A.Gradient, A.EscapeVector)):
                 cr.local_names.add(a.target)
+            if isinstance(a, A.Let):
+                cr.local_names.add(a.name)
             if isinstance(a, A.Wait):
                 cr.needs_timer = True
         tests: list[Callable[[RuleEngineC, dict], Any]] = []
@@ -306,6 +312,12 @@ def compile_program(program: Program) -> CompiledProgram:
                                {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()})
     program._compiled = compiled
     return compiled
+
+
+def _set_local(name: str, value: Fn) -> Fn:
+    def set_local(eng: RuleEngineC, loc: dict[str, Any]) -> None:
+        loc[name] = value(eng, loc)
+    return set_local
 
 
 def _jump(target: int) -> Fn:

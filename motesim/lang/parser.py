@@ -345,6 +345,10 @@ class _ToAst(Transformer[Token, Any]):
         return A.Append(c[0], str(c[1]), self._span(meta))
 
     @v_args(meta=True)
+    def let(self, meta: Any, c: list[Any]) -> A.Let:
+        return A.Let(str(c[0]), c[1], self._span(meta))
+
+    @v_args(meta=True)
     def if_then(self, meta: Any, c: list[Any]) -> A.If:
         return A.If(c[0], c[-1], self._span(meta))
 

@@ -104,6 +104,8 @@ def print_action(a: A.Action) -> str:
         return "do nothing"
     if isinstance(a, A.Assign):
         return f"{'.'.join(a.target)} := {print_expr(a.value)}"
+    if isinstance(a, A.Let):
+        return f"let {a.name} := {print_expr(a.value)}"
     if isinstance(a, A.Send):
         verb = "resend" if a.resend else "send"
         if a.value is None:
