@@ -9,7 +9,7 @@ E`` is an :class:`Assign` and ``h is at least two hops smaller than mine`` is ``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
+from typing import Iterable, Union
 
 
 INFINITY = 0x7FFF
@@ -85,6 +85,21 @@ class Received:
 
 
 @dataclass(frozen=True, slots=True)
+class MyId:
+    """``my id``: the mote's own id (TOS_NODE_ID)."""
+
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Reading:
+    """``the temperature reading``: the latest completed reading of a declared sensor (0 before the first)."""
+
+    sensor: str
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
 class Unary:
     op: str  # "-", "not", "half", "jitter"
     operand: "Expr"
@@ -93,7 +108,7 @@ class Unary:
 
 @dataclass(frozen=True, slots=True)
 class Binary:
-    op: str  # + - * / = != < <= > >= and or
+    op: str  # + - * / % min max = != < <= > >= and or
     left: "Expr"
     right: "Expr"
     span: Span = _span()
@@ -124,7 +139,7 @@ class Tuple:
     span: Span = _span()
 
 
-Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, Unary, Binary, Norm, Sensed, Tuple]
+Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------
@@ -155,6 +170,8 @@ class UpdatedTrigger:
 
 
 Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger]
+TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger)
+"""The condition terms that name an event (every other term is a test); a rule has at most one."""
 Term = Union[Trigger, Expr]
 
 
@@ -167,6 +184,15 @@ class Nothing:
 @dataclass(frozen=True, slots=True)
 class Assign:
     target: tuple[str, ...]
+    value: Expr
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Let:
+    """``let t := E``: a local variable of the rule, from here to the end of its body (one per firing)."""
+
+    name: str
     value: Expr
     span: Span = _span()
 
@@ -235,8 +261,19 @@ class Append:
 
 @dataclass(frozen=True, slots=True)
 class If:
+    """``if C then A`` or ``if C then A else B``; a branch of several actions is a :class:`Block`."""
+
     condition: Expr
     then: "Action"
+    span: Span = _span()
+    otherwise: "Action | None" = None
+
+
+@dataclass(frozen=True, slots=True)
+class Block:
+    """``(A; B; ...)``: actions run in order, as one branch of an ``if``."""
+
+    actions: tuple["Action", ...]
     span: Span = _span()
 
 
@@ -260,8 +297,8 @@ class Dbg:
     span: Span = _span()
 
 
-Action = Union[Nothing, Assign, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
-               If, SetLeds, ToggleLed, Dbg]
+Action = Union[Nothing, Assign, Let, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
+               If, Block, SetLeds, ToggleLed, Dbg]
 WAITING_ACTIONS = (Wait, EscapeVector, MoveStep)
 
 
@@ -345,3 +382,14 @@ class RuleFile:
 
     def rules(self) -> list[Rule]:
         return [item for item in self.items if isinstance(item, Rule)]
+
+
+def walk_actions(actions: Iterable[Action]) -> Iterable[Action]:
+    """Every action of a body, nested ones (the branches of ``if``, blocks) right after the action holding them."""
+    for a in actions:
+        yield a
+        match a:
+            case If(then=then, otherwise=otherwise):
+                yield from walk_actions([then] if otherwise is None else [then, otherwise])
+            case Block(actions=inner):
+                yield from walk_actions(inner)
