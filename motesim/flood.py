@@ -17,7 +17,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from motesim.kernel.clock import ticks_to_seconds
+from motesim.kernel.clock import seconds_to_ticks, ticks_to_seconds
 from motesim.nesc.component import Configuration
 from motesim.radio.channel import EmpiricalChannel
 from motesim.simulation import Simulation
@@ -162,21 +162,38 @@ def backward_links(sim: Any, min_prr: float = 0.5, name: str = "hopcount") -> li
     return sorted(result)
 
 
+Progress = Callable[[float, int, int], None]
+"""``progress(simulated seconds, kernel events so far, motes with a hop count)``, called between slices of a run."""
+
+PROGRESS_SLICE = 0.05  # simulated seconds between progress calls
+
+
 def run_flood(sim: Simulation, owner: int, *, start: float = 0.5, limit: float = 120.0,
-              on_start: Callable[[Simulation], None] | None = None) -> FloodResult:
-    """Make ``owner`` the event owner at ``start`` seconds and run until the network is quiet or ``limit``."""
+              on_start: Callable[[Simulation], None] | None = None,
+              progress: Progress | None = None) -> FloodResult:
+    """Make ``owner`` the event owner at ``start`` seconds and run until the network is quiet or ``limit``.
+
+    With ``progress``, the run goes in slices of :data:`PROGRESS_SLICE` simulated seconds and ``progress`` is called
+    after each; the events and their order are the same as in one piece.
+    """
     sim.start()
     if on_start is not None:
         on_start(sim)
     sim.inject(owner, "owner", at=start)
     last_change = [None]
+    reached: set[int] = set()
 
     def changed(record: Any) -> None:
         if record.name == "hopcount":
             last_change[0] = record.time
+            if record.value != INFINITY:
+                reached.add(record.mote)
 
     unsubscribe = sim.bus.subscribe("mote.state", changed)
-    sim.run(until=limit)
+    if progress is None:
+        sim.run(until=limit)
+    else:
+        _run_in_slices(sim, limit, lambda: progress(sim.now, sim.kernel.events_run, len(reached)))
     unsubscribe()
     hopcounts = {m.id: int(m.state.get("hopcount", INFINITY)) for m in sim}
     parents = {m.id: m.parents.get("hopcount") for m in sim}
@@ -195,6 +212,21 @@ def run_flood(sim: Simulation, owner: int, *, start: float = 0.5, limit: float =
         hopcounts=hopcounts, parents=parents, backward_links=len(backward_links(sim)),
         bfs_match=report["bfs_match"],
     )
+
+
+def _run_in_slices(sim: Simulation, limit: float, report: Callable[[], None]) -> None:
+    """``sim.run(until=limit)`` in slices, calling ``report()`` after each; stops early when nothing is left."""
+    kernel = sim.kernel
+    end = seconds_to_ticks(limit)
+    step = max(1, seconds_to_ticks(PROGRESS_SLICE))
+    sim.start()
+    while kernel.now < end:
+        kernel.run(until=min(end, kernel.now + step))
+        report()
+        if kernel.peek() is None:
+            kernel.run(until=end)
+            break
+    report()
 
 
 def default_owner(topology: Topology) -> int:

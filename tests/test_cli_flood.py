@@ -81,3 +81,22 @@ def test_bad_param_is_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert "did you mean window" in capsys.readouterr().err
     assert main(["flood", "--param", "window"]) == 2
     assert "NAME=VALUE" in capsys.readouterr().err
+
+
+def test_flood_shows_a_progress_bar_on_a_terminal_only() -> None:
+    """On a pseudo-terminal motesim flood draws a progress bar (simulated time, events/s, motes reached) on stderr;
+    piped, it prints none."""
+    import os
+    import subprocess
+    import sys
+
+    import pytest
+
+    pexpect = pytest.importorskip("pexpect")
+    argv = ["-m", "motesim.cli.main", "flood", "--motes", "100", "--topology", "disturbed-grid", "--limit", "5"]
+    child = pexpect.spawn(sys.executable, argv, encoding="utf-8", timeout=120, env=dict(os.environ, TERM="xterm"),
+                          dimensions=(40, 200))
+    child.expect(r"events/s\s+reached \d+/100 motes")
+    child.expect(pexpect.EOF)
+    piped = subprocess.run([sys.executable, *argv], capture_output=True, text=True, timeout=120)
+    assert piped.returncode == 0 and "events/s" not in piped.stderr + piped.stdout

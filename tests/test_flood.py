@@ -51,3 +51,16 @@ def test_pull_rule_repairs_backward_links() -> None:
             else:
                 plain += backward
     assert pulled <= plain
+
+
+def test_a_run_in_progress_slices_has_the_same_events_and_result_as_one_piece() -> None:
+    """run_flood with a progress callback runs the same kernel events and ends in the same state, and the callback
+    sees simulated time, event counts and reached motes grow to the final figures."""
+    plain = build_flood(make_topology("disturbed-grid", 64, seed=5), FloodAppC, k=1.0, seed=5)
+    one = run_flood(plain, owner=63)
+    seen: list[tuple[float, int, int]] = []
+    sliced = build_flood(make_topology("disturbed-grid", 64, seed=5), FloodAppC, k=1.0, seed=5)
+    two = run_flood(sliced, owner=63, progress=lambda t, e, r: seen.append((t, e, r)))
+    assert one.metrics() == two.metrics() and one.hopcounts == two.hopcounts and one.parents == two.parents
+    assert len(seen) > 10 and [s[0] for s in seen] == sorted(s[0] for s in seen)
+    assert seen[-1][1] == two.events and seen[-1][2] == round(two.coverage * 64)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import time
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 from motesim.cli.arguments import at_most, positive_float, positive_int, seed
 from motesim.scenarios import MAX_MOTES
@@ -71,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
     channel = EmpiricalChannel(k=args.k, doi=args.doi)
     sim = build_flood(topology, firmware, seed=args.seed, profile=args.profile, channel=channel)
     recorder = _start_trace(sim, args, rule_files)
-    result = run_flood(sim, owner, limit=args.limit)
+    with _progress_bar(args.limit, len(topology)) as progress:
+        result = run_flood(sim, owner, limit=args.limit, progress=progress)
     if recorder is not None:
         recorder.close(metrics=result.metrics())
     kind = "hand-written FloodAppC" if args.hand else f"rules: {', '.join(p.name for p in rule_files)}"
@@ -143,6 +146,30 @@ def _robot_actions(program: Any) -> str | None:
                for a in _walk_actions(spec.rule.actions)):
             return str(spec.name)
     return None
+
+
+@contextmanager
+def _progress_bar(limit: float, motes: int) -> Iterator[Callable[[float, int, int], None] | None]:
+    """A rich progress bar on stderr (simulated time against ``--limit``, events/s, motes reached) when stderr is a
+    terminal; None (no slicing, no output) otherwise."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    console = Console(stderr=True)
+    if not console.is_terminal:
+        yield None
+        return
+    wall0 = time.perf_counter()
+    with Progress(TextColumn("[bold]flood[/bold]"), BarColumn(), TextColumn("{task.fields[status]}"),
+                  TimeElapsedColumn(), console=console, transient=True) as bar:
+        task = bar.add_task("flood", total=limit, status="")
+
+        def update(now: float, events: int, reached: int) -> None:
+            rate = events / max(1e-9, time.perf_counter() - wall0)
+            bar.update(task, completed=now, status=f"t={now:.2f} s  {rate:,.0f} events/s  "
+                                                   f"reached {reached}/{motes} motes")
+
+        yield update
 
 
 def _start_trace(sim: Any, args: argparse.Namespace, rule_files: list[Path]) -> Any:

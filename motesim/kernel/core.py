@@ -215,7 +215,8 @@ class Kernel:
             ran += 1
             callback(*event[4])
         self.events_run += ran
-        self.last_event_time = self.now
+        if ran:  # a run in slices (a progress bar) must not move it to the end of an empty slice
+            self.last_event_time = self.now
         if until is not None and not self._stop_requested and (max_events is None or ran != budget):
             self.now = max(self.now, until)
         return ran
