@@ -70,19 +70,25 @@ class Port:
 
     Wiring sets them; until then a provided port's events are no-ops and a used port's commands raise
     WiringError (looked up lazily, so an unwired port costs nothing to create).
+
+    The fixed fields are slots and the wired callables live in the instance dictionary, which holds nothing else:
+    a network has some twenty ports per mote, so each port's size counts (docs/architecture.md, hot paths).
     """
+
+    __slots__ = ("_component", "_name", "_interface", "_provided", "_peers", "__dict__")
 
     def __init__(self, component: "Component", name: str, interface: type[Interface], provided: bool) -> None:
         self._component = component
         self._name = name
         self._interface = interface
         self._provided = provided
-        self._peers: list[Port] = []
+        self._peers: tuple[Port, ...] = ()
 
     def __getattr__(self, attribute: str) -> Any:
-        interface = self.__dict__.get("_interface")
-        if interface is None:
-            raise AttributeError(attribute)
+        try:
+            interface = object.__getattribute__(self, "_interface")
+        except AttributeError:  # not yet initialised (a copy being made)
+            raise AttributeError(attribute) from None
         if self._provided and attribute in interface.events:
             return _no_op
         if not self._provided and attribute in interface.commands:
@@ -167,7 +173,6 @@ class Wiring:
         self.mote = mote
         self.components: list[Component] = []
         self._singletons: dict[type, Component] = {}
-        self._edges: list[tuple[Port, Port]] = []
 
     def new(self, component_type: type[Component], *args: Any, **kwargs: Any) -> Any:
         """Instantiate a (generic) component for this mote, like nesC's ``components new X(args)``."""
@@ -199,9 +204,8 @@ class Wiring:
             )
         if user._peers:
             raise WiringError(f"{user!r} is wired twice (already to {user._peers[0]!r})")
-        user._peers.append(provider)
-        provider._peers.append(user)
-        self._edges.append((user, provider))
+        user._peers = (provider,)
+        provider._peers = (*provider._peers, user)
         implementer = provider._component
         for command, method in _method_names(provider._name, interface.commands):
             implementation = getattr(implementer, method, None)
