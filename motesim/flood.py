@@ -10,7 +10,6 @@ least ``min_prr`` (0.5 by default); a hop count travels along such edges, so the
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -105,28 +104,48 @@ def build_flood(topology: Topology, firmware: Callable[[], Configuration], *, k:
 
 def link_graph(sim: Any, min_prr: float = 0.5) -> dict[int, list[int]]:
     """Mote id -> ids of the motes that hear it with PRR >= ``min_prr`` (``min_prr=0``: any PRR above 0)."""
-    src, dst, prr, _ = sim.channel.links()
+    src, dst = _links(sim, min_prr)
     ids = [m.id for m in sim]
     out: dict[int, list[int]] = {i: [] for i in ids}
-    keep = prr >= min_prr if min_prr > 0 else prr > 0
-    for s, d in zip(src[keep].tolist(), dst[keep].tolist()):
+    for s, d in zip(src.tolist(), dst.tolist()):
         out[ids[s]].append(ids[d])
     return out
 
 
+def _links(sim: Any, min_prr: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sender and receiver radio indices of the links with PRR >= ``min_prr`` (``min_prr=0``: above 0)."""
+    src, dst, prr, _ = sim.channel.links()
+    keep = prr >= min_prr if min_prr > 0 else prr > 0
+    return np.asarray(src[keep], dtype=np.int64), np.asarray(dst[keep], dtype=np.int64)
+
+
 def bfs_hops(sim: Any, owner: int, min_prr: float = 0.5, exclude: set[int] | None = None) -> dict[int, int]:
-    """True hop distance from ``owner`` to every reachable mote (``exclude``: motes that do not relay)."""
-    graph = link_graph(sim, min_prr)
-    exclude = exclude or set()
-    hops = {owner: 0}
-    queue = deque([owner])
-    while queue:
-        here = queue.popleft()
-        for there in graph[here]:
-            if there not in hops and there not in exclude:
-                hops[there] = hops[here] + 1
-                queue.append(there)
-    return hops
+    """True hop distance from ``owner`` to every reachable mote (``exclude``: motes that do not relay).
+
+    One breadth-first search over a sparse matrix of the links (scipy's csgraph): at 65 000 motes and two million
+    links a Python dictionary of neighbour lists cost gigabytes and seconds.
+    """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import shortest_path
+
+    ids = [m.id for m in sim]
+    index = {mote_id: i for i, mote_id in enumerate(ids)}
+    src, dst = _links(sim, min_prr)
+    if exclude:
+        barred = np.zeros(len(ids), dtype=bool)
+        barred[[index[i] for i in exclude if i in index and i != owner]] = True
+        keep = ~barred[dst]
+        src, dst = src[keep], dst[keep]
+    graph = csr_matrix((np.ones(len(src)), (src, dst)), shape=(len(ids), len(ids)))
+    hops = shortest_path(graph, directed=True, unweighted=True, indices=index[owner])
+    reached = np.flatnonzero(np.isfinite(hops))
+    return {ids[i]: int(h) for i, h in zip(reached.tolist(), hops[reached].tolist())}
+
+
+def _counts(sim: Any, name: str) -> np.ndarray:
+    """Each mote's value of ``name`` by radio index (a float array; a missing or None value is INFINITY)."""
+    values = [m.state.get(name, INFINITY) for m in sim]
+    return np.array([INFINITY if v is None else v for v in values], dtype=float)
 
 
 def hopcount_report(sim: Any, owner: int, min_prr: float = 0.5, name: str = "hopcount") -> dict[str, Any]:
@@ -146,20 +165,15 @@ def hopcount_report(sim: Any, owner: int, min_prr: float = 0.5, name: str = "hop
 def backward_links(sim: Any, min_prr: float = 0.5, name: str = "hopcount") -> list[int]:
     """Motes whose final hop count is more than one above the smallest count among the neighbours they hear
     (PRR >= ``min_prr``): their parent arrow points the wrong way."""
-    graph = link_graph(sim, min_prr)
-    counts = {m.id: m.state.get(name, INFINITY) for m in sim}
-    heard: dict[int, list[int]] = {i: [] for i in counts}
-    for j, receivers in graph.items():
-        for i in receivers:
-            heard[i].append(j)
-    result = []
-    for i, mine in counts.items():
-        if mine is None or mine == INFINITY:
-            continue
-        best = min((counts[j] for j in heard[i] if counts[j] not in (None, INFINITY)), default=None)
-        if best is not None and mine > best + 1:
-            result.append(i)
-    return sorted(result)
+    src, dst = _links(sim, min_prr)
+    counts = _counts(sim, name)
+    finite = counts != INFINITY
+    best = np.full(len(counts), np.inf)
+    heard = finite[src]
+    np.minimum.at(best, dst[heard], counts[src[heard]])
+    wrong = finite & np.isfinite(best) & (counts > best + 1)
+    ids = [m.id for m in sim]
+    return sorted(ids[i] for i in np.flatnonzero(wrong).tolist())
 
 
 Progress = Callable[[float, int, int], None]
