@@ -19,6 +19,8 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
+from motesim.experiments.summary import format_number, mean_ci
+
 REPRODUCED, REFUTED, INCONCLUSIVE = "reproduced", "refuted", "inconclusive"
 
 
@@ -35,8 +37,8 @@ class Interval:
         if self.mean is None:
             return "n/a (n = 0)"
         if self.low is None or self.high is None:
-            return f"{_fmt(self.mean)} (n = {self.n})"
-        return f"{_fmt(self.mean)} ± {_fmt((self.high - self.low) / 2)} (n = {self.n})"
+            return f"{format_number(self.mean)} (n = {self.n})"
+        return f"{format_number(self.mean)} ± {format_number((self.high - self.low) / 2)} (n = {self.n})"
 
 
 @dataclass(frozen=True)
@@ -48,29 +50,12 @@ class Verdict:
     figure: str
 
 
-def _fmt(value: float) -> str:
-    magnitude = abs(value)
-    if magnitude >= 100:
-        return f"{value:.0f}"
-    if magnitude >= 10:
-        return f"{value:.1f}"
-    return f"{value:.2f}"
-
-
-def mean_interval(values: Sequence[float], confidence: float = 0.95) -> Interval:
-    """Mean and Student-t interval of the values."""
-    data = [float(v) for v in values if v is not None and math.isfinite(float(v))]
-    n = len(data)
-    if n == 0:
-        return Interval(None, None, None, 0)
-    mean = math.fsum(data) / n
-    if n < 2:
-        return Interval(mean, None, None, n)
-    from scipy.stats import t
-
-    sd = math.sqrt(math.fsum((x - mean) ** 2 for x in data) / (n - 1))
-    half = float(t.ppf(0.5 + confidence / 2, n - 1)) * sd / math.sqrt(n)
-    return Interval(mean, mean - half, mean + half, n)
+def mean_interval(values: Sequence[float | None], confidence: float = 0.95) -> Interval:
+    """Mean and Student-t interval of the finite values (:func:`motesim.experiments.summary.mean_ci`)."""
+    e = mean_ci([v for v in values if v is not None and math.isfinite(float(v))], confidence)
+    if e.mean is None or e.half_width is None:
+        return Interval(e.mean, None, None, e.n)
+    return Interval(e.mean, e.mean - e.half_width, e.mean + e.half_width, e.n)
 
 
 def paired(a: dict[int, float | None], b: dict[int, float | None]) -> list[float]:
@@ -113,7 +98,7 @@ def equivalent(a: dict[int, float | None], b: dict[int, float | None], margin: f
     if d90.low is None or d95.low is None or base.mean is None or d90.high is None or d95.high is None:
         return Verdict(INCONCLUSIVE, rule, f"{what}: too few pairs")
     bound = margin * abs(base.mean)
-    figure = f"{what}: mean difference {d95} against a margin of ±{_fmt(bound)}"
+    figure = f"{what}: mean difference {d95} against a margin of ±{format_number(bound)}"
     if -bound < d90.low and d90.high < bound:
         return Verdict(REPRODUCED, rule, figure)
     if (d95.low > 0 or d95.high < 0) and abs(d95.mean or 0.0) > bound:
@@ -181,7 +166,7 @@ def within(values: Sequence[float], target: float, tolerance: float, what: str) 
     """Claim "the value is ``target``": the 95 % CI of the mean overlaps ``target`` ± ``tolerance`` (a fraction)."""
     m = mean_interval(values)
     rule = f"95 % CI of the mean overlaps the paper's value ±{tolerance:.0%}"
-    figure = f"{what}: {m} against the paper's {_fmt(target)}"
+    figure = f"{what}: {m} against the paper's {format_number(target)}"
     if m.low is None or m.high is None:
         return Verdict(INCONCLUSIVE, rule, figure)
     lo, hi = target * (1 - tolerance), target * (1 + tolerance)

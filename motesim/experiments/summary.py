@@ -32,14 +32,15 @@ class Estimate:
         if self.mean is None:
             return "-"
         if self.half_width is None:
-            return _fmt(self.mean)
-        return f"{_fmt(self.mean)} ± {_fmt(self.half_width)}"
+            return format_number(self.mean)
+        return f"{format_number(self.mean)} ± {format_number(self.half_width)}"
 
     def as_dict(self) -> dict[str, Any]:
         return {"mean": self.mean, "ci95": self.half_width, "n": self.n}
 
 
-def _fmt(value: float) -> str:
+def format_number(value: float) -> str:
+    """A figure with the digits its size deserves: 151, 14.4, 2.65."""
     magnitude = abs(value)
     if magnitude >= 100:
         return f"{value:.0f}"
