@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 from typing import Callable
 
 
@@ -62,3 +63,16 @@ def at_most(kind: Callable[[str], int | float], limit: float, what: str) -> Call
 
     parse.__name__ = kind.__name__
     return parse
+
+
+def check_out_dir(out: Path, command: str) -> None:
+    """``--out`` must be a folder or creatable as one: no file on the way (``--out file.txt/sub``); a
+    :class:`~motesim.cli.errors.UsageError` naming ``command`` otherwise."""
+    from motesim.cli.errors import UsageError
+
+    for folder in (out, *out.parents):
+        if folder.exists():
+            if not folder.is_dir():
+                what = "is a file" if folder == out else f"lies below the file {folder}"
+                raise UsageError(f"{command}: --out {out} {what}, not a folder")
+            break

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from motesim.cli.arguments import positive_int
+from motesim.cli.arguments import check_out_dir, positive_int
 from motesim.cli.errors import UsageError
 
 
@@ -49,8 +49,7 @@ def run(args: argparse.Namespace) -> int:
     unknown = [name for name in args.only if name not in NAMES]
     if unknown:
         raise UsageError(f"motesim reproduce: unknown experiment {unknown[0]!r} (known: {', '.join(NAMES)})")
-    if args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"motesim reproduce: --out {args.out} is a file, not a folder")
+    check_out_dir(args.out, "motesim reproduce")
     try:
         report = reproduce(args.out, seeds=args.seeds, jobs=args.jobs, scheduler=args.scheduler, only=args.only,
                            progress=not args.no_progress and sys.stderr.isatty(), figures=not args.no_figures)

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from motesim.cli.errors import UsageError
-from motesim.cli.arguments import seed
+from motesim.cli.arguments import check_out_dir, seed
 from motesim.scenarios import ScenarioError, load, packaged
 from motesim.trace.cli import add_trace_argument, start_trace
 
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         mission = Mission(scenario, args.seed)
     except ScenarioError as exc:
         raise UsageError(f"motesim run: {exc}") from None
-    _check_out(args.out)
+    check_out_dir(args.out, "motesim run")
     stem = output_stem(scenario.name, scenario.overrides, mission.seed)  # nothing in it can leave --out
     if args.trace is None and not args.no_trace:
         args.out.mkdir(parents=True, exist_ok=True)
@@ -123,16 +123,6 @@ def output_stem(name: str, overrides: Any, seed: int) -> str:
         digest = hashlib.sha256("\n".join(overrides).encode()).hexdigest()[:10]
         stem = f"{parts[0][:60]}-{len(parts) - 1}overrides-{digest}"
     return f"{stem}-seed{seed}"
-
-
-def _check_out(out: Path) -> None:
-    """--out must be a folder or creatable as one: no file on the way (``--out file.txt/sub``)."""
-    for folder in (out, *out.parents):
-        if folder.exists():
-            if not folder.is_dir():
-                what = "is a file" if folder == out else f"lies below the file {folder}"
-                raise UsageError(f"motesim run: --out {out} {what}, not a folder")
-            break
 
 
 def _json_default(value: Any) -> Any:

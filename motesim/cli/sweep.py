@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from motesim.cli.arguments import positive_float, positive_int, seed
+from motesim.cli.arguments import check_out_dir, positive_float, positive_int, seed
 from motesim.cli.errors import UsageError
 from motesim.experiments.spec import KINDS, SweepError, split_override
 from motesim.scenarios import ScenarioError, packaged
@@ -122,8 +122,7 @@ def run(args: argparse.Namespace) -> int:
     wanted = None if args.metrics is None else [m.strip() for m in args.metrics.split(",") if m.strip()]
     if wanted is not None and not wanted:
         raise UsageError("motesim sweep: --metrics needs one or more metric names, e.g. --metrics l_t,ratio")
-    if args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"motesim sweep: --out {args.out} is a file, not a folder")
+    check_out_dir(args.out, "motesim sweep")
     csv_path = args.csv or args.out / CSV_NAME
     if csv_path.is_dir():
         raise UsageError(f"motesim sweep: --csv {csv_path} is a folder, not a file")
