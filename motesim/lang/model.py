@@ -31,6 +31,13 @@ class MessageType:
     am_type: int
     fields: tuple[A.FieldDef, ...]
     layout: struct.Struct
+    ranged: bool = field(init=False, compare=False)
+    """Whether any field declares a range (received frames then get checked); fixed by the fields."""
+    _has_bool: bool = field(init=False, compare=False, repr=False)
+
+    def __post_init__(self) -> None:  # derived once: decode() and the range check run on every reception
+        object.__setattr__(self, "ranged", any(f.low is not None for f in self.fields))
+        object.__setattr__(self, "_has_bool", any(f.type == "bool" for f in self.fields))
 
     @property
     def length(self) -> int:
@@ -58,14 +65,9 @@ class MessageType:
                 return f"{f.name}={v}"
         return None
 
-    @property
-    def ranged(self) -> bool:
-        """Whether any field declares a range (received frames then get checked)."""
-        return any(f.low is not None for f in self.fields)
-
     def decode(self, payload: bytes | memoryview) -> tuple[Any, ...]:
         values = self.layout.unpack_from(payload)
-        if not any(f.type == "bool" for f in self.fields):
+        if not self._has_bool:
             return values  # type: ignore[no-any-return]
         return tuple(bool(v) if f.type == "bool" else v for f, v in zip(self.fields, values))
 
