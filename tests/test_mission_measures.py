@@ -31,8 +31,8 @@ def test_lengths_to_the_same_end(rect_run) -> None:  # type: ignore[no-untyped-d
     assert m.final_distance == pytest.approx(math.hypot(mission.robot.x - ox, mission.robot.y - oy))
 
 
-def test_the_etx_path_is_no_longer_in_expected_transmissions_than_the_tree(rect_run) -> None:  # type: ignore[no-untyped-def]
-    """The ETX path exists, starts where the tree path starts and ends at the owner."""
+def test_the_etx_path_runs_from_the_trees_first_parent_to_the_owner(rect_run) -> None:  # type: ignore[no-untyped-def]
+    """The ETX path exists, starts where the tree path starts (robot, then its first parent), ends at the owner."""
     mission, m = rect_run
     from motesim.mission.metrics import etx_path, routing_path
 

@@ -18,7 +18,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from motesim.kernel.clock import ticks_to_seconds
 
 if TYPE_CHECKING:
     from motesim.experiments.spec import RunSpec
@@ -69,21 +68,12 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
 
     scenario = load(spec.scenario, list(spec.overrides))
     sim, owner = build_field(scenario, spec.seed)
-    last_change: list[int | None] = [None]
-
-    def changed(record: Any) -> None:
-        if record.name == "hopcount":
-            last_change[0] = record.time
-
-    sim.bus.subscribe("mote.state", changed)
-    start = scenario["run.flood_start"]
-    result = run_flood(sim, owner, start=start, limit=scenario["run.max_time"])
+    result = run_flood(sim, owner, start=scenario["run.flood_start"], limit=scenario["run.max_time"])
     on = [m for m in sim.motes.values() if m.on]
     report = hopcount_report(sim, owner)
     degree = np.asarray(getattr(sim.channel, "degree")(0.5))
     powered = [m.index for m in on]
     interior = [m.index for m in on if _interior(m.position, scenario)]
-    converge = None if last_change[0] is None else max(0.0, ticks_to_seconds(last_change[0]) - start)
     stats = sim.stats()
     return {
         "scenario": scenario.name, "seed": spec.seed, "motes": len(sim), "powered": len(on), "owner": owner,
@@ -93,5 +83,5 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
         "mean_degree_interior": float(degree[interior].mean()) if interior else None,
         "messages": stats["transmissions"], "receptions": stats["ok"], "collisions": stats["collision"],
         "crc_losses": stats["crc"] + stats["sync"], "rejected": stats["rejected"],
-        "convergence_time": converge, "events": result.events, "sim_time": result.sim_time,
+        "convergence_time": result.convergence_time, "events": result.events, "sim_time": result.sim_time,
     }

@@ -126,13 +126,7 @@ def build(scenario: Scenario, seed: int | None = None) -> Built:
 def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation, int]:
     """The scenario's static field alone, no robot (the flood experiments): the simulation and the owner."""
     try:
-        seed = int(scenario["run.seed"] if seed is None else seed)
-        world = build_world(scenario)
-        sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"])
-        topology = build_topology(scenario, sim)
-        cache: dict[str, Any] = {}
-        for node_id, x, y in topology:
-            sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache))
+        _, sim, world, topology, _ = _static_field(scenario, seed)
         switched_off = list(world.install(sim, list(topology.ids)))
         return sim, choose_owner(scenario, topology, world, switched_off)
     except ScenarioError:
@@ -141,15 +135,23 @@ def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation
         raise _physics_error(scenario, exc) from None
 
 
-def _build(scenario: Scenario, seed: int | None) -> Built:
+def _static_field(scenario: Scenario, seed: int | None
+                  ) -> tuple[int, Simulation, World, Topology, dict[str, Any]]:
+    """The world, the simulation and the static sensors with their firmware (and its cache, which the robot's
+    rule firmware shares): the part of a mission that :func:`build_field` builds alone."""
     seed = int(scenario["run.seed"] if seed is None else seed)
     world = build_world(scenario)
     sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"])
     topology = build_topology(scenario, sim)
-    static_ids = list(topology.ids)
     cache: dict[str, Any] = {}
     for node_id, x, y in topology:
         sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache))
+    return seed, sim, world, topology, cache
+
+
+def _build(scenario: Scenario, seed: int | None) -> Built:
+    seed, sim, world, topology, cache = _static_field(scenario, seed)
+    static_ids = list(topology.ids)
     r = scenario.section("robot")
     if world.is_impassable(r["x"], r["y"]):
         raise ScenarioError(f"robot.x, robot.y = ({r['x']:g}, {r['y']:g}) is in impassable space (inside a fire "

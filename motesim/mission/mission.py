@@ -8,7 +8,6 @@ import math
 from typing import Any, Callable, Iterable
 
 from motesim.mission.build import Built, build
-from motesim.mission.firmware import robot_firmware_name
 from motesim.mission.metrics import Metrics, measure, routing_path
 from motesim.mission.observer import MissionObserver
 from motesim.robot.robot import Robot
@@ -209,9 +208,6 @@ class Mission:
 
     def metrics(self) -> Metrics:
         return measure(self.built, self.observer)
-
-    def firmware_name(self) -> str:
-        return robot_firmware_name(self.scenario)
 
     def __repr__(self) -> str:
         return (f"Mission({self.scenario.name!r}, seed={self.seed}, {len(self.static_ids)} sensors, owner "

@@ -20,7 +20,6 @@ from typing import Any
 from motesim.kernel.bus import Columns
 from motesim.kernel.clock import seconds_to_ticks
 from motesim.mission.build import Built
-from motesim.robot.robot import Robot
 
 INFINITY = 0x7FFF
 
@@ -199,4 +198,4 @@ def heading_change(a: StepRecord, b: StepRecord) -> float:
     return abs(wrap(math.atan2(b.gy, b.gx) - math.atan2(a.gy, a.gx)))
 
 
-__all__ = ["MissionObserver", "StepRecord", "heading_change", "Robot"]
+__all__ = ["MissionObserver", "StepRecord", "heading_change"]
