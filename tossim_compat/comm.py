@@ -10,7 +10,6 @@ from motesim.kernel.core import Priority
 from tossim_compat._base import TythonError, number, read_variable, to_bytes
 from tossim_compat.events import (
     TOSMsg,
-    TythonNotSupported,
     VariableRequestResponse,
     VariableResolveResponse,
     from_tossim,
@@ -62,6 +61,21 @@ class Commands:
             return port
         return self.port_names.get(int(port), f"adc{int(port)}")
 
+    def port_of(self, sensor: str) -> int:
+        """The ADC port number of a sensor, as ADCDataReadyEvent's ``get_port()`` gives it: 1 photo, 2 temperature
+        (mica), ``adc<N>`` N; any other sensor gets the next free number from 3 on first use (in ``port_names``,
+        so ``setADCValue`` takes it back)."""
+        for number_, name in self.port_names.items():
+            if name == sensor:
+                return number_
+        if sensor.startswith("adc") and sensor[3:].isdigit():
+            return int(sensor[3:])
+        number_ = 3
+        while number_ in self.port_names:
+            number_ += 1
+        self.port_names[number_] = sensor
+        return number_
+
     def setADCValue(self, mote_id: int, time: float, port: int | str, value: float) -> None:
         """From TOSSIM time ``time`` on, mote ``mote_id``'s sensor ``port`` reads ``value`` (``port``: a sensor
         name such as ``"temperature"``, or an ADC port number, named by ``comm.port_names`` or ``"adc<port>"``)."""
@@ -75,6 +89,7 @@ class Commands:
         def apply() -> None:
             reading = float(value)
             mote.sensors[name] = self._t.adc_source(name, lambda _m: reading)
+        self.port_of(name)
         self._at(time, "comm.setADCValue", apply)
 
     def turnMoteOn(self, mote_id: int, time: float) -> None:
@@ -98,23 +113,26 @@ class Commands:
             sim.channel.set_link(si, di, float(probability))
         self._at(time, "comm.setLinkBitErrorProbability", apply)
 
-    def sendRadioMessage(self, mote_id: int, time: float, msg: TOSMsg) -> None:
-        """Deliver ``msg`` (a TOSMsg) to mote ``mote_id`` at ``time`` as if it had arrived over the radio."""
+    def _frame(self, msg: TOSMsg, call: str) -> tuple["Simulation", bytes]:
+        """A TOSMsg as a motesim frame (its addr, type and data; the simulation's group; source 0xFFFE, no mote)."""
         from motesim.radio.message import Message
 
         if not isinstance(msg, TOSMsg):
-            raise TypeError(f"comm.sendRadioMessage: the message must be a TOSMsg, got {msg!r}")
-        sim = self._t.require("comm.sendRadioMessage")
-        mote = sim.mote(mote_id)
+            raise TypeError(f"{call}: the message must be a TOSMsg, got {msg!r}")
+        sim = self._t.require(call)
         data = msg.dataGet()
         if len(data) > sim.data_length:
-            raise ValueError(f"comm.sendRadioMessage: {len(data)} data bytes exceed TOSH_DATA_LENGTH "
-                             f"({sim.data_length})")
+            raise ValueError(f"{call}: {len(data)} data bytes exceed TOSH_DATA_LENGTH ({sim.data_length})")
         m = Message(sim.data_length)
         m.set_header(dest=msg.get_addr(), am_type=msg.get_type(), group=sim.am_group, src=0xFFFE)
         m.payload_length = len(data)
         m.payload(len(data))[:] = data
-        frame = m.to_frame()
+        return sim, m.to_frame()
+
+    def sendRadioMessage(self, mote_id: int, time: float, msg: TOSMsg) -> None:
+        """Deliver ``msg`` (a TOSMsg) to mote ``mote_id`` at ``time`` as if it had arrived over the radio."""
+        sim, frame = self._frame(msg, "comm.sendRadioMessage")
+        mote = sim.mote(mote_id)
 
         def arrive() -> None:
             handler: Any = mote.radio.on_receive
@@ -122,8 +140,19 @@ class Commands:
                 handler(frame, mote.index, 0.0, None)
         self._at(time, "comm.sendRadioMessage", arrive)
 
-    def sendUARTMessage(self, mote_id: int, time: float, msg: Any) -> None:
-        raise TythonNotSupported("comm.sendUARTMessage", "motesim's motes have no UART")
+    def sendUARTMessage(self, mote_id: int, time: float, msg: TOSMsg) -> None:
+        """Deliver ``msg`` (a TOSMsg) to mote ``mote_id`` at ``time`` through its serial port (TOSSIM's
+        UARTMsgSendCommand): its receivers for the message's type get it when it is addressed to the mote or
+        broadcast (the default), whatever its radio is doing; a mote that is off drops it."""
+        from motesim.tos.uart import uart_of
+
+        sim, frame = self._frame(msg, "comm.sendUARTMessage")
+        mote = sim.mote(mote_id)
+
+        def arrive() -> None:
+            if mote.on and mote.wiring is not None:
+                uart_of(mote).receive(frame)
+        self._at(time, "comm.sendUARTMessage", arrive)
 
     def setSimRate(self, rate: float) -> None:
         """Run at ``rate`` times real time (TOSSIM's -l); 0 or None: as fast as possible."""

@@ -199,26 +199,41 @@ class RadioMsgSentEvent(_MessageEvent):
 
 
 class UARTMsgSentEvent(_MessageEvent):
-    """A mote finished sending a UART packet (motesim's motes have no UART: never delivered)."""
+    """A mote sent a message out of its serial port (an active message to ``TOS_UART_ADDR``, 0x007E), reported
+    when the send starts as TOSSIM's ``TOSH_uart_send`` does: ``getMessage()`` is a :class:`TOSMsg` whose CRC is
+    1 (TinyOS 1.x's pc UART fakes the CRC as passed)."""
 
     AM_TYPE = 1 << 2
 
 
 class ADCDataReadyEvent(TossimEvent):
-    """A mote's sensor read completed: ``get_port()`` (the sensor's name in motesim) and ``get_data()``."""
+    """A sensor read completed (GuiMsg.h's ``ADCDataReadyEvent``: ``port``, ``data``): ``get_port()`` is the ADC
+    port number (1 photo, 2 temperature, ``adc<N>`` N, other sensors numbered from 3 by ``comm.port_names``),
+    ``get_data()`` the reading (an ADC count as an int; a motesim sensor's value in its own units: °C, or the heat
+    detector's (ex, ey)). motesim adds ``get_sensor()`` (the sensor's name)."""
 
     AM_TYPE = 1 << 3
 
-    def __init__(self, mote: int, time: int, port: Any, data: Any) -> None:
+    def __init__(self, mote: int, time: int, port: int, data: Any, sensor: str = "") -> None:
         super().__init__(mote, time)
-        self._port = port
-        self._data = data
+        self._port = int(port)
+        self._data = int(data) if isinstance(data, float) and data.is_integer() else data
+        self._sensor = sensor
 
-    def get_port(self) -> Any:
+    def get_port(self) -> int:
         return self._port
 
     def get_data(self) -> Any:
         return self._data
+
+    def get_sensor(self) -> str:
+        return self._sensor
+
+    def __repr__(self) -> str:
+        return (f"ADCDataReadyEvent [mote {self._mote}] [time {self._time}] [port {self._port} ({self._sensor})] "
+                f"[data {self._data}]")
+
+    __str__ = __repr__
 
 
 class TossimInitEvent(TossimEvent):

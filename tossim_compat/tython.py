@@ -66,6 +66,7 @@ from tossim_compat.events import (
     SimObjectEvent,
     TossimInitEvent,
     TOSMsg,
+    UARTMsgSentEvent,
     TOSSIM_TICKS_PER_SECOND,
     TythonNotSupported,
     from_tossim,
@@ -158,8 +159,7 @@ class Tython:
         movers = sys.modules.get("tossim_compat.movers")
         if movers is not None:
             movers.forget(self)  # their behaviours belonged to the previous simulation
-        for name, source in list(simulation.sensor_sources.items()):
-            simulation.sensor_sources[name] = self.adc_source(name, source)
+        self._wrap_sensors()
         self._refresh_taps()
         self.deliver(TossimInitEvent(to_tossim(simulation.kernel.now), len(simulation)))
 
@@ -189,7 +189,8 @@ class Tython:
     # -- events ----------------------------------------------------------------------------------------------
     _TOPICS: dict[str, tuple[type, ...]] = {
         "mote.dbg": (DebugMsgEvent,), "radio.tx": (RadioMsgSentEvent,), "mote.leds": (LedEvent,),
-        "mote.moved": (AttributeEvent,), "mote.power": (AttributeEvent,),
+        "mote.moved": (AttributeEvent,), "mote.power": (AttributeEvent,), "uart.tx": (UARTMsgSentEvent,),
+        "robot.escape": (ADCDataReadyEvent,),
     }
 
     def _wanted(self, classes: tuple[type, ...]) -> bool:
@@ -205,7 +206,8 @@ class Tython:
             return
         makers: dict[str, Callable[[Any], None]] = {
             "mote.dbg": self._on_dbg, "radio.tx": self._on_tx, "mote.leds": self._on_leds,
-            "mote.moved": self._on_moved, "mote.power": self._on_power,
+            "mote.moved": self._on_moved, "mote.power": self._on_power, "uart.tx": self._on_uart,
+            "robot.escape": self._on_escape,
         }
         for topic, classes in self._TOPICS.items():
             need = topic == "radio.tx" or self._wanted(classes)
@@ -213,6 +215,8 @@ class Tython:
                 self._taps[topic] = sim.bus.subscribe(topic, makers[topic])
             elif not need and topic in self._taps:
                 self._taps.pop(topic)()
+        if self._wanted((ADCDataReadyEvent,)):
+            self._wrap_sensors()  # sources plugged in since the simulation was attached
 
     def _on_dbg(self, rec: Any) -> None:
         if self._dump is not None:
@@ -239,13 +243,39 @@ class Tython:
         self.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_CHANGED, self.motes._get(rec.mote), "power",
                                     "on" if rec.on else "off"))
 
+    def _on_uart(self, rec: Any) -> None:
+        msg = TOSMsg(addr=rec.dest, type=rec.am_type, group=rec.group & 0xFF, data=rec.payload, crc=1)
+        self.deliver(UARTMsgSentEvent(rec.mote, to_tossim(rec.time), msg))
+
+    def _on_escape(self, rec: Any) -> None:
+        """The robot read its heat-source detector (``robot.escape``): an ADC event with the (ex, ey) reading."""
+        self._adc_event(rec.mote, rec.time, HEAT_DETECTOR, (rec.ex, rec.ey))
+
+    def _adc_event(self, mote_id: int, time: int, name: str, value: Any) -> None:
+        self.deliver(ADCDataReadyEvent(mote_id, to_tossim(time), self.comm.port_of(name), value, name))
+
+    def _wrap_sensors(self) -> None:
+        """Make every sensor source of the simulation, shared and per mote (the robot's thermometer, values set
+        by setADCValue), report its readings as ADCDataReadyEvents."""
+        sim = self.simulation
+        if sim is None:
+            return
+        for table in [sim.sensor_sources, *(m.sensors for m in sim.motes.values() if m.sensors)]:
+            for name, source in list(table.items()):
+                if getattr(source, "_tython", None) is not self:
+                    table[name] = self.adc_source(name, source)
+
     def adc_source(self, name: str, source: Callable[[Any], Any]) -> Callable[[Any], Any]:
         """Wrap a sensor source so that each reading is also an ADCDataReadyEvent (the value is unchanged)."""
+        source = getattr(source, "__wrapped__", source)  # wrapped for an earlier session: report to this one
+
         def read(mote: Any) -> Any:
             value = source(mote)
-            if self._handlers and self._wanted((ADCDataReadyEvent,)):
-                self.deliver(ADCDataReadyEvent(mote.id, to_tossim(mote.kernel.now), name, value))
+            if self._handlers and value is not None and self._wanted((ADCDataReadyEvent,)):
+                self._adc_event(mote.id, mote.kernel.now, name, value)
             return value
+        read.__wrapped__ = source  # type: ignore[attr-defined]
+        read._tython = self  # type: ignore[attr-defined]
         return read
 
     def deliver(self, event: SimEvent) -> None:
@@ -392,6 +422,10 @@ class Tython:
         if self.simulation is None or self.paused:
             return ""
         return self.advance(to_end=True, call="the end of the script")
+
+
+HEAT_DETECTOR = "heat_detector"
+"""The sensor name of the robot's heat-source detector in ADCDataReadyEvents."""
 
 
 def _tosmsg(rec: Any, sim: "Simulation") -> TOSMsg:

@@ -5,7 +5,8 @@ sequence number), dispatches received frames by AM type to the matching ``Receiv
 addressed to others), and serialises senders through one queue (TinyOS's AMQueueP, round robin). Each AMSenderC
 has one outstanding message: a second ``send`` before ``sendDone`` returns EBUSY. ``sendDone`` is always
 signalled, from a task, for every accepted send. A message sent to the mote's own address is looped back to its
-receivers without touching the air.
+receivers without touching the air; one sent to ``TOS_UART_ADDR`` (0x007E) goes out of the mote's serial port
+instead (TinyOS 1.x's GenericComm; :mod:`motesim.tos.uart`), and frames arriving there reach the same receivers.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from motesim.kernel.core import Priority
 from motesim.nesc import EBUSY, ECANCEL, EINVAL, EOFF, ESIZE, FAIL, SUCCESS, Component, Status
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH, Message
 from motesim.tos.interfaces import AMPacket, AMSend, Packet, PacketAcknowledgements, Receive, SplitControl
+from motesim.tos.uart import TOS_UART_ADDR, uart_of
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
@@ -126,6 +128,11 @@ class ActiveMessageC(_PacketCommands, Component):
             self._stamp(msg, addr, length, am_type)
             self.mote.schedule(0, self._loopback, sender, msg, priority=_TASK)
             return SUCCESS
+        if addr == TOS_UART_ADDR:  # the serial port, not the air (and no radio sequence number)
+            msg.payload_length = length
+            msg.acked = False
+            msg.set_header(dest=addr, src=self.mote.id, am_type=am_type, group=self.mote.sim.am_group)
+            return uart_of(self.mote).send(sender, msg)
         if not self.mote.radio.on:
             return EOFF
         self._stamp(msg, addr, length, am_type)
@@ -196,6 +203,13 @@ class ActiveMessageC(_PacketCommands, Component):
             msg.aoa = aoa
             msg.time = self.mote.kernel.now
             receiver.receive(msg)
+
+    def serial_receive(self, frame: bytes) -> None:
+        """A frame from the UART: the group is set to the mote's own (a serial line is no shared medium, as in
+        TinyOS 1.x's AMStandard), then it is dispatched like a radio frame."""
+        group = self.mote.sim.am_group
+        frame = frame[:4] + group.to_bytes(2, "little") + frame[6:]
+        self._dispatch(frame, 0.0, None)
 
     def send_done_record(self, msg: Message, status: Status) -> None:
         topic = self._send_done_topic

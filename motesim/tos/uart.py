@@ -1,0 +1,121 @@
+"""The mote's serial port (UART), as TinyOS 1.x's GenericComm uses it on the pc platform (TOSSIM 1.x).
+
+In TinyOS 1.x an active message addressed to ``TOS_UART_ADDR`` (0x007E) does not go on the air: AMStandard's send
+task hands it to the UART (``UARTFramedPacket``), and everything that arrives on the serial line is dispatched to
+the same ``ReceiveMsg[type]`` handlers as radio messages (after AMStandard's filter: addressed to the mote or
+broadcast; a serial cable is no shared medium, so the group is set to the mote's own). motesim's
+:class:`~motesim.tos.am.ActiveMessageC` does the same with :class:`UARTC`, the mote's one serial port:
+
+* ``send(sender, msg)``: the frame goes out at once (``uart.tx`` is published, which Tython reports as a
+  UARTMsgSentEvent, as TOSSIM's ``TOSH_uart_send`` does) and ``sendDone(SUCCESS)`` is signalled to the sender from
+  a task :data:`UART_SEND_DELAY` later (TOSSIM's 1600 ticks of 4 MHz, 0.4 ms). Frames queue in FIFO order, one on
+  the line at a time. The port works whether the radio is on or off, but not on a mote without power (a power
+  cycle drops what was queued, with the rest of the mote's state).
+* ``receive(frame)``: a frame arriving on the serial line (``uart.rx``; Tython's ``comm.sendUARTMessage``).
+
+The UART is created on first use, so a firmware that never touches it has none (and nothing of a radio run
+changes).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from motesim.events import register_topic
+from motesim.kernel.clock import seconds_to_ticks
+from motesim.kernel.core import Priority
+from motesim.nesc import SUCCESS, Component, Status
+from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH, Message
+
+if TYPE_CHECKING:
+    from motesim.mote import Mote
+
+TOS_UART_ADDR = 0x007E
+"""TinyOS 1.x's ``TOS_UART_ADDR`` (tos/types/AM.h): an active message sent to it goes out of the serial port."""
+
+UART_SEND_DELAY = seconds_to_ticks(1600 / 4_000_000)
+"""Kernel ticks from a UART send to its sendDone: TOSSIM 1.x's ``UART_SEND_DELAY``, 1600 ticks of its 4 MHz clock."""
+
+
+@dataclass(slots=True)
+class UartMsg:
+    """A frame on a mote's serial line: sent by the mote (``uart.tx``) or arriving at it (``uart.rx``)."""
+
+    time: int
+    mote: int
+    dest: int
+    am_type: int
+    group: int
+    payload: bytes
+
+
+register_topic("uart.tx", UartMsg, "a mote sent a frame out of its serial port (UART)")
+register_topic("uart.rx", UartMsg, "a frame arrived on a mote's serial port (UART)")
+
+
+class UARTC(Component):
+    """The mote's serial port (singleton): FIFO send with a fixed per-frame delay, and receive into the AM layer."""
+
+    def __init__(self, mote: "Mote", label: str | None = None) -> None:
+        super().__init__(mote, label)
+        self._queue: deque[tuple[Any, Message]] = deque()
+        bus = mote.kernel.bus
+        self._tx = bus.topic("uart.tx", UartMsg)
+        self._rx = bus.topic("uart.rx", UartMsg)
+
+    def send(self, sender: Any, msg: Message) -> Status:
+        """Send a stamped message; ``sender.send_done(msg, SUCCESS)`` follows. Always SUCCESS: the queue is the
+        senders' (each AMSenderC has one message outstanding)."""
+        self._queue.append((sender, msg))
+        if len(self._queue) == 1:
+            self._start()
+        return SUCCESS
+
+    def _start(self) -> None:
+        _, msg = self._queue[0]
+        if self._tx.active:
+            self._tx.publish(UartMsg(self.mote.kernel.now, self.mote.id, msg.dest, msg.am_type, msg.group,
+                                     msg.payload_bytes()))
+        self.mote.schedule(UART_SEND_DELAY, self._done, priority=Priority.TASK)
+
+    def _done(self) -> None:
+        sender, msg = self._queue.popleft()
+        if self._queue:
+            self._start()
+        sender.send_done(msg, SUCCESS)
+
+    @property
+    def pending(self) -> int:
+        """Frames queued or on the line."""
+        return len(self._queue)
+
+    def receive(self, frame: bytes) -> bool:
+        """A frame (``motesim.radio.message`` layout) arrives on the serial line: dispatched to the mote's AM
+        receivers when it is addressed to the mote or broadcast. False when the mote is off or nothing received it
+        (no ActiveMessageC, another address)."""
+        mote = self.mote
+        if not mote.on or len(frame) < HEADER_LENGTH + 2:
+            return False
+        dest = int.from_bytes(frame[6:8], "little")
+        if self._rx.active:
+            self._rx.publish(UartMsg(mote.kernel.now, mote.id, dest, frame[11],
+                                     int.from_bytes(frame[4:6], "little"), bytes(frame[HEADER_LENGTH:-2])))
+        if dest not in (mote.id, AM_BROADCAST_ADDR):
+            return False
+        from motesim.tos.am import ActiveMessageC
+
+        am = next((c for c in (mote.wiring.components if mote.wiring else ()) if isinstance(c, ActiveMessageC)), None)
+        if am is None:
+            return False
+        am.serial_receive(frame)
+        return True
+
+
+def uart_of(mote: "Mote") -> UARTC:
+    """The mote's UART (made on first use); the mote must have been wired (booted at least once)."""
+    return mote.singleton(UARTC)
+
+
+__all__ = ["TOS_UART_ADDR", "UARTC", "UART_SEND_DELAY", "UartMsg", "uart_of"]
