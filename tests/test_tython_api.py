@@ -285,11 +285,10 @@ def test_radio_knobs_with_and_without_auto_publish():
 
 
 def test_tinyviz_only_calls_raise_naming_the_call():
-    """Plug-ins, GUI selection, sensor models, the UART and MIG packet types raise TythonNotSupported by name."""
+    """Plug-ins, GUI selection, sensor models and MIG packet types raise TythonNotSupported by name."""
     t = session(n=1)
     for call, fn in (("sim.loadPlugin('RadioModelPlugin')", lambda: t.sim.loadPlugin("RadioModelPlugin")),
                      ("sensor.addModel", lambda: t.sensor.addModel("m", None)),
-                     ("comm.sendUARTMessage", lambda: t.comm.sendUARTMessage(0, 0, TOSMsg())),
                      ("packets.addPacketType", lambda: t.packets.addPacketType(None)),
                      ("setSelected()", lambda: t.motes[0].setSelected())):
         with pytest.raises(TythonNotSupported, match="^" + call.replace("(", r"\(").replace(")", r"\)") +

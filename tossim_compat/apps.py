@@ -7,6 +7,10 @@ Each keeps its TinyOS 1.x component names and variables, so ``motes[i].getInt("C
 * RfmToLeds: received IntMsgs shown on the LEDs.
 * SenseToLeds: the photo sensor (ADC port 1, ``"photo"``) read at 2 Hz, its top three bits of a 10-bit reading on
   the LEDs. SenseToRfm: the reading sent as an IntMsg.
+* Oscilloscope: the photo sensor read at 8 Hz; every 10 readings go out of the serial port (UARTComm: to
+  ``TOS_UART_ADDR``) as an OscopeMsg (AM type 10: ``sourceMoteID``, ``lastSampleNumber``, ``channel`` 1, ``data[10]``,
+  little-endian 16-bit), the yellow LED toggling per message and the red one on while a reading is above 0x300; an
+  OscopeResetMsg (AM type 32) arriving on the serial port resets the reading counter. The radio stays off.
 (Blink is :class:`motesim.firmware.blink.BlinkAppC`.)
 """
 
@@ -32,6 +36,7 @@ from motesim.tos import (
     SplitControl,
     Timer,
     TimerMilliC,
+    TOS_UART_ADDR,
 )
 
 AM_INTMSG = 4
@@ -162,6 +167,79 @@ class SenseM(Component):
             output(self.value >> self.shift)
 
 
+AM_OSCOPEMSG = 10
+AM_OSCOPERESETMSG = 32
+OSCOPE_BUFFER_SIZE = 10
+_OSCOPE_HEAD = struct.Struct("<HHH")
+
+
+class OscilloscopeM(Component):
+    """TinyOS 1.x's OscilloscopeM: photo readings in double-buffered OscopeMsgs sent to the UART (see above)."""
+
+    Timer: Any
+    ADC: Any
+    Leds: Any
+    DataMsg: Any
+
+    uses = {"Boot": Boot, "Timer": Timer, "ADC": Read, "Leds": Leds, "DataMsg": AMSend, "ResetCounterMsg": Receive}
+
+    def __init__(self, mote: Any) -> None:
+        super().__init__(mote)
+        self.packetReadingNumber = 0
+        self.readingNumber = 0
+        self.currentMsg = 0
+        self.msg = [Message(mote.sim.data_length), Message(mote.sim.data_length)]
+
+    def Boot_booted(self) -> None:
+        self.Timer.startPeriodic(125)
+
+    def Timer_fired(self) -> None:
+        self.ADC.read()
+
+    def ADC_readDone(self, error: Status, value: float | None) -> None:
+        if error != SUCCESS or value is None:
+            return
+        data = int(value) & 0xFFFF
+        if self.packetReadingNumber < OSCOPE_BUFFER_SIZE:
+            payload = self.DataMsg.getPayload(self.msg[self.currentMsg], _OSCOPE_HEAD.size + 2 * OSCOPE_BUFFER_SIZE)
+            struct.pack_into("<H", payload, _OSCOPE_HEAD.size + 2 * self.packetReadingNumber, data)
+        self.packetReadingNumber += 1
+        self.readingNumber = (self.readingNumber + 1) & 0xFFFF
+        if self.packetReadingNumber == OSCOPE_BUFFER_SIZE:
+            self.post(self._data_task)
+        if data > 0x0300:
+            self.Leds.led0On()
+        else:
+            self.Leds.led0Off()
+
+    def _data_task(self) -> None:
+        msg = self.msg[self.currentMsg]
+        length = _OSCOPE_HEAD.size + 2 * OSCOPE_BUFFER_SIZE
+        self.packetReadingNumber = 0
+        _OSCOPE_HEAD.pack_into(self.DataMsg.getPayload(msg, length), 0, self.mote.id & 0xFFFF, self.readingNumber, 1)
+        if self.DataMsg.send(TOS_UART_ADDR, msg, length) == SUCCESS:
+            self.currentMsg ^= 1
+            self.Leds.led2Toggle()
+
+    def DataMsg_sendDone(self, msg: Message, error: Status) -> None:
+        pass
+
+    def ResetCounterMsg_receive(self, msg: Message, payload: memoryview, length: int) -> Message:
+        self.readingNumber = 0
+        return msg
+
+
+class OscilloscopeAppC(Configuration):
+    def wire(self, w: Wiring) -> None:
+        app = w.new(OscilloscopeM)
+        w.connect(app.Boot, w.singleton(MainC).Boot)
+        w.connect(app.Timer, w.new(TimerMilliC).Timer)
+        w.connect(app.ADC, w.new(SensorC, "photo").Read)
+        w.connect(app.Leds, w.singleton(LedsC).Leds)
+        w.connect(app.DataMsg, w.new(AMSenderC, AM_OSCOPEMSG).AMSend)
+        w.connect(app.ResetCounterMsg, w.new(AMReceiverC, AM_OSCOPERESETMSG).Receive)
+
+
 def _counter(w: Wiring) -> Counter:
     counter = w.new(Counter)
     w.connect(counter.Boot, w.singleton(MainC).Boot)
@@ -229,4 +307,5 @@ class SenseToRfmAppC(Configuration):
 APPS: dict[str, type[Configuration]] = {
     "CntToLeds": CntToLedsAppC, "CntToRfm": CntToRfmAppC, "CntToLedsAndRfm": CntToLedsAndRfmAppC,
     "RfmToLeds": RfmToLedsAppC, "SenseToLeds": SenseToLedsAppC, "SenseToRfm": SenseToRfmAppC,
+    "Oscilloscope": OscilloscopeAppC,
 }

@@ -10,8 +10,8 @@
   robot and world); ``nummotes`` must then be omitted or match, and ``args`` may hold ``-seed=N`` and
   ``key=value`` overrides;
 * a TinyOS 1.x application path, ``".../apps/<Name>/build/pc/main.exe"``: the motesim port of that application
-  when there is one (Blink, CntToLeds, CntToRfm, CntToLedsAndRfm, RfmToLeds, SenseToLeds, SenseToRfm), else an
-  error naming the known ones (so a script's fall-back to another application works).
+  when there is one (Blink, CntToLeds, CntToRfm, CntToLedsAndRfm, RfmToLeds, SenseToLeds, SenseToRfm,
+  Oscilloscope), else an error naming the known ones (so a script's fall-back to another application works).
 
 For the first, second and last forms ``nummotes`` motes (ids 0..n-1) are placed at random in TinyViz's 100 x 100 ft
 world (or on a grid, ``-grid=SPACING``) under TOSSIM 1.x's empirical radio model. ``args`` are TOSSIM's options:
