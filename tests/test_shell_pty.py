@@ -80,3 +80,46 @@ def test_pythonic_shell_session():
     assert "tython" in ask(child, "sorted(k for k in dir() if not k.startswith('_'))")
     child.sendline("exit()")
     child.expect(pexpect.EOF)
+
+
+ANSI = r"(?:\x1b\[[0-9;?]*[A-Za-z])*"
+IPY_PROMPT = rf"In \[{ANSI}\d+{ANSI}\]: "
+
+
+def _plain(text: str) -> str:
+    import re
+
+    return re.sub(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b\][^\x07]*\x07", "", text).replace("\r", "")
+
+
+def test_ipython_shell_session(tmp_path):
+    """Under IPython (the `shell` extra): the banner, Tython's names bound, IPython's tab completion, a bad call as
+    one line (no traceback through motesim) while the user's own error keeps its traceback, and a clean exit."""
+    pytest.importorskip("IPython")
+    env = dict(os.environ, PAGER="cat", TERM="dumb", PYTHONUNBUFFERED="1", NO_COLOR="1", PROMPT_TOOLKIT_NO_CPR="1",
+               IPYTHONDIR=str(tmp_path / "ipython"))
+    child = pexpect.spawn(sys.executable, ["-m", "motesim.cli.main", "shell", "rect-grid", "--tython"],
+                          encoding="utf-8", timeout=60, env=env, dimensions=(50, 200))
+
+    def cell(line: str) -> str:
+        child.send(line + "\r")
+        child.expect(IPY_PROMPT)
+        return _plain(child.before)
+
+    child.expect(IPY_PROMPT)
+    banner = _plain(child.before)
+    assert "motesim shell (Tython): rect-grid (seed 1), 101 motes" in banner and "sim, motes, interp" in banner
+    names = "sim motes interp comm radio packets sensor random simtime simutil mission".split()
+    assert "missing: []" in cell(f"print('missing:', [n for n in {names!r} if n not in globals()])")
+    child.send("sim.getTo\t")
+    assert "Sim.getTossimTime" in cell("")  # the completed name, evaluated
+    out = cell("sim.exec('nowhere', 3)")
+    assert "error: TythonError: sim.exec: 'nowhere' is neither a firmware nor a loadable scenario" in out
+    assert "Traceback" not in out and "tossim_compat" not in out
+    out = cell("[1][5]")
+    assert "IndexError: list index out of range" in out and "Traceback" in out
+    assert "Mote 0: [power=on, not booted]" in cell("motes[0]")
+    child.send("exit()\r")
+    child.expect(pexpect.EOF)
+    child.close()
+    assert child.exitstatus == 0

@@ -179,6 +179,30 @@ class _Console(code.InteractiveConsole):
         _print_error(exc, skip_frames=1)
 
 
+def _ipython(ns: dict[str, Any], banner: str) -> bool:
+    """Run the console under IPython (the optional ``shell`` extra) with the banner, the names, its own tab
+    completion and the standard console's error reports (one line for a bad call into our API); False when IPython
+    is not installed."""
+    try:
+        from IPython.terminal.ipapp import TerminalIPythonApp
+        from traitlets.config import Config
+    except ImportError:
+        return False
+    config = Config()
+    config.TerminalInteractiveShell.banner1 = banner + "\n"
+    config.TerminalInteractiveShell.banner2 = ""
+    app = TerminalIPythonApp.instance(config=config, user_ns=ns)
+    app.initialize(argv=[])
+
+    def report(shell: Any, etype: type, value: BaseException, tb: Any, tb_offset: int | None = None) -> None:
+        _print_error(value, skip_frames=1)  # the first frame is IPython's exec of the cell
+    shell = app.shell
+    assert shell is not None  # made by initialize()
+    shell.set_custom_exc((Exception,), report)
+    app.start()
+    return True
+
+
 def _setup_completion(ns: dict[str, Any]) -> None:
     try:
         import readline
@@ -262,17 +286,8 @@ def shell(args: argparse.Namespace) -> int:
     banner = (TYTHON_BANNER if args.tython else BANNER).format(**fmt)
     session.interactive = True
     _displayhook()
-    if not args.no_ipython and os.environ.get("MOTESIM_NO_IPYTHON") is None:
-        try:
-            import IPython  # type: ignore[import-not-found]
-            from traitlets.config import Config  # type: ignore[import-not-found]
-        except ImportError:
-            pass
-        else:  # pragma: no cover - IPython is optional
-            config = Config()
-            config.TerminalInteractiveShell.banner1 = banner + "\n"
-            IPython.start_ipython(argv=[], user_ns=ns, config=config)
-            return 0
+    if not args.no_ipython and os.environ.get("MOTESIM_NO_IPYTHON") is None and _ipython(ns, banner):
+        return 0
     _setup_completion(ns)
     console = _Console(locals=ns)
     try:
