@@ -13,8 +13,15 @@ from tossim_compat.tython import (
     SimObject,
     Tython,
 )
-from tossim_compat.events import AttributeEvent, LedEvent, TOSMsg, TythonNotSupported  # noqa: E402
+from tossim_compat.events import (  # noqa: E402
+    ADCDataReadyEvent,
+    AttributeEvent,
+    LedEvent,
+    TOSMsg,
+    TythonNotSupported,
+    UARTMsgSentEvent,
+)
 from tossim_compat.tython import TythonError  # noqa: E402
 
-__all__ = ["DebugMsgEvent", "InterruptEvent", "MoteMovedEvent", "RadioMsgSentEvent", "SimObject", "Tython",
-           "AttributeEvent", "LedEvent", "TOSMsg", "TythonError", "TythonNotSupported"]
+__all__ = ["ADCDataReadyEvent", "DebugMsgEvent", "InterruptEvent", "MoteMovedEvent", "RadioMsgSentEvent", "SimObject",
+           "Tython", "AttributeEvent", "LedEvent", "TOSMsg", "TythonError", "TythonNotSupported", "UARTMsgSentEvent"]
