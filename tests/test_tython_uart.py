@@ -235,3 +235,24 @@ def test_masking_uart_events():
     t.comm.setEventMask(0xFFFF & ~UARTMsgSentEvent.AM_TYPE)
     t.comm.waitFor(simtime.onesec)
     assert not any(isinstance(e, UARTMsgSentEvent) for e in seen) and probe(t, 0).done
+
+
+def test_uart_frames_are_recorded_in_traces(tmp_path):
+    """A trace of a run holds the UART's uart.tx and uart.rx records, which read back as the records published."""
+    from motesim.tos.uart import UartMsg, uart_of
+    from motesim.trace import Recorder, open_trace
+
+    sim = Simulation(seed=2, channel=UnitDiskChannel(10), boot_spread=0.0)
+    sim.add_mote(0, 0.0, 0.0, UartProbeAppC())
+    recorder = Recorder(sim, tmp_path / "uart.mcap", argv=["test"])
+    sim.run(0.5)
+    frame = Message(sim.data_length)
+    frame.set_header(dest=0xFFFF, am_type=AM_PROBE, group=sim.am_group)
+    frame.payload_length = 1
+    assert uart_of(sim.mote(0)).receive(frame.to_frame())
+    sim.run(0.1)
+    recorder.close(metrics={})
+    events = [e for e in open_trace(tmp_path / "uart.mcap").events() if e.topic.startswith("uart.")]
+    assert [e.topic for e in events] == ["uart.tx", "uart.rx"]
+    assert events[0].record() == UartMsg(976562500, 0, 0x7E, AM_PROBE, sim.am_group, b"\x00\x00")
+    assert events[1].record().payload == b"\x00"
