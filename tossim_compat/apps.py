@@ -139,13 +139,31 @@ class RfmToIntM(Component):
         return msg
 
 
-class SenseM(Component):
-    """Reads the photo sensor every 500 ms; the outputs get the reading (0..1023) scaled by ``shift``."""
+class _Sampler(Component):
+    """Reads its ADC every ``period_ms`` binary ms from boot; :meth:`sampled` gets each successful reading."""
 
     Timer: Any
     ADC: Any
 
     uses = {"Boot": Boot, "Timer": Timer, "ADC": Read}
+    period_ms = 500
+
+    def Boot_booted(self) -> None:
+        self.Timer.startPeriodic(self.period_ms)
+
+    def Timer_fired(self) -> None:
+        self.ADC.read()
+
+    def ADC_readDone(self, error: Status, value: float | None) -> None:
+        if error == SUCCESS and value is not None:
+            self.sampled(int(value))
+
+    def sampled(self, value: int) -> None:
+        raise NotImplementedError
+
+
+class SenseM(_Sampler):
+    """Reads the photo sensor every 500 ms; the outputs get the reading (0..1023) scaled by ``shift``."""
 
     def __init__(self, mote: Any, shift: int = 7) -> None:
         super().__init__(mote)
@@ -153,16 +171,8 @@ class SenseM(Component):
         self.value = 0
         self.outputs: list[Any] = []
 
-    def Boot_booted(self) -> None:
-        self.Timer.startPeriodic(500)
-
-    def Timer_fired(self) -> None:
-        self.ADC.read()
-
-    def ADC_readDone(self, error: Status, value: float | None) -> None:
-        if error != SUCCESS or value is None:
-            return
-        self.value = int(value) & 0x3FF
+    def sampled(self, value: int) -> None:
+        self.value = value & 0x3FF
         for output in self.outputs:
             output(self.value >> self.shift)
 
@@ -173,15 +183,14 @@ OSCOPE_BUFFER_SIZE = 10
 _OSCOPE_HEAD = struct.Struct("<HHH")
 
 
-class OscilloscopeM(Component):
+class OscilloscopeM(_Sampler):
     """TinyOS 1.x's OscilloscopeM: photo readings in double-buffered OscopeMsgs sent to the UART (see above)."""
 
-    Timer: Any
-    ADC: Any
     Leds: Any
     DataMsg: Any
 
-    uses = {"Boot": Boot, "Timer": Timer, "ADC": Read, "Leds": Leds, "DataMsg": AMSend, "ResetCounterMsg": Receive}
+    uses = {**_Sampler.uses, "Leds": Leds, "DataMsg": AMSend, "ResetCounterMsg": Receive}
+    period_ms = 125
 
     def __init__(self, mote: Any) -> None:
         super().__init__(mote)
@@ -190,16 +199,8 @@ class OscilloscopeM(Component):
         self.currentMsg = 0
         self.msg = [Message(mote.sim.data_length), Message(mote.sim.data_length)]
 
-    def Boot_booted(self) -> None:
-        self.Timer.startPeriodic(125)
-
-    def Timer_fired(self) -> None:
-        self.ADC.read()
-
-    def ADC_readDone(self, error: Status, value: float | None) -> None:
-        if error != SUCCESS or value is None:
-            return
-        data = int(value) & 0xFFFF
+    def sampled(self, value: int) -> None:
+        data = value & 0xFFFF
         if self.packetReadingNumber < OSCOPE_BUFFER_SIZE:
             payload = self.DataMsg.getPayload(self.msg[self.currentMsg], _OSCOPE_HEAD.size + 2 * OSCOPE_BUFFER_SIZE)
             struct.pack_into("<H", payload, _OSCOPE_HEAD.size + 2 * self.packetReadingNumber, data)
