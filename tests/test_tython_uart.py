@@ -256,3 +256,14 @@ def test_uart_frames_are_recorded_in_traces(tmp_path):
     assert [e.topic for e in events] == ["uart.tx", "uart.rx"]
     assert events[0].record() == UartMsg(976562500, 0, 0x7E, AM_PROBE, sim.am_group, b"\x00\x00")
     assert events[1].record().payload == b"\x00"
+
+
+def test_adc_port_numbers_stay_consistent_both_ways():
+    """A port number given to setADCValue before any reading keeps its meaning: a sensor first seen later gets
+    another number, and port_of and port_names agree."""
+    t = Tython()
+    t.sim.exec("apps/SenseToLeds/build/pc/main.exe", 1, "-b=0")
+    t.comm.setADCValue(0, 0, 3, 5)
+    assert t.comm.port_names[3] == "adc3" and t.comm.port_of("adc3") == 3
+    assert t.comm.port_of("impassable") == 4 and t.comm.port_names[4] == "impassable"
+    assert (t.comm.port_of("photo"), t.comm.port_of("temperature")) == (1, 2)

@@ -59,7 +59,7 @@ class Commands:
     def _port(self, port: int | str) -> str:
         if isinstance(port, str):
             return port
-        return self.port_names.get(int(port), f"adc{int(port)}")
+        return self.port_names.setdefault(int(port), f"adc{int(port)}")  # the number is taken from now on
 
     def port_of(self, sensor: str) -> int:
         """The ADC port number of a sensor, as ADCDataReadyEvent's ``get_port()`` gives it: 1 photo, 2 temperature
