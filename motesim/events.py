@@ -249,3 +249,20 @@ register_topic("robot.force", RobotForce, "a step the robot's motor was asked to
 register_topic("robot.escape", RobotEscape, "the robot read its heat-source detector to escape")
 register_topic("robot.collision", RobotCollision, "the robot entered impassable space or hit a wall")
 register_topic("mission.phase", MissionPhase, "the mission started, arrived or timed out")
+
+
+# -- the serial port (motesim/tos/uart.py) -------------------------------------------------------------------------
+@dataclass(slots=True)
+class UartMsg:
+    """A frame on a mote's serial line: sent by the mote (``uart.tx``) or arriving at it (``uart.rx``)."""
+
+    time: int
+    mote: int
+    dest: int
+    am_type: int
+    group: int
+    payload: bytes
+
+
+register_topic("uart.tx", UartMsg, "a mote sent a frame out of its serial port (UART)")
+register_topic("uart.rx", UartMsg, "a frame arrived on a mote's serial port (UART)")

@@ -20,10 +20,9 @@ changes).
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from motesim.events import register_topic
+from motesim.events import UartMsg
 from motesim.kernel.clock import seconds_to_ticks
 from motesim.kernel.core import Priority
 from motesim.nesc import SUCCESS, Component, Status
@@ -37,22 +36,6 @@ TOS_UART_ADDR = 0x007E
 
 UART_SEND_DELAY = seconds_to_ticks(1600 / 4_000_000)
 """Kernel ticks from a UART send to its sendDone: TOSSIM 1.x's ``UART_SEND_DELAY``, 1600 ticks of its 4 MHz clock."""
-
-
-@dataclass(slots=True)
-class UartMsg:
-    """A frame on a mote's serial line: sent by the mote (``uart.tx``) or arriving at it (``uart.rx``)."""
-
-    time: int
-    mote: int
-    dest: int
-    am_type: int
-    group: int
-    payload: bytes
-
-
-register_topic("uart.tx", UartMsg, "a mote sent a frame out of its serial port (UART)")
-register_topic("uart.rx", UartMsg, "a frame arrived on a mote's serial port (UART)")
 
 
 class UARTC(Component):
