@@ -267,3 +267,42 @@ def test_adc_port_numbers_stay_consistent_both_ways():
     assert t.comm.port_names[3] == "adc3" and t.comm.port_of("adc3") == 3
     assert t.comm.port_of("impassable") == 4 and t.comm.port_names[4] == "impassable"
     assert (t.comm.port_of("photo"), t.comm.port_of("temperature")) == (1, 2)
+
+
+def test_serial_am_components_wire_the_uart_explicitly():
+    """SerialAMSenderC sends over the UART whatever the address (EBUSY while one is outstanding, ESIZE when too
+    long); SerialAMReceiverC gets every frame of its type from the serial line, even one addressed elsewhere, which
+    the GenericComm receivers (AMReceiverC) do not."""
+    from motesim.tos import SerialAMReceiverC, SerialAMSenderC
+    from motesim.tos.uart import uart_of
+
+    class SerialAppC(Configuration):
+        def wire(self, w: Wiring) -> None:
+            app = w.new(UartProbeM, addr=5, count=2)
+            w.connect(app.Boot, w.singleton(MainC).Boot)
+            w.connect(app.AMSend, w.new(SerialAMSenderC, AM_PROBE).AMSend)
+            w.connect(app.Receive, w.new(SerialAMReceiverC, AM_PROBE).Receive)
+            w.connect(app.Timer, w.new(TimerMilliC).Timer)
+            w.connect(app.RadioControl, w.singleton(ActiveMessageC).SplitControl)
+            generic = w.new(UartProbeM, count=0)
+            w.connect(generic.Boot, w.singleton(MainC).Boot)
+            w.connect(generic.AMSend, w.new(AMSenderC, AM_PROBE + 1).AMSend)
+            w.connect(generic.Receive, w.new(AMReceiverC, AM_PROBE).Receive)
+            w.connect(generic.Timer, w.new(TimerMilliC).Timer)
+            w.connect(generic.RadioControl, w.singleton(ActiveMessageC).SplitControl)
+
+    sim = Simulation(seed=4, channel=UnitDiskChannel(10), boot_spread=0.0)
+    sim.add_mote(0, 0.0, 0.0, SerialAppC())
+    frames: list[Any] = []
+    sim.bus.subscribe("uart.tx", frames.append)
+    sim.run(0.5)
+    serial, generic = [c for c in sim.mote(0).wiring.components if isinstance(c, UartProbeM)]
+    assert serial.statuses == [SUCCESS, EBUSY] and [(f.dest, f.am_type) for f in frames] == [(5, AM_PROBE)]
+    assert serial.done == [(frames[0].time + UART_SEND_DELAY, SUCCESS)]
+    big = Message(sim.data_length)
+    assert serial.AMSend.send(5, big, sim.data_length + 1) == Status.ESIZE
+    elsewhere = Message(sim.data_length)
+    elsewhere.set_header(dest=9, am_type=AM_PROBE, group=sim.am_group)
+    elsewhere.payload_length = 1
+    assert uart_of(sim.mote(0)).receive(elsewhere.to_frame())
+    assert len(serial.got) == 1 and generic.got == []

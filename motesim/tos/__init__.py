@@ -2,7 +2,7 @@
 
 from motesim.tos.am import ActiveMessageC, AMReceiverC, AMSenderC, AMSnooperC
 from motesim.tos.components import ExternalEventC, LedsC, MainC, RandomC, SensorC, TimerMilliC
-from motesim.tos.uart import TOS_UART_ADDR, UARTC
+from motesim.tos.uart import TOS_UART_ADDR, UARTC, SerialAMReceiverC, SerialAMSenderC
 from motesim.tos.interfaces import (
     AMPacket,
     AMSend,
@@ -21,5 +21,6 @@ from motesim.tos.interfaces import (
 __all__ = [
     "AMPacket", "AMReceiverC", "AMSend", "AMSenderC", "AMSnooperC", "ActiveMessageC", "Boot", "ExternalEventC",
     "Leds", "LedsC", "MainC", "Notify", "Packet", "PacketAcknowledgements", "Random", "RandomC", "Read", "Receive",
-    "SensorC", "SplitControl", "TOS_UART_ADDR", "Timer", "TimerMilliC", "UARTC",
+    "SensorC", "SerialAMReceiverC", "SerialAMSenderC", "SplitControl", "TOS_UART_ADDR", "Timer", "TimerMilliC",
+    "UARTC",
 ]

@@ -13,6 +13,11 @@ broadcast; a serial cable is no shared medium, so the group is set to the mote's
   cycle drops what was queued, with the rest of the mote's state).
 * ``receive(frame)``: a frame arriving on the serial line (``uart.rx``; Tython's ``comm.sendUARTMessage``).
 
+Firmware in TinyOS 2's style wires the serial stack explicitly instead (TEP 113's names): ``SerialAMSenderC(am_type)``
+provides ``AMSend`` over the UART whatever the address (one message outstanding, EBUSY for a second, ESIZE for too
+long), ``SerialAMReceiverC(am_type)`` provides ``Receive`` for every frame of that type arriving on the serial line
+(the serial stack does not filter by address).
+
 The UART is created on first use, so a firmware that never touches it has none (and nothing of a radio run
 changes).
 """
@@ -25,8 +30,9 @@ from typing import TYPE_CHECKING, Any
 from motesim.events import UartMsg
 from motesim.kernel.clock import seconds_to_ticks
 from motesim.kernel.core import Priority
-from motesim.nesc import SUCCESS, Component, Status
+from motesim.nesc import EBUSY, EINVAL, ESIZE, FAIL, SUCCESS, Component, Status
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH, Message
+from motesim.tos.interfaces import AMSend, Receive
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
@@ -44,6 +50,7 @@ class UARTC(Component):
     def __init__(self, mote: "Mote", label: str | None = None) -> None:
         super().__init__(mote, label)
         self._queue: deque[tuple[Any, Message]] = deque()
+        self._receivers: dict[int, list[Any]] = {}
         bus = mote.kernel.bus
         self._tx = bus.topic("uart.tx", UartMsg)
         self._rx = bus.topic("uart.rx", UartMsg)
@@ -74,10 +81,13 @@ class UARTC(Component):
         """Frames queued or on the line."""
         return len(self._queue)
 
+    def register_receiver(self, am_type: int, receiver: Any) -> None:
+        self._receivers.setdefault(am_type, []).append(receiver)
+
     def receive(self, frame: bytes) -> bool:
-        """A frame (``motesim.radio.message`` layout) arrives on the serial line: dispatched to the mote's AM
-        receivers when it is addressed to the mote or broadcast. False when the mote is off or nothing received it
-        (no ActiveMessageC, another address)."""
+        """A frame (``motesim.radio.message`` layout) arrives on the serial line: dispatched to the
+        SerialAMReceiverCs of its type, and to the mote's AM receivers when it is addressed to the mote or broadcast.
+        False when the mote is off or nothing received it."""
         mote = self.mote
         if not mote.on or len(frame) < HEADER_LENGTH + 2:
             return False
@@ -85,15 +95,72 @@ class UARTC(Component):
         if self._rx.active:
             self._rx.publish(UartMsg(mote.kernel.now, mote.id, dest, frame[11],
                                      int.from_bytes(frame[4:6], "little"), bytes(frame[HEADER_LENGTH:-2])))
+        serial = self._receivers.get(frame[11], ())
+        for receiver in serial:
+            receiver.receive(Message.from_frame(frame, mote.sim.data_length))
         if dest not in (mote.id, AM_BROADCAST_ADDR):
-            return False
+            return bool(serial)
         from motesim.tos.am import ActiveMessageC
 
         am = next((c for c in (mote.wiring.components if mote.wiring else ()) if isinstance(c, ActiveMessageC)), None)
-        if am is None:
-            return False
-        am.serial_receive(frame)
-        return True
+        if am is not None:
+            am.serial_receive(frame)
+        return am is not None or bool(serial)
+
+
+class SerialAMSenderC(Component):
+    """Sends messages of one AM type out of the serial port (generic: ``SerialAMSenderC(am_type)``)."""
+
+    provides = {"AMSend": AMSend}
+
+    def __init__(self, mote: "Mote", am_type: int) -> None:
+        super().__init__(mote, f"SerialAMSenderC({am_type:#04x})")
+        if not 0 <= am_type <= 255:
+            raise ValueError(f"AM type must be 0..255, got {am_type}")
+        self.am_type = am_type
+        self._outstanding: Message | None = None
+
+    def AMSend_send(self, addr: int, msg: Message, length: int) -> Status:
+        addr, length = int(addr), int(length)
+        if self._outstanding is not None:
+            return EBUSY
+        if not 0 <= length <= self.mote.sim.data_length:
+            return ESIZE
+        if not 0 <= addr <= 0xFFFF:
+            return EINVAL
+        msg.payload_length = length
+        msg.set_header(dest=addr, src=self.mote.id, am_type=self.am_type, group=self.mote.sim.am_group)
+        self._outstanding = msg
+        return uart_of(self.mote).send(self, msg)
+
+    def AMSend_cancel(self, msg: Message) -> Status:
+        return FAIL  # a frame handed to the UART goes out
+
+    def AMSend_maxPayloadLength(self) -> int:
+        return self.mote.sim.data_length
+
+    def AMSend_getPayload(self, msg: Message, length: int) -> memoryview | None:
+        return None if length > msg.max_payload else msg.payload(length)
+
+    def send_done(self, msg: Message, status: Status) -> None:
+        if self._outstanding is msg:
+            self._outstanding = None
+        self.AMSend.sendDone(msg, status)
+
+
+class SerialAMReceiverC(Component):
+    """Receives the frames of one AM type arriving on the serial port (generic: ``SerialAMReceiverC(am_type)``)."""
+
+    provides = {"Receive": Receive}
+
+    def __init__(self, mote: "Mote", am_type: int) -> None:
+        super().__init__(mote, f"SerialAMReceiverC({am_type:#04x})")
+        self.am_type = am_type
+        uart_of(mote).register_receiver(am_type, self)
+
+    def receive(self, msg: Message) -> None:
+        msg.time = self.mote.kernel.now
+        self.Receive.receive(msg, msg.payload(msg.payload_length), msg.payload_length)
 
 
 def uart_of(mote: "Mote") -> UARTC:
@@ -101,4 +168,4 @@ def uart_of(mote: "Mote") -> UARTC:
     return mote.singleton(UARTC)
 
 
-__all__ = ["TOS_UART_ADDR", "UARTC", "UART_SEND_DELAY", "UartMsg", "uart_of"]
+__all__ = ["SerialAMReceiverC", "SerialAMSenderC", "TOS_UART_ADDR", "UARTC", "UART_SEND_DELAY", "UartMsg", "uart_of"]
