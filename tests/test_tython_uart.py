@@ -72,19 +72,27 @@ class UartProbeM(Component):
         return msg
 
 
+def wire_probe(w: Wiring, sender: Any = AMSenderC, receiver: Any = AMReceiverC, send_type: int = AM_PROBE,
+               **params: Any) -> UartProbeM:
+    app = w.new(UartProbeM, **params)
+    w.connect(app.Boot, w.singleton(MainC).Boot)
+    w.connect(app.AMSend, w.new(sender, send_type).AMSend)
+    w.connect(app.Receive, w.new(receiver, AM_PROBE).Receive)
+    w.connect(app.Timer, w.new(TimerMilliC).Timer)
+    w.connect(app.RadioControl, w.singleton(ActiveMessageC).SplitControl)
+    return app
+
+
 class UartProbeAppC(Configuration):
     def wire(self, w: Wiring) -> None:
-        app = w.new(UartProbeM, **self.params)
-        w.connect(app.Boot, w.singleton(MainC).Boot)
-        w.connect(app.AMSend, w.new(AMSenderC, AM_PROBE).AMSend)
-        w.connect(app.Receive, w.new(AMReceiverC, AM_PROBE).Receive)
-        w.connect(app.Timer, w.new(TimerMilliC).Timer)
-        w.connect(app.RadioControl, w.singleton(ActiveMessageC).SplitControl)
+        wire_probe(w, **self.params)
 
 
 def probe(t: Tython, mote_id: int) -> UartProbeM:
-    mote = t.simulation.mote(mote_id)  # type: ignore[union-attr]
-    return next(c for c in mote.wiring.components if isinstance(c, UartProbeM))
+    assert t.simulation is not None
+    wiring = t.simulation.mote(mote_id).wiring
+    assert wiring is not None
+    return next(c for c in wiring.components if isinstance(c, UartProbeM))
 
 
 def test_a_send_to_the_uart_address_goes_out_of_the_serial_port_not_the_air():
@@ -120,12 +128,7 @@ def test_uart_works_with_the_radio_off_and_serialises_frames():
     class TwoSendersAppC(Configuration):
         def wire(self, w: Wiring) -> None:
             for _ in range(2):
-                app = w.new(UartProbeM, count=2)
-                w.connect(app.Boot, w.singleton(MainC).Boot)
-                w.connect(app.AMSend, w.new(AMSenderC, AM_PROBE).AMSend)
-                w.connect(app.Receive, w.new(AMReceiverC, AM_PROBE).Receive)
-                w.connect(app.Timer, w.new(TimerMilliC).Timer)
-                w.connect(app.RadioControl, w.singleton(ActiveMessageC).SplitControl)
+                wire_probe(w, count=2)
 
     sim = Simulation(seed=3, channel=UnitDiskChannel(10), boot_spread=0.0)
     sim.add_mote(0, 0.0, 0.0, TwoSendersAppC())
@@ -278,18 +281,8 @@ def test_serial_am_components_wire_the_uart_explicitly():
 
     class SerialAppC(Configuration):
         def wire(self, w: Wiring) -> None:
-            app = w.new(UartProbeM, addr=5, count=2)
-            w.connect(app.Boot, w.singleton(MainC).Boot)
-            w.connect(app.AMSend, w.new(SerialAMSenderC, AM_PROBE).AMSend)
-            w.connect(app.Receive, w.new(SerialAMReceiverC, AM_PROBE).Receive)
-            w.connect(app.Timer, w.new(TimerMilliC).Timer)
-            w.connect(app.RadioControl, w.singleton(ActiveMessageC).SplitControl)
-            generic = w.new(UartProbeM, count=0)
-            w.connect(generic.Boot, w.singleton(MainC).Boot)
-            w.connect(generic.AMSend, w.new(AMSenderC, AM_PROBE + 1).AMSend)
-            w.connect(generic.Receive, w.new(AMReceiverC, AM_PROBE).Receive)
-            w.connect(generic.Timer, w.new(TimerMilliC).Timer)
-            w.connect(generic.RadioControl, w.singleton(ActiveMessageC).SplitControl)
+            wire_probe(w, SerialAMSenderC, SerialAMReceiverC, addr=5, count=2)
+            wire_probe(w, send_type=AM_PROBE + 1, count=0)
 
     sim = Simulation(seed=4, channel=UnitDiskChannel(10), boot_spread=0.0)
     sim.add_mote(0, 0.0, 0.0, SerialAppC())
