@@ -27,7 +27,7 @@ defrule Report : receive a report <n, big, x, flag> from the neighbor who =>
     dbg "app" "count is", count, x;
     set leds to count;
     toggle led 2.
-defrule Saturate : become an event owner => send <40000, 0, 0.0, FALSE> report to vicinity.
+defrule Wrap : become an event owner => send <count * 5000, 0, 0.0, FALSE> report to vicinity.
 defrule Ready : my count is updated to 6 => ready := TRUE.
 defrule Zero : boot => q := 5 / 0; activate rule Loop.
 defrule Loop : count := count + 1; if count < 3, then activate rule Loop.
@@ -51,13 +51,15 @@ def test_multi_field_messages_structs_vectors_and_unicast(rule_mote):
     assert m.mote.leds == (9 & 7) ^ 4
 
 
-def test_integers_saturate_on_the_air(rule_mote):
-    """An integer field too big for int16 travels as 0x7FFF (INFINITY), as the fixed encoding says."""
+def test_integers_wrap_on_the_air(rule_mote):
+    """An integer field too big for int16 wraps as C's conversion does: 3 * 5000 = 15000 fits, 40000 travels as
+    40000 - 65536 = -25536."""
     m = rule_mote(PROGRAM)
     m.owner().run(0.1)
     engine = m.engine
+    assert [s[3][0] for s in engine.sent] == [15000]
     payload = engine.program.messages["report"].encode([40000, 0, 0.0, False])
-    assert payload[:2] == b"\xff\x7f" and len(payload) == 2 + 4 + 4 + 1
+    assert payload[:2] == (40000 - 65536).to_bytes(2, "little", signed=True) and len(payload) == 2 + 4 + 4 + 1
 
 
 def test_division_by_zero_gives_zero_and_self_activation_is_deferred(rule_mote):

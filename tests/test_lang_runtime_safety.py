@@ -36,11 +36,12 @@ def test_integer_constants_must_fit_16_bits(tmp_path: Path) -> None:
     path = tmp_path / "a.rules"
     path.write_text("integer x := 70000.\nlong y := 70000.\ninteger z := -32768.\n")
     errors = check_file(path)
-    assert len(errors) == 1 and "does not fit in integer" in errors[0].message and errors[0].span.line == 1
+    assert len(errors) == 1 and "does not fit in x: an integer" in errors[0].message and errors[0].span.line == 1
 
 
-def test_huge_values_are_saturated_on_the_air(rule_mote) -> None:
-    """A double beyond float32 and an integer beyond int16 are sent saturated (inf, 32767), not a struct error."""
+def test_huge_values_are_sent_without_a_struct_error(rule_mote) -> None:
+    """A double beyond float32 is sent as inf and an integer beyond int16 wraps (30000 * 4 as -11072), not a
+    struct error."""
     huge = " * ".join(["big"] * 9)  # 30000^9 = 2e40, beyond float32
     source = ("message m <integer a> as AM type 0x31.\nmessage d <double b> as AM type 0x32.\n"
               "integer big := 30000.\n"
@@ -48,6 +49,7 @@ def test_huge_values_are_saturated_on_the_air(rule_mote) -> None:
     mote = rule_mote(source)
     mote.run(0.5).owner().run(1.0)
     assert [s[1] for s in mote.engine.sent] == ["m", "d"] and not mote.engine.refused
+    assert mote.engine.sent[0][3] == (120000 - 2 * 65536,)
 
 
 def test_a_send_before_the_radio_started_is_not_recorded_as_sent(rule_mote) -> None:

@@ -139,7 +139,56 @@ class Tuple:
     span: Span = _span()
 
 
-Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple]
+# -- tables (expressions) ----------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class TableEntry:
+    """An entry of a table, as a value: ``the entry K in T`` (by key; the zero entry when K is missing) or ``the
+    entry with the least F in T`` (``order`` least/greatest, ``by`` the field; the zero entry when T is empty)."""
+
+    table: str
+    key: "Expr | None" = None
+    order: str | None = None
+    by: str | None = None
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Field:
+    """``the etx of entry K in T``: one field of an entry value."""
+
+    of: TableEntry
+    field: str
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class TableSize:
+    """``the size of T``: the number of entries in table T."""
+
+    table: str
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Member:
+    """``K is in T``: whether table T holds an entry with key K."""
+
+    key: "Expr"
+    table: str
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class TableIs:
+    """``T is full`` / ``T is empty`` (``what``)."""
+
+    table: "Expr"
+    what: str
+    span: Span = _span()
+
+
+Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple,
+             TableEntry, Field, TableSize, Member, TableIs]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------
@@ -248,8 +297,11 @@ class StopMotor:
 
 @dataclass(frozen=True, slots=True)
 class ClearList:
+    """``clear the guides list`` / ``clear the neighbors table`` (``kind``)."""
+
     name: str
     span: Span = _span()
+    kind: str = "list"
 
 
 @dataclass(frozen=True, slots=True)
@@ -297,15 +349,48 @@ class Dbg:
     span: Span = _span()
 
 
+# -- tables (actions) ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Store:
+    """``store <a, b, c> in T`` (insert, or replace the entry with the same key); ``evict`` (order, field): when T
+    is full and the key is new, the entry with the least/greatest field goes first. Without it a full table keeps
+    its entries and the new one is not stored."""
+
+    item: "Expr"
+    table: str
+    evict: tuple[str, str] | None = None
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Remove:
+    """``remove entry K from T`` (nothing when T has no entry K)."""
+
+    key: "Expr"
+    table: str
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class ForEach:
+    """``for each n in T do A``: A once per entry of T as it was when the loop began, in table order; ``n`` is a
+    local copy of the entry."""
+
+    var: str
+    table: str
+    body: "Action"
+    span: Span = _span()
+
+
 Action = Union[Nothing, Assign, Let, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
-               If, Block, SetLeds, ToggleLed, Dbg]
+               If, Block, SetLeds, ToggleLed, Dbg, Store, Remove, ForEach]
 WAITING_ACTIONS = (Wait, EscapeVector, MoveStep)
 
 
 # -- definitions -------------------------------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
 class FieldDef:
-    type: str  # integer long double bool
+    type: str  # integer long int8 uint8 int16 uint16 int32 uint32 double bool
     name: str
     span: Span = _span()
     low: int | float | None = None
@@ -315,8 +400,12 @@ class FieldDef:
 
 @dataclass(frozen=True, slots=True)
 class TypeRef:
-    kind: str  # integer long double bool struct list
+    kind: str  # integer long int8 uint8 int16 uint16 int32 uint32 double bool struct list table
     fields: tuple[FieldDef, ...] = ()
+    key: str | None = None
+    """A table's key field."""
+    capacity: int = 0
+    """A table's bound: ``holding at most N``."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -393,3 +482,5 @@ def walk_actions(actions: Iterable[Action]) -> Iterable[Action]:
                 yield from walk_actions([then] if otherwise is None else [then, otherwise])
             case Block(actions=inner):
                 yield from walk_actions(inner)
+            case ForEach(body=body):
+                yield from walk_actions([body])

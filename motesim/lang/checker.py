@@ -9,11 +9,13 @@ from typing import Any, assert_never
 
 from motesim.lang import ast as A
 from motesim.lang.errors import RuleError, RuleNameError, RuleStructureError, RuleTypeError, did_you_mean
-from motesim.lang.model import FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, RuleSpec, param_value
+from motesim.lang.model import FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, RuleSpec, constant, param_value
 from motesim.lang.scope import Scope, SourceFile
 
 NUMERIC = ("integer", "double")
-_VALUE_TYPE = {"long": "integer"}  # the checker's types: integer (any width), double, bool, vector, ...
+_VALUE_TYPE = {name: "integer" for name in INT_RANGES}  # the checker's types: integer (any width), double, bool, ...
+MAX_TABLE = 1024
+"""The largest ``holding at most N`` (a mote's RAM is a few kilobytes)."""
 
 
 class Checker:
@@ -58,6 +60,9 @@ class Checker:
                          did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it")
                 return "any"
             case A.Dotted():
+                if e.base in locals_ and locals_[e.base].startswith("entry of "):
+                    return self.entry_field(locals_[e.base][9:], e.fields[0] if len(e.fields) == 1 else ".".join(
+                        e.fields), e.span)
                 if e.base not in self.scope.states:
                     self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)))
                     return "any"
@@ -159,7 +164,101 @@ class Checker:
                     self.err(RuleTypeError, f"'{e.op}' needs numbers, not {lt} and {rt}", e.span)
                     return "any"
                 return "integer" if lt == rt == "integer" else "double"
+            case A.TableEntry() | A.Field() | A.TableSize() | A.Member() | A.TableIs():
+                return self.table_expr(e, locals_, receive)
         assert_never(e)
+
+    # ---- tables -------------------------------------------------------------------------------------------
+    def table(self, name: str, span: A.Span) -> A.TypeRef | None:
+        """The type of table ``name``, or None after reporting that there is no such table."""
+        if name not in self.scope.states:
+            self.err(RuleNameError, f"undefined table {name}", span,
+                     did_you_mean(name, [n for n, (d, _) in self.scope.states.items() if d.type.kind == "table"]))
+            return None
+        self.used_states.add(name)
+        ref = self.scope.states[name][0].type
+        if ref.kind != "table":
+            self.err(RuleTypeError, f"{name} is not a table (it is {_a(ref.kind)})", span,
+                     "declare one: table NAME of struct <integer id, ...> keyed by id holding at most 16.")
+            return None
+        return ref
+
+    def entry_field(self, table: str, name: str, span: A.Span) -> str:
+        """The type of field ``name`` of an entry of ``table`` ('any' after reporting a missing field)."""
+        ref = self.scope.states[table][0].type
+        for f in ref.fields:
+            if f.name == name:
+                return _VALUE_TYPE.get(f.type, f.type)
+        self.err(RuleNameError, f"table {table} has no field {name}", span,
+                 did_you_mean(name, [f.name for f in ref.fields]) or
+                 f"its fields: {', '.join(f.name for f in ref.fields)}")
+        return "any"
+
+    def key(self, ref: A.TypeRef, table: str, key: A.Expr, locals_: dict[str, str], receive: A.MessageDef | None
+            ) -> None:
+        t = self.expr(key, locals_, receive)
+        if t not in ("integer", "any"):
+            self.err(RuleTypeError, f"the key of table {table} is its integer field {ref.key}, not {_a(t)}", key.span)
+        else:
+            kind = next(f.type for f in ref.fields if f.name == ref.key)
+            self.fits(kind, key, f"the key {ref.key} of table {table}")
+
+    def table_expr(self, e: A.TableEntry | A.Field | A.TableSize | A.Member | A.TableIs, locals_: dict[str, str],
+                   receive: A.MessageDef | None) -> str:
+        match e:
+            case A.TableEntry():
+                ref = self.table(e.table, e.span)
+                if ref is None:
+                    return "any"
+                if e.key is not None:
+                    self.key(ref, e.table, e.key, locals_, receive)
+                elif e.by is not None and self.entry_field(e.table, e.by, e.span) not in ("integer", "double", "any"):
+                    self.err(RuleTypeError, f"the least or greatest {e.by} needs a number; field {e.by} of table "
+                             f"{e.table} is not one", e.span)
+                return f"entry of {e.table}"
+            case A.Field():
+                entry = self.expr(e.of, locals_, receive)
+                return "any" if entry == "any" else self.entry_field(e.of.table, e.field, e.span)
+            case A.TableSize():
+                self.table(e.table, e.span)
+                return "integer"
+            case A.Member():
+                ref = self.table(e.table, e.span)
+                if ref is not None:
+                    self.key(ref, e.table, e.key, locals_, receive)
+                return "bool"
+            case A.TableIs():
+                if not isinstance(e.table, A.Name):
+                    self.err(RuleTypeError, f"only a table is {e.what}; name it: neighbors is {e.what}", e.span)
+                else:
+                    self.table(e.table.name, e.span)
+                return "bool"
+        assert_never(e)
+
+    def constant_value(self, e: A.Expr) -> Any:
+        """The value of ``e`` when it is a constant (numbers and parameters), else None."""
+        if not isinstance(e, (A.Num, A.Unary, A.Binary, A.Name, A.Infinity)):
+            return None
+        try:
+            return constant(e, {n: param_value(d.value) for n, (d, _) in self.scope.params.items()})
+        except (RuleTypeError, ArithmeticError, TypeError):
+            return None
+
+    def fits(self, kind: str, e: A.Expr, where: str) -> None:
+        """Report a constant ``e`` that lies outside the range of integer type ``kind`` (``where`` names the
+        variable or field it goes into)."""
+        bounds = INT_RANGES.get(kind)
+        if bounds is None:
+            return
+        value = self.constant_value(e)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return
+        if not bounds[0] <= value <= bounds[1]:
+            wider = "use long (32 bits) or double for larger values" if kind in ("integer", "int16", "int8") \
+                else "choose a wider type" if kind not in ("long", "int32", "uint32") else "use a double"
+            shown = f"{value:g}" if isinstance(value, float) else str(value)
+            self.err(RuleTypeError, f"{shown} does not fit in {where}: {_a(kind)} holds {bounds[0]}..{bounds[1]}",
+                     e.span, wider)
 
     def assignable(self, target: str, value: str, span: A.Span, where: str | None = None) -> None:
         """Report a value of type ``value`` that cannot go into a ``target``; ``where`` names the place (a field)."""
@@ -174,11 +273,11 @@ class Checker:
 
 def _a(type_name: str) -> str:
     """A type name with its article: 'an integer', 'a double'."""
-    return ("an " if type_name[0] in "aeiou" else "a ") + type_name
+    return ("an " if type_name[0] in "aeio" else "a ") + type_name  # a uint8, a uint16
 
 
 def _is_vector(ref: A.TypeRef) -> bool:
-    return ref.kind == "struct" and len(ref.fields) == 2 and all(f.type in ("double", "integer", "long")
+    return ref.kind == "struct" and len(ref.fields) == 2 and all(f.type == "double" or f.type in INT_RANGES
                                                                  for f in ref.fields)
 
 
@@ -220,6 +319,9 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
                       did_you_mean(term.variable, scope.states))
             else:
                 c.used_states.add(term.variable)
+                if scope.states[term.variable][0].type.kind == "table":
+                    c.err(RuleTypeError, f"{term.variable} is a table; a table has no update event", term.span,
+                          "react where the rule that stores into it runs")
                 if term.to is not None:
                     c.expr(term.to, locals_, None)
     for term in rule.condition or ():
@@ -244,6 +346,11 @@ def _check_body(c: Checker, actions: tuple[A.Action, ...], locals_: dict[str, st
                     _check_body(c, (otherwise,), dict(locals_), receive)
             case A.Block(actions=inner):
                 _check_body(c, inner, locals_, receive)
+            case A.ForEach(var=var, table=table, body=body):
+                scoped = dict(locals_)
+                is_table = table in c.scope.states and c.scope.states[table][0].type.kind == "table"
+                scoped[var] = f"entry of {table}" if is_table else "any"
+                _check_body(c, (body,), scoped, receive)
 
 
 def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.MessageDef | None) -> None:
@@ -264,6 +371,13 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             if len(a.target) == 1 and base in locals_:
                 c.assignable(locals_[base], value, a.value.span, f"local {base}")
                 return
+            if len(a.target) == 2 and locals_.get(base, "").startswith("entry of "):
+                table = locals_[base][9:]
+                c.assignable(c.entry_field(table, a.target[1], a.span), value, a.value.span,
+                             f"field {a.target[1]} of {base}")
+                kind = next((f.type for f in c.scope.states[table][0].type.fields if f.name == a.target[1]), "")
+                c.fits(kind, a.value, f"field {a.target[1]} of {base}")
+                return
             if base in scope.params:
                 c.err(RuleNameError, f"{base} is a parameter; parameters are constant", a.span,
                       "scenarios override parameters; use a state variable to change it at run time")
@@ -281,7 +395,11 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 if target == "list":
                     c.err(RuleTypeError, f"{base} is a list; use append and clear", a.span)
                     return
+                if target == "table":
+                    c.err(RuleTypeError, f"{base} is a table; use store, remove and clear", a.span)
+                    return
                 c.assignable(target, value, a.value.span)
+                c.fits(ref.kind, a.value, base)
             else:
                 fields = {f.name: f.type for f in ref.fields}
                 if ref.kind != "struct" or a.target[1] not in fields or len(a.target) > 2:
@@ -290,6 +408,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                     return
                 c.assignable(_VALUE_TYPE.get(fields[a.target[1]], fields[a.target[1]]), value,
                              a.value.span)
+                c.fits(fields[a.target[1]], a.value, f"field {a.target[1]} of {base}")
         case A.Send():
             if a.message not in scope.messages:
                 c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages))
@@ -310,6 +429,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 for item, f in zip(items, message.fields):
                     t = c.expr(item, locals_, receive)
                     c.assignable(_VALUE_TYPE.get(f.type, f.type), t, item.span, f"field {f.name} of message {a.message}")
+                    c.fits(f.type, item, f"field {f.name} of message {a.message}")
             if not isinstance(a.dest, str):
                 if c.expr(a.dest, locals_, receive) not in ("integer", "any"):
                     c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
@@ -353,8 +473,21 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 c.used_states.add(a.force)
                 if not _is_vector(scope.states[a.force][0].type):
                     c.err(RuleTypeError, f"{a.force} must be a struct of two numbers (dx, dy)", a.span)
+        case A.ClearList(kind="table"):
+            c.table(a.name, a.span)
         case A.ClearList():
             _need_list(c, a.name, a.span, ())
+        case A.Store():
+            _check_store(c, a, locals_, receive)
+        case A.Remove():
+            removed = c.table(a.table, a.span)
+            if removed is not None:
+                c.key(removed, a.table, a.key, locals_, receive)
+        case A.ForEach():
+            c.table(a.table, a.span)
+            if a.var in locals_ or a.var in scope.states or a.var in scope.params:
+                c.err(RuleNameError, f"{a.var} is already a name here; the entry of 'for each' needs a new one",
+                      a.span, "choose another name")
         case A.Append():
             lref = _need_list(c, a.name, a.span, ())
             types = [c.expr(x, locals_, receive) for x in a.item.items]
@@ -364,6 +497,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                           f"{len(lref.fields)} values, {len(types)} given", a.item.span)
                 for t, f, x in zip(types, lref.fields, a.item.items):
                     c.assignable(_VALUE_TYPE.get(f.type, f.type), t, x.span, f"field {f.name} of list {a.name}")
+                    c.fits(f.type, x, f"field {f.name} of list {a.name}")
         case A.If():
             if c.expr(a.condition, locals_, receive) not in ("bool", "any"):
                 c.err(RuleTypeError, "the condition of 'if' must be true or false", a.condition.span)
@@ -382,6 +516,31 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             assert_never(a)
 
 
+def _check_store(c: Checker, a: A.Store, locals_: dict[str, str], receive: A.MessageDef | None) -> None:
+    """``store <...> in T [evicting the entry with the least/greatest F]``: a tuple of T's fields (each checked
+    against its type and width) or an entry of T; F a numeric field."""
+    ref = c.table(a.table, a.span)
+    if isinstance(a.item, A.Tuple):
+        types = [c.expr(x, locals_, receive) for x in a.item.items]
+        if ref is None:
+            return
+        if len(types) != len(ref.fields):
+            c.err(RuleTypeError, f"table {a.table} holds <{', '.join(f.name for f in ref.fields)}>: "
+                  f"{len(ref.fields)} values, {len(types)} given", a.item.span)
+        for t, f, x in zip(types, ref.fields, a.item.items):
+            c.assignable(_VALUE_TYPE.get(f.type, f.type), t, x.span, f"field {f.name} of table {a.table}")
+            c.fits(f.type, x, f"field {f.name} of table {a.table}")
+    else:
+        t = c.expr(a.item, locals_, receive)
+        if ref is not None and t not in ("any", f"entry of {a.table}"):
+            c.err(RuleTypeError, f"store puts an entry of {a.table} or <{', '.join(f.name for f in ref.fields)}> "
+                  f"into table {a.table}, not {_a(t)}", a.item.span)
+    if ref is not None and a.evict is not None and c.entry_field(a.table, a.evict[1], a.span) not in (
+            "integer", "double", "any"):
+        c.err(RuleTypeError, f"evicting by the least or greatest {a.evict[1]} needs a number; field {a.evict[1]} of "
+              f"table {a.table} is not one", a.span)
+
+
 def _need_list(c: Checker, name: str, span: A.Span, fields: tuple[str, ...]) -> A.TypeRef | None:
     if name not in c.scope.states:
         c.err(RuleNameError, f"undefined list {name}", span, did_you_mean(name, c.scope.states))
@@ -398,7 +557,24 @@ def _need_list(c: Checker, name: str, span: A.Span, fields: tuple[str, ...]) -> 
     return ref
 
 
-FIELD_LIMITS = {"integer": (-0x8000, 0x7FFF), "long": (-0x80000000, 0x7FFFFFFF)}
+def _check_table(item: A.StateDef, errors: list[RuleError]) -> None:
+    """A table declaration: distinct field names, an integer key field, a bound from 1 to MAX_TABLE entries."""
+    ref = item.type
+    names = [f.name for f in ref.fields]
+    for f in ref.fields:
+        if names.count(f.name) > 1:
+            errors.append(RuleNameError(f"field {f.name} appears twice in table {item.name}", f.span))
+            break
+    key = next((f for f in ref.fields if f.name == ref.key), None)
+    if key is None:
+        errors.append(RuleNameError(f"table {item.name} is keyed by {ref.key}, which is not one of its fields",
+                                    item.span, did_you_mean(ref.key or "", names) or f"its fields: {', '.join(names)}"))
+    elif key.type not in INT_RANGES:
+        errors.append(RuleTypeError(f"table {item.name} is keyed by {key.name}, {_a(key.type)}; a key is an integer "
+                                    "field (a mote id, an origin)", key.span))
+    if not 1 <= ref.capacity <= MAX_TABLE:
+        errors.append(RuleTypeError(f"table {item.name} must hold from 1 to {MAX_TABLE} entries, not {ref.capacity}",
+                                    item.span, "the bound is the memory the mote sets aside for it"))
 
 
 def _check_range(f: A.FieldDef, message: str, errors: list[RuleError]) -> None:
@@ -411,8 +587,8 @@ def _check_range(f: A.FieldDef, message: str, errors: list[RuleError]) -> None:
     if f.low > f.high:
         errors.append(RuleTypeError(f"field {f.name} of message {message}: the range {f.low} to {f.high} is empty",
                                     f.span, f"write from {f.high} to {f.low}"))
-    lo, hi = FIELD_LIMITS.get(f.type, (-math.inf, math.inf))
-    if f.type in FIELD_LIMITS and (not float(f.low).is_integer() or not float(f.high).is_integer()):
+    lo, hi = INT_RANGES.get(f.type, (-math.inf, math.inf))
+    if f.type in INT_RANGES and (not float(f.low).is_integer() or not float(f.high).is_integer()):
         errors.append(RuleTypeError(f"field {f.name} of message {message} is an {f.type}; its range needs whole "
                                     f"numbers, got {f.low} to {f.high}", f.span))
     elif f.low < lo or f.high > hi:
@@ -447,11 +623,9 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
                 c = Checker(scope, errors)
                 t = c.expr(item.init, {}, None)
                 c.assignable(_VALUE_TYPE.get(item.type.kind, item.type.kind), t, item.init.span)
-                bounds = INT_RANGES.get(item.type.kind)
-                if bounds is not None and isinstance(item.init, A.Num) and not bounds[0] <= item.init.value <= bounds[1]:
-                    errors.append(RuleTypeError(f"{item.init.value} does not fit in {item.type.kind} "
-                                                f"({bounds[0]}..{bounds[1]})", item.init.span,
-                                                "use long (32 bits) or double for larger values"))
+                c.fits(item.type.kind, item.init, item.name)
+            if item.type.kind == "table":
+                _check_table(item, errors)
         elif isinstance(item, A.SensorDef) and item.period is not None:
             Checker(scope, errors).expr(item.period, {}, None)
         elif isinstance(item, A.LedsDisplay):

@@ -10,7 +10,7 @@ from typing import Any, Callable, assert_never, cast
 
 from motesim.lang import ast as A
 from motesim.lang.builtins import reversed_gradient
-from motesim.lang.model import INFINITY, UNIT_SCALE, Program
+from motesim.lang.model import CONVERT, INFINITY, LOCAL_WRAP, UNIT_SCALE, WRAP, Program, zero
 from motesim.lang.runtime import RuleEngineC
 from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.lang.values import BINARY, address, div, mul, norm, show, vec
@@ -44,6 +44,8 @@ class _Compiler:
                 return lambda eng, loc: param
             case A.Dotted(base=base, fields=fields):
                 fld = fields[0]
+                if base in rule.local_names:
+                    return lambda eng, loc: loc[base][fld]
                 return lambda eng, loc: eng.vars[base][fld]
             case A.Mine():
                 mine = rule.message or ""
@@ -84,7 +86,55 @@ class _Compiler:
                     return lambda eng, loc: left(eng, loc) >= right(eng, loc)
                 binary = BINARY[op]
                 return lambda eng, loc: binary(left(eng, loc), right(eng, loc))
+            case A.TableEntry() | A.Field() | A.TableSize() | A.Member() | A.TableIs():
+                return self._table_expr(e, rule)
         assert_never(e)
+
+    # ---- tables -------------------------------------------------------------------------------------------
+    def _key(self, table: str, key: A.Expr, rule: CompiledRule) -> Fn:
+        """The key expression, wrapped to the key field's width (a key is stored that way)."""
+        ref = self.program.states[table].type
+        wrap = WRAP[next(f.type for f in ref.fields if f.name == ref.key)]
+        inner = self.expr(key, rule)
+        return lambda eng, loc: wrap(inner(eng, loc))
+
+    def _table_expr(self, e: A.TableEntry | A.Field | A.TableSize | A.Member | A.TableIs, rule: CompiledRule) -> Fn:
+        match e:
+            case A.TableEntry(table=table, key=None, order=order, by=by):
+                return lambda eng, loc: dict(eng.best(table, order or "least", by or ""))
+            case A.TableEntry(table=table, key=k_expr):
+                key = self._key(table, k_expr, rule)  # type: ignore[arg-type]
+                return lambda eng, loc: dict(eng.vars[table].get(key(eng, loc)) or eng.zero_entry(table))
+            case A.Field(of=A.TableEntry(table=table, key=None, order=order, by=by), field=fld):
+                return lambda eng, loc: eng.best(table, order or "least", by or "")[fld]
+            case A.Field(of=A.TableEntry(table=table, key=k_expr), field=fld):
+                key = self._key(table, k_expr, rule)  # type: ignore[arg-type]
+                missing = zero(next(f.type for f in self.program.states[table].type.fields if f.name == fld))
+
+                def lookup(eng: RuleEngineC, loc: dict[str, Any]) -> Any:
+                    entry = eng.vars[table].get(key(eng, loc))
+                    return missing if entry is None else entry[fld]
+                return lookup
+            case A.TableSize(table=table):
+                return lambda eng, loc: len(eng.vars[table])
+            case A.Member(key=k_expr, table=table):
+                key = self._key(table, k_expr, rule)
+                return lambda eng, loc: key(eng, loc) in eng.vars[table]
+            case A.TableIs(table=A.Name(name=table), what="full"):
+                capacity = self.program.states[table].type.capacity
+                return lambda eng, loc: len(eng.vars[table]) >= capacity
+            case A.TableIs(table=A.Name(name=table)):
+                return lambda eng, loc: not eng.vars[table]
+        raise TypeError(f"cannot compile table expression {e!r}")
+
+    def _store(self, a: A.Store, rule: CompiledRule) -> Fn:
+        ref = self.program.states[a.table].type
+        table, evict = a.table, a.evict
+        if isinstance(a.item, A.Tuple):
+            fields = [(f.name, CONVERT[f.type], self.expr(x, rule)) for f, x in zip(ref.fields, a.item.items)]
+            return lambda eng, loc: eng.store(table, {n: conv(f(eng, loc)) for n, conv, f in fields}, evict, loc)
+        entry = self.expr(a.item, rule)
+        return lambda eng, loc: eng.store(table, dict(entry(eng, loc)), evict, loc)
 
     def _sensed(self, e: A.Sensed, rule: CompiledRule) -> Fn:
         s = e.sensor
@@ -108,6 +158,15 @@ class _Compiler:
             match a:
                 case A.Block(actions=inner):
                     self._emit(inner, rule, out)
+                case A.ForEach(var=var, table=table, body=body):
+                    # the loop's snapshot and position live in the rule's locals, so a wait in the body resumes
+                    snap, pos = f"@each{len(out)}", f"@at{len(out)}"
+                    out.append(_each_start(table, snap, pos))
+                    test_at = len(out)
+                    out.append(_jump(0))  # placeholder, replaced below
+                    self._emit((body,), rule, out)
+                    out.append(_jump(test_at))
+                    out[test_at] = _each_next(var, snap, pos, len(out))
                 case A.If(condition=c_expr, then=then, otherwise=otherwise):
                     cond = self.expr(c_expr, rule)
                     test_at = len(out)
@@ -130,6 +189,10 @@ class _Compiler:
                 value = self.expr(v_expr, rule)
                 if len(target) == 1 and target[0] in rule.local_names:
                     return _set_local(target[0], value)
+                if target[0] in rule.local_names:  # a field of a local entry
+                    ref = self.program.states[rule.entry_tables[target[0]]].type
+                    conv = CONVERT[next(f.type for f in ref.fields if f.name == target[1])]
+                    return _set_local_field(target[0], target[1], conv, value)
                 return lambda eng, loc: eng.assign(target, value(eng, loc), loc)
             case A.Let(name=local, value=v_expr):
                 return _set_local(local, self.expr(v_expr, rule))
@@ -151,14 +214,21 @@ class _Compiler:
                 return lambda eng, loc: ("move", vec(eng.vars[force]))
             case A.StopMotor():
                 return lambda eng, loc: eng.stop_motor()
+            case A.ClearList(name=cleared, kind="table"):
+                return lambda eng, loc: eng.clear_table(cleared, loc)
             case A.ClearList(name=cleared):
                 return lambda eng, loc: eng.assign((cleared,), [], loc)
             case A.Append(item=item, name=listed):
-                keys = [f.name for f in self.program.states[listed].type.fields]
-                parts = [self.expr(x, rule) for x in item.items]
+                fields = [(f.name, CONVERT[f.type], self.expr(x, rule))
+                          for f, x in zip(self.program.states[listed].type.fields, item.items)]
                 return lambda eng, loc: eng.assign(
-                    (listed,), eng.vars[listed] + [{k: f(eng, loc) for k, f in zip(keys, parts)}], loc)
-            case A.If() | A.Block():
+                    (listed,), eng.vars[listed] + [{k: conv(f(eng, loc)) for k, conv, f in fields}], loc)
+            case A.Store():
+                return self._store(a, rule)
+            case A.Remove(key=k_expr, table=table):
+                key = self._key(table, k_expr, rule)
+                return lambda eng, loc: eng.remove(table, key(eng, loc), loc)
+            case A.If() | A.Block() | A.ForEach():
                 raise TypeError(f"branches are compiled by body(), not as one action: {a!r}")
             case A.SetLeds(value=v_expr):
                 leds = self.expr(v_expr, rule)
@@ -177,12 +247,10 @@ class _Compiler:
         if a.value is None:
             names = [f.name for f in message.fields]
             values = lambda eng, loc: [eng.vars[n] for n in names]
-        elif isinstance(a.value, A.Tuple):
-            items = [self.expr(x, rule) for x in a.value.items]
-            values = lambda eng, loc: [f(eng, loc) for f in items]
-        else:
-            one = self.expr(a.value, rule)
-            values = lambda eng, loc: [one(eng, loc)]
+        else:  # each value stored into its field: integers wrap to the field's width (what travels, and is recorded)
+            items = [(_STORE.get(f.type, _same), self.expr(x, rule)) for f, x in zip(
+                message.fields, a.value.items if isinstance(a.value, A.Tuple) else (a.value,))]
+            values = lambda eng, loc: [conv(f(eng, loc)) for conv, f in items]
         dest: Fn
         if a.dest == "vicinity":
             dest = lambda eng, loc: AM_BROADCAST_ADDR
@@ -220,6 +288,7 @@ class CompiledRule:
     sender: str | None = None
     angle: str | None = None
     local_names: set[str] = field(default_factory=set)
+    entry_tables: dict[str, str] = field(default_factory=dict)  # local entry -> its table
     condition: Callable[["RuleEngineC", dict], bool] | None = None
     actions: list[Fn] = field(default_factory=list)
     sensors: tuple[str, ...] = ()
@@ -284,6 +353,13 @@ def compile_program(program: Program) -> CompiledProgram:
                 cr.local_names.add(a.target)
             if isinstance(a, A.Let):
                 cr.local_names.add(a.name)
+                if isinstance(a.value, A.TableEntry):
+                    cr.entry_tables[a.name] = a.value.table
+                elif isinstance(a.value, A.Name) and a.value.name in cr.entry_tables:
+                    cr.entry_tables[a.name] = cr.entry_tables[a.value.name]
+            if isinstance(a, A.ForEach):
+                cr.local_names.add(a.var)
+                cr.entry_tables[a.var] = a.table
             if isinstance(a, A.Wait):
                 cr.needs_timer = True
         tests: list[Callable[[RuleEngineC, dict], Any]] = []
@@ -314,10 +390,44 @@ def compile_program(program: Program) -> CompiledProgram:
     return compiled
 
 
+_STORE = {**WRAP, "bool": bool}
+
+
+def _same(value: Any) -> Any:
+    return value
+
+
 def _set_local(name: str, value: Fn) -> Fn:
+    """A local takes its value; a local integer is 64-bit (it wraps there, so no loop grows it without bound)."""
     def set_local(eng: RuleEngineC, loc: dict[str, Any]) -> None:
-        loc[name] = value(eng, loc)
+        v = value(eng, loc)
+        loc[name] = LOCAL_WRAP(v) if v.__class__ is int else v
     return set_local
+
+
+def _set_local_field(name: str, fld: str, conv: Callable[[Any], Any], value: Fn) -> Fn:
+    def set_field(eng: RuleEngineC, loc: dict[str, Any]) -> None:
+        loc[name][fld] = conv(value(eng, loc))
+    return set_field
+
+
+def _each_start(table: str, snap: str, pos: str) -> Fn:
+    def start(eng: RuleEngineC, loc: dict[str, Any]) -> None:
+        loc[snap] = [dict(e) for e in eng.vars[table].values()]
+        loc[pos] = 0
+    return start
+
+
+def _each_next(var: str, snap: str, pos: str, end: int) -> Fn:
+    """The head of a ``for each`` loop: bind the next entry, or jump past the body when none is left."""
+    def step(eng: RuleEngineC, loc: dict[str, Any]) -> tuple[str, int] | None:
+        entries, i = loc[snap], loc[pos]
+        if i >= len(entries):
+            return ("jump", end)
+        loc[var] = entries[i]
+        loc[pos] = i + 1
+        return None
+    return step
 
 
 def _jump(target: int) -> Fn:

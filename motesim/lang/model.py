@@ -10,7 +10,7 @@ import re
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 from motesim.lang import ast as A
 from motesim.lang.errors import RuleError, RuleErrors, RuleNameError, RuleTypeError, did_you_mean
@@ -18,14 +18,21 @@ from motesim.lang.errors import RuleError, RuleErrors, RuleNameError, RuleTypeEr
 INFINITY = A.INFINITY
 TICKS_PER_SECOND_MS = 1024  # TinyOS binary milliseconds per second
 MAX_PAYLOAD = 28
-FIELD_FORMATS = {"integer": "h", "long": "i", "double": "f", "bool": "B"}
+INT_TYPES: dict[str, tuple[str, int, int]] = {  # integer type: (struct format, low, high)
+    "int8": ("b", -0x80, 0x7F), "uint8": ("B", 0, 0xFF),
+    "integer": ("h", -0x8000, 0x7FFF), "int16": ("h", -0x8000, 0x7FFF), "uint16": ("H", 0, 0xFFFF),
+    "long": ("i", -0x80000000, 0x7FFFFFFF), "int32": ("i", -0x80000000, 0x7FFFFFFF), "uint32": ("I", 0, 0xFFFFFFFF),
+}
+"""The integer types the language states; ``integer`` is int16 and ``long`` int32 (as documented)."""
+INT_RANGES = {name: (low, high) for name, (_, low, high) in INT_TYPES.items()}
+FIELD_FORMATS = {**{name: fmt for name, (fmt, _, _) in INT_TYPES.items()}, "double": "f", "bool": "B"}
 UNIT_SCALE = {None: 1, "ms": 1, "s": TICKS_PER_SECOND_MS, "ft": 1}
 
 
 @dataclass(frozen=True)
 class MessageType:
-    """A message type: AM type id and packed little-endian layout (integer int16, long int32, double float32,
-    bool uint8) within the 28-byte payload."""
+    """A message type: AM type id and packed little-endian layout (integer int16, long int32, int8/uint8/...
+    as named, double float32, bool uint8) within the 28-byte payload."""
 
     name: str
     am_type: int
@@ -44,13 +51,13 @@ class MessageType:
         return self.layout.size
 
     def encode(self, values: Sequence[Any]) -> bytes:
-        """The payload: integers saturate to int16 / int32 (NaN sends 0), doubles beyond float32 become +-inf."""
+        """The payload: integers wrap to their field's width (two's complement, as a C assignment to an nx_int16_t
+        does; see :func:`wrapper`), doubles beyond float32 become +-inf."""
         packed: list[int | float] = []
         for f, v in zip(self.fields, values):
-            if f.type == "integer":
-                packed.append(saturate(v, 0x7FFF))
-            elif f.type == "long":
-                packed.append(saturate(v, 0x7FFFFFFF))
+            wrap = WRAP.get(f.type)
+            if wrap is not None:
+                packed.append(wrap(v))
             elif f.type == "bool":
                 packed.append(1 if v else 0)
             else:
@@ -73,13 +80,38 @@ class MessageType:
 
 
 FLOAT32_MAX = 3.4028234663852886e38
-INT_RANGES = {"integer": (-0x8000, 0x7FFF), "long": (-0x80000000, 0x7FFFFFFF)}
 
 
-def saturate(value: Any, high: int) -> int:
+def to_int(value: Any) -> int:
+    """A number as an integer before wrapping: doubles truncate towards zero, NaN and infinities become 0."""
     if isinstance(value, float) and not math.isfinite(value):
-        return 0 if math.isnan(value) else high if value > 0 else -high - 1
-    return max(-high - 1, min(high, int(value)))
+        return 0
+    return int(value)
+
+
+def wrapper(low: int, high: int) -> Callable[[Any], int]:
+    """The store into an integer of range low..high: two's complement wrap-around (``(v - low) mod 2^bits + low``),
+    as C's conversion to a fixed-width integer does on every mote compiler."""
+    mask = high - low
+
+    def wrap(value: Any) -> int:
+        if value.__class__ is not int:
+            value = to_int(value)
+        return ((value - low) & mask) + low
+    return wrap
+
+
+WRAP: dict[str, Callable[[Any], int]] = {name: wrapper(low, high) for name, (low, high) in INT_RANGES.items()}
+"""Per integer type, the function storing a value into it (state, struct, list and table fields, message fields)."""
+LOCAL_WRAP = wrapper(-2**63, 2**63 - 1)
+"""A local integer (``let t := E``) is 64-bit signed: it holds every declared width exactly."""
+CONVERT: dict[str, Callable[[Any], Any]] = {**WRAP, "double": float, "bool": bool}
+"""Per scalar type, the conversion of a value stored into it."""
+
+
+def zero(type_name: str) -> Any:
+    """The value of a field before anything is stored: 0, 0.0 or FALSE."""
+    return 0.0 if type_name == "double" else False if type_name == "bool" else 0
 
 
 @dataclass(frozen=True)

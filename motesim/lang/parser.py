@@ -24,10 +24,11 @@ from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from motesim.lang import ast as A
-from motesim.lang.errors import RuleError, RuleErrors, RuleSyntaxError, attach_sources, did_you_mean
+from motesim.lang.errors import RuleError, RuleErrors, RuleSyntaxError, RuleTypeError, attach_sources, did_you_mean
 
 DEFINITION_START = re.compile(
-    r"^(defrule|import|integer|long|double|bool|struct|list|parameter|message|sensor|leds)\b", re.MULTILINE)
+    r"^(defrule|import|integer|long|double|bool|int8|uint8|int16|uint16|int32|uint32|struct|list|table|parameter|"
+    r"message|sensor|leds)\b", re.MULTILINE)
 UNICODE_OPERATORS = {"≥": ">=", "≤": "<=", "≠": "!=", "∧": "^", "⇒": "=>", "→": "=>", "−": "-", "×": "*",
                      "÷": "/", "“": '"', "”": '"'}
 NUMBER_WORDS = {"zero": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5}
@@ -377,6 +378,79 @@ class _ToAst(Transformer[Token, Any]):
     def tuple(self, meta: Any, c: list[Any]) -> A.Tuple:
         return A.Tuple(tuple(c), self._span(meta))
 
+    # ---- tables ------------------------------------------------------------------------------------------
+    @v_args(meta=True)
+    def table_def(self, meta: Any, c: list[Any]) -> A.StateDef:
+        capacity = _number(c[3])
+        if not isinstance(capacity, int):
+            raise RuleTypeError(f"table {c[0]} holds a whole number of entries, not {capacity}", self._tspan(c[3]))
+        return A.StateDef(A.TypeRef("table", tuple(c[1]), str(c[2]), capacity), str(c[0]), None, self._span(meta))
+
+    @v_args(meta=True)
+    def store(self, meta: Any, c: list[Any]) -> A.Store:
+        return A.Store(c[0], str(c[1]), None, self._span(meta))
+
+    @v_args(meta=True)
+    def store_evict(self, meta: Any, c: list[Any]) -> A.Store:
+        names = [x for x in c[1:] if isinstance(x, Token) and x.type == "NAME"]
+        return A.Store(c[0], str(names[0]), (str(_order(c)), str(names[-1])), self._span(meta))
+
+    @v_args(meta=True)
+    def remove_entry(self, meta: Any, c: list[Any]) -> A.Remove:
+        return A.Remove(c[0], str(c[1]), self._span(meta))
+
+    @v_args(meta=True)
+    def for_each(self, meta: Any, c: list[Any]) -> A.ForEach:
+        return A.ForEach(str(c[0]), str(c[1]), c[-1], self._span(meta))
+
+    @v_args(meta=True)
+    def clear_table(self, meta: Any, c: list[Any]) -> A.ClearList:
+        return A.ClearList(str(c[-1]), self._span(meta), "table")
+
+    @v_args(meta=True)
+    def table_size(self, meta: Any, c: list[Any]) -> A.TableSize:
+        return A.TableSize(str(c[0]), self._span(meta))
+
+    @v_args(meta=True)
+    def entry_at(self, meta: Any, c: list[Any]) -> A.TableEntry:
+        return A.TableEntry(str(c[1]), c[0], None, None, self._span(meta))
+
+    @v_args(meta=True)
+    def entry_best(self, meta: Any, c: list[Any]) -> A.TableEntry:
+        names = [str(x) for x in c if isinstance(x, Token) and x.type == "NAME"]
+        return A.TableEntry(names[1], None, _order(c), names[0], self._span(meta))
+
+    @v_args(meta=True)
+    def field_at(self, meta: Any, c: list[Any]) -> A.Field:
+        span = self._span(meta)
+        return A.Field(A.TableEntry(str(c[2]), c[1], None, None, span), str(c[0]), span)
+
+    @v_args(meta=True)
+    def field_best(self, meta: Any, c: list[Any]) -> A.Field:
+        names = [str(x) for x in c if isinstance(x, Token) and x.type == "NAME"]
+        span = self._span(meta)
+        return A.Field(A.TableEntry(names[2], None, _order(c), names[1], span), names[0], span)
+
+    @v_args(meta=True)
+    def member(self, meta: Any, c: list[Any]) -> A.Member:
+        return A.Member(c[0], str(c[1]), self._span(meta))
+
+    @v_args(meta=True)
+    def not_member(self, meta: Any, c: list[Any]) -> A.Unary:
+        span = self._span(meta)
+        return A.Unary("not", A.Member(c[0], str(c[1]), span), span)
+
+    @v_args(meta=True)
+    def table_full(self, meta: Any, c: list[Any]) -> A.TableIs:
+        return A.TableIs(c[0], "full", self._span(meta))
+
+    @v_args(meta=True)
+    def table_empty(self, meta: Any, c: list[Any]) -> A.TableIs:
+        return A.TableIs(c[0], "empty", self._span(meta))
+
+    def order(self, c: list[Any]) -> str:
+        return "order:" + str(c[0])
+
     # ---- expressions ------------------------------------------------------------------------------------
     @v_args(meta=True)
     def or_(self, meta: Any, c: list[Any]) -> A.Binary:
@@ -492,6 +566,12 @@ class _ToAst(Transformer[Token, Any]):
     @v_args(meta=True)
     def norm(self, meta: Any, c: list[Any]) -> A.Norm:
         return A.Norm(c[0], self._span(meta))
+
+
+def _order(children: list[Any]) -> str:
+    """The ``least``/``greatest`` of a table phrase (the ``order`` rule's result among the children)."""
+    return next(str(x)[6:] for x in children if isinstance(x, str) and not isinstance(x, Token)
+                and x.startswith("order:"))
 
 
 def _fold(op: str, items: list[Any], span: A.Span) -> A.Expr:

@@ -57,6 +57,20 @@ def print_expr(e: A.Expr, parent: int = 0) -> str:
         prefix = {"-": "-", "half": "half of ", "jitter": "jitter up to "}[e.op]
         text = prefix + print_expr(e.operand, 7)
         return f"({text})" if parent >= 8 else text
+    if isinstance(e, A.TableEntry):
+        return f"the entry {print_expr(e.key, 5)} in {e.table}" if e.key is not None else \
+            f"the entry with the {e.order} {e.by} in {e.table}"
+    if isinstance(e, A.Field):
+        return f"the {e.field} of entry {print_expr(e.of.key, 5)} in {e.of.table}" if e.of.key is not None else \
+            f"the {e.field} of the entry with the {e.of.order} {e.of.by} in {e.of.table}"
+    if isinstance(e, A.TableSize):
+        return f"the size of {e.table}"
+    if isinstance(e, A.Member):
+        text = f"{print_expr(e.key, 5)} is in {e.table}"
+        return f"({text})" if parent > 3 else text
+    if isinstance(e, A.TableIs):
+        text = f"{print_expr(e.table, 5)} is {e.what}"
+        return f"({text})" if parent > 3 else text
     if isinstance(e, A.Binary):
         prec = _PRECEDENCE[e.op]
         if prec == 4:  # comparisons do not chain
@@ -127,7 +141,15 @@ def print_action(a: A.Action) -> str:
     if isinstance(a, A.StopMotor):
         return "stop the motor engine"
     if isinstance(a, A.ClearList):
-        return f"clear the {a.name} list"
+        return f"clear the {a.name} {a.kind}"
+    if isinstance(a, A.Store):
+        evict = f" evicting the entry with the {a.evict[0]} {a.evict[1]}" if a.evict else ""
+        return f"store {print_expr(a.item, 5)} in {a.table}{evict}"
+    if isinstance(a, A.Remove):
+        return f"remove entry {print_expr(a.key, 5)} from {a.table}"
+    if isinstance(a, A.ForEach):
+        body = a.body if isinstance(a.body, A.Block) else A.Block((a.body,))  # the body ends where its ')' does
+        return f"for each {a.var} in {a.table} do {print_action(body)}"
     if isinstance(a, A.Append):
         return f"append {print_expr(a.item)} to {a.name} list"
     if isinstance(a, A.If):
@@ -157,6 +179,9 @@ def print_item(item: A.Item) -> str:
             return f"struct {item.name} {_fields(item.type.fields)}."
         if item.type.kind == "list":
             return f"list {item.name} of struct {_fields(item.type.fields)}."
+        if item.type.kind == "table":
+            return (f"table {item.name} of struct {_fields(item.type.fields)} keyed by {item.type.key} holding at "
+                    f"most {item.type.capacity}.")
         return f"{item.type.kind} {item.name} := {print_expr(item.init)}."  # type: ignore[arg-type]
     if isinstance(item, A.ParamDef):
         return f"parameter {item.name} := {print_expr(item.value)}."

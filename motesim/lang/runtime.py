@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from motesim.events import RuleFired
 from motesim.kernel.core import Priority
-from motesim.lang.model import constant
+from motesim.lang.model import CONVERT, constant, zero
 from motesim.lang.values import public, status_name, vec
 from motesim.nesc import EBUSY, ECANCEL, SUCCESS, Component, Status
 from motesim.radio.message import Message
@@ -65,6 +65,7 @@ class RuleEngineC(Component):
         self._converging: list[_Instance] = []
         self.sent: deque[tuple[float, str, int, tuple[Any, ...]]] = deque(maxlen=10000)  # for tests and scripts
         self.refused: deque[tuple[float, str, int, tuple[Any, ...], str]] = deque(maxlen=10000)  # (..., status)
+        self.table_refused: dict[str, int] = {}  # entries a full table did not take, per table
         for name in self.program.messages:
             self._msgs[name] = Message(mote.sim.data_length)
             self._busy[name] = False
@@ -77,13 +78,14 @@ class RuleEngineC(Component):
             kind = var.type.kind
             if kind == "list":
                 value: Any = []
+            elif kind == "table":
+                value = {}
             elif kind == "struct":
-                value = {f.name: (0.0 if f.type == "double" else 0) for f in var.type.fields}
+                value = {f.name: zero(f.type) for f in var.type.fields}
             else:
-                value = constant(var.init, params) if var.init is not None else 0
-                value = bool(value) if kind == "bool" else (float(value) if kind == "double" else int(value))
+                value = CONVERT[kind](constant(var.init, params) if var.init is not None else 0)
             self.vars[name] = value
-            self.mote.set_state(name, public(value))
+            self.mote.set_state(name, public(list(value.values())) if kind == "table" else public(value))
         if self.program.messages:
             self.RadioControl.start()
         for s, spec in self.program.sensors.items():
@@ -296,18 +298,14 @@ class RuleEngineC(Component):
         kind = var.type.kind
         if len(target) > 1:
             new = dict(self.vars[name])
-            new[target[1]] = value
+            new[target[1]] = CONVERT[next(f.type for f in var.type.fields if f.name == target[1])](value)
             value = new
         elif kind == "struct":
             x, y = vec(value)
-            a, b = (f.name for f in var.type.fields[:2])
-            value = {a: x, b: y}
-        elif kind in ("integer", "long"):
-            value = int(value)
-        elif kind == "double":
-            value = float(value)
-        elif kind == "bool":
-            value = bool(value)
+            a, b = var.type.fields[:2]
+            value = {a.name: CONVERT[a.type](x), b.name: CONVERT[b.type](y)}
+        elif kind != "list":
+            value = CONVERT[kind](value)  # integers wrap to their width (two's complement)
         old = self.vars.get(name)
         self.vars[name] = value
         if old == value and kind != "list":
@@ -318,6 +316,53 @@ class RuleEngineC(Component):
             self.Leds.set(int(value) & 0x7)
         if name in self.compiled.updated_watch:
             self.mote.schedule(0, self._updated, name, value, priority=Priority.TASK)
+
+    # ---- tables ----------------------------------------------------------------------------------------
+    def store(self, name: str, entry: dict[str, Any], evict: tuple[str, str] | None, loc: dict) -> None:
+        """Insert or replace the entry with ``entry``'s key. A full table with no entry of that key evicts the
+        entry with the least/greatest field named by ``evict``, or (without ``evict``) keeps what it holds: the
+        entry is not stored, counted in ``table_refused`` and told on dbg channel ``rules``."""
+        table = self.vars[name]
+        ref = self.program.states[name].type
+        key = entry[ref.key]  # type: ignore[index]
+        if key not in table and len(table) >= ref.capacity:
+            if evict is None:
+                self.table_refused[name] = self.table_refused.get(name, 0) + 1
+                self.mote.dbg("rules", f"table {name} is full ({ref.capacity} entries): entry {key} not stored\n")
+                return
+            del table[self.best(name, evict[0], evict[1])[ref.key]]  # type: ignore[index]
+        if table.get(key) == entry:
+            return
+        table[key] = entry
+        self._table_changed(name, loc)
+
+    def remove(self, name: str, key: Any, loc: dict) -> None:
+        if self.vars[name].pop(key, None) is not None:
+            self._table_changed(name, loc)
+
+    def clear_table(self, name: str, loc: dict) -> None:
+        if self.vars[name]:
+            self.vars[name].clear()
+            self._table_changed(name, loc)
+
+    def best(self, name: str, order: str, by: str) -> dict[str, Any]:
+        """The entry with the least (greatest) ``by``, the first in table order among equals; the zero entry of
+        an empty table."""
+        table = self.vars[name]
+        if not table:
+            return self.zero_entry(name)
+        entries = iter(table.values())
+        found = next(entries)
+        for entry in entries:
+            if (entry[by] < found[by]) if order == "least" else (entry[by] > found[by]):
+                found = entry
+        return found  # type: ignore[no-any-return]
+
+    def zero_entry(self, name: str) -> dict[str, Any]:
+        return {f.name: zero(f.type) for f in self.program.states[name].type.fields}
+
+    def _table_changed(self, name: str, loc: dict) -> None:
+        self.mote.set_state(name, public(list(self.vars[name].values())), loc.get("@src"))
 
     def jitter(self, bound: Any) -> int:
         return int(self._rng.integers(0, max(1, int(bound))))
