@@ -187,8 +187,17 @@ class TableIs:
     span: Span = _span()
 
 
+# -- timers (expression) -----------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class TimerRunning:
+    """``timer T is running``: Timer.isRunning() of the named timer."""
+
+    timer: str
+    span: Span = _span()
+
+
 Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple,
-             TableEntry, Field, TableSize, Member, TableIs]
+             TableEntry, Field, TableSize, Member, TableIs, TimerRunning]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------
@@ -218,8 +227,16 @@ class UpdatedTrigger:
     span: Span = _span()
 
 
-Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger]
-TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger)
+@dataclass(frozen=True, slots=True)
+class TimerTrigger:
+    """``timer T fires``: the named timer's Timer.fired()."""
+
+    timer: str
+    span: Span = _span()
+
+
+Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, TimerTrigger]
+TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, TimerTrigger)
 """The condition terms that name an event (every other term is a test); a rule has at most one."""
 Term = Union[Trigger, Expr]
 
@@ -382,8 +399,26 @@ class ForEach:
     span: Span = _span()
 
 
+# -- timers (actions) ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class StartTimer:
+    """``start timer T every E`` (periodic) / ``start timer T after E`` (one-shot); starting a running timer
+    re-arms it from now, as TinyOS's Timer.startPeriodic/startOneShot do."""
+
+    timer: str
+    period: "Expr"
+    periodic: bool
+    span: Span = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class StopTimer:
+    timer: str
+    span: Span = _span()
+
+
 Action = Union[Nothing, Assign, Let, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
-               If, Block, SetLeds, ToggleLed, Dbg, Store, Remove, ForEach]
+               If, Block, SetLeds, ToggleLed, Dbg, Store, Remove, ForEach, StartTimer, StopTimer]
 WAITING_ACTIONS = (Wait, EscapeVector, MoveStep)
 
 
@@ -460,7 +495,15 @@ class Rule:
     span: Span = _span()
 
 
-Item = Union[StateDef, ParamDef, MessageDef, SensorDef, Import, LedsDisplay, Rule]
+@dataclass(frozen=True, slots=True)
+class TimerDef:
+    """``timer beacon.``: a named TimerMilliC the rules start, stop and react to."""
+
+    name: str
+    span: Span = _span()
+
+
+Item = Union[StateDef, ParamDef, MessageDef, SensorDef, Import, LedsDisplay, Rule, TimerDef]
 
 
 @dataclass(frozen=True, slots=True)

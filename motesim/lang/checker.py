@@ -9,7 +9,7 @@ from typing import Any, assert_never
 
 from motesim.lang import ast as A
 from motesim.lang.errors import RuleError, RuleNameError, RuleStructureError, RuleTypeError, did_you_mean
-from motesim.lang.model import FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, RuleSpec, constant, param_value
+from motesim.lang.model import FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, MAX_PERIOD, RuleSpec, constant, param_value
 from motesim.lang.scope import Scope, SourceFile
 
 NUMERIC = ("integer", "double")
@@ -166,7 +166,15 @@ class Checker:
                 return "integer" if lt == rt == "integer" else "double"
             case A.TableEntry() | A.Field() | A.TableSize() | A.Member() | A.TableIs():
                 return self.table_expr(e, locals_, receive)
+            case A.TimerRunning():
+                self.timer(e.timer, e.span)
+                return "bool"
         assert_never(e)
+
+    def timer(self, name: str, span: A.Span) -> None:
+        if name not in self.scope.timers:
+            self.err(RuleNameError, f"undefined timer {name}", span,
+                     did_you_mean(name, self.scope.timers) or f"declare it: timer {name}.")
 
     # ---- tables -------------------------------------------------------------------------------------------
     def table(self, name: str, span: A.Span) -> A.TypeRef | None:
@@ -313,6 +321,8 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
                 locals_[term.sender] = "integer"
             if term.angle:
                 locals_[term.angle] = "double"
+        elif isinstance(term, A.TimerTrigger):
+            c.timer(term.timer, term.span)
         elif isinstance(term, A.UpdatedTrigger):
             if term.variable not in scope.states:
                 c.err(RuleNameError, f"undefined state variable {term.variable}", term.span,
@@ -479,6 +489,18 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             _need_list(c, a.name, a.span, ())
         case A.Store():
             _check_store(c, a, locals_, receive)
+        case A.StartTimer():
+            c.timer(a.timer, a.span)
+            if c.expr(a.period, locals_, receive) not in NUMERIC + ("any",):
+                c.err(RuleTypeError, f"the period of timer {a.timer} is a number of milliseconds", a.period.span)
+            value = c.constant_value(a.period)
+            low = 1 if a.periodic else 0
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and not low <= value <= MAX_PERIOD:
+                c.err(RuleTypeError, f"timer {a.timer} {'every' if a.periodic else 'after'} {value:g} ms: a "
+                      f"{'period' if a.periodic else 'delay'} is from {low} to {MAX_PERIOD} ms (32-bit timer)",
+                      a.period.span)
+        case A.StopTimer():
+            c.timer(a.timer, a.span)
         case A.Remove():
             removed = c.table(a.table, a.span)
             if removed is not None:

@@ -88,6 +88,9 @@ class _Compiler:
                 return lambda eng, loc: binary(left(eng, loc), right(eng, loc))
             case A.TableEntry() | A.Field() | A.TableSize() | A.Member() | A.TableIs():
                 return self._table_expr(e, rule)
+            case A.TimerRunning(timer=timer):
+                port = f"NamedTimer_{timer}"
+                return lambda eng, loc: bool(getattr(eng, port).isRunning())
         assert_never(e)
 
     # ---- tables -------------------------------------------------------------------------------------------
@@ -225,6 +228,12 @@ class _Compiler:
                     (listed,), eng.vars[listed] + [{k: conv(f(eng, loc)) for k, conv, f in fields}], loc)
             case A.Store():
                 return self._store(a, rule)
+            case A.StartTimer(timer=timer, period=p_expr, periodic=periodic):
+                period = self.expr(p_expr, rule)
+                return lambda eng, loc: eng.start_timer(timer, period(eng, loc), periodic)
+            case A.StopTimer(timer=timer):
+                port = f"NamedTimer_{timer}"
+                return lambda eng, loc: getattr(eng, port).stop()
             case A.Remove(key=k_expr, table=table):
                 key = self._key(table, k_expr, rule)
                 return lambda eng, loc: eng.remove(table, key(eng, loc), loc)
@@ -451,6 +460,8 @@ def _dispatch_key(rule: A.Rule, trigger: A.Term | None) -> tuple[str, tuple[str,
             return "receive", ("receive", message)
         case A.UpdatedTrigger(variable=variable):
             return "updated", ("updated", variable)
+        case A.TimerTrigger(timer=timer):
+            return "timer", ("timer", timer)
     return "guard", ("guard",)
 
 
@@ -473,6 +484,8 @@ def _engine_class(program: Program, rules: list[CompiledRule]) -> type[RuleEngin
         uses[f"Sensor_{s}"] = Read
         if spec.period_ms:
             uses[f"SensorTimer_{s}"] = Timer
+    for t in program.timers:
+        uses[f"NamedTimer_{t}"] = Timer
     actions = [a for spec in program.rules for a in A.walk_actions(spec.rule.actions)]
     terms = [t for spec in program.rules for t in spec.rule.condition or ()]
     if any(isinstance(t, A.OwnerTrigger) for t in terms):
@@ -490,6 +503,8 @@ def _engine_class(program: Program, rules: list[CompiledRule]) -> type[RuleEngin
     for r in rules:
         if r.needs_timer:
             ns[f"Timer_{r.name}_fired"] = lambda self, _i=r.index: self._timer(self._instances[_i])
+    for t in program.timers:
+        ns[f"NamedTimer_{t}_fired"] = lambda self, _key=("timer", t): self.dispatch(_key, "timer", {})
     for s, spec in program.sensors.items():
         ns[f"Sensor_{s}_readDone"] = lambda self, error, value, _s=s: self._sensor(_s, error, value)
         if spec.period_ms:

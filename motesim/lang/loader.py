@@ -169,6 +169,7 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     messages: dict[str, tuple[A.MessageDef, str]] = {}
     params: dict[str, tuple[A.ParamDef, str]] = {}
     sensors: dict[str, tuple[A.SensorDef, str]] = {}
+    timers: dict[str, tuple[A.TimerDef, str]] = {}
     leds: list[tuple[A.LedsDisplay, str]] = []
     rules: list[RuleSpec] = []
     rule_origin: dict[str, tuple[str, A.Rule]] = {}
@@ -188,7 +189,7 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
         if root_entry is None or root_entry.tree is None:
             continue
         scope = builder.scope(root)
-        for kind, table in (("messages", messages), ("params", params), ("sensors", sensors)):
+        for kind, table in (("messages", messages), ("params", params), ("sensors", sensors), ("timers", timers)):
             for name, (definition, origin) in getattr(scope, kind).items():
                 add(table, name, (definition, origin), origin, definition.span, kind[:-1].replace("param", "parameter"))
         for value in scope.leds:
@@ -245,7 +246,7 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     if errors:
         return None, errors, sources
     program = Program([display_path(r) for r in roots], states, message_types, param_values, sensor_specs,
-                      leds[0][0].variable if leds else None, rules, sources)
+                      leds[0][0].variable if leds else None, rules, sources, timers=tuple(timers))
     return program, errors, sources
 
 

@@ -153,6 +153,8 @@ class Program:
     rules: list[RuleSpec]
     sources: dict[str, str] = field(default_factory=dict, repr=False)
     _compiled: Any = field(default=None, repr=False)
+    timers: tuple[str, ...] = ()
+    """The named timers (``timer beacon.``), in load order."""
 
     def __repr__(self) -> str:
         names = ", ".join(Path(f).name for f in self.files)
@@ -195,7 +197,7 @@ class Program:
         if errors:
             raise RuleErrors(errors)
         return Program(self.files, self.states, self.messages, params, sensors, self.leds, self.rules,
-                       self.sources)
+                       self.sources, timers=self.timers)
 
 
 _VALUE = re.compile(r"^\s*(-?\d+(?:\.\d+)?)\s*(ms|s|ft)?\s*$")

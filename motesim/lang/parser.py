@@ -27,8 +27,8 @@ from motesim.lang import ast as A
 from motesim.lang.errors import RuleError, RuleErrors, RuleSyntaxError, RuleTypeError, attach_sources, did_you_mean
 
 DEFINITION_START = re.compile(
-    r"^(defrule|import|integer|long|double|bool|int8|uint8|int16|uint16|int32|uint32|struct|list|table|parameter|"
-    r"message|sensor|leds)\b", re.MULTILINE)
+    r"^(defrule|import|integer|long|double|bool|int8|uint8|int16|uint16|int32|uint32|struct|list|table|timer|"
+    r"parameter|message|sensor|leds)\b", re.MULTILINE)
 UNICODE_OPERATORS = {"≥": ">=", "≤": "<=", "≠": "!=", "∧": "^", "⇒": "=>", "→": "=>", "−": "-", "×": "*",
                      "÷": "/", "“": '"', "”": '"'}
 NUMBER_WORDS = {"zero": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5}
@@ -450,6 +450,31 @@ class _ToAst(Transformer[Token, Any]):
 
     def order(self, c: list[Any]) -> str:
         return "order:" + str(c[0])
+
+    # ---- timers ------------------------------------------------------------------------------------------
+    @v_args(meta=True)
+    def timer_def(self, meta: Any, c: list[Any]) -> A.TimerDef:
+        return A.TimerDef(str(c[0]), self._span(meta))
+
+    @v_args(meta=True)
+    def timer_trigger(self, meta: Any, c: list[Any]) -> A.TimerTrigger:
+        return A.TimerTrigger(str(c[-1]), self._span(meta))
+
+    @v_args(meta=True)
+    def timer_running(self, meta: Any, c: list[Any]) -> A.TimerRunning:
+        return A.TimerRunning(str(c[0]), self._span(meta))
+
+    @v_args(meta=True)
+    def start_periodic(self, meta: Any, c: list[Any]) -> A.StartTimer:
+        return A.StartTimer(str(c[0]), c[1], True, self._span(meta))
+
+    @v_args(meta=True)
+    def start_once(self, meta: Any, c: list[Any]) -> A.StartTimer:
+        return A.StartTimer(str(c[0]), c[1], False, self._span(meta))
+
+    @v_args(meta=True)
+    def stop_timer(self, meta: Any, c: list[Any]) -> A.StopTimer:
+        return A.StopTimer(str(c[0]), self._span(meta))
 
     # ---- expressions ------------------------------------------------------------------------------------
     @v_args(meta=True)

@@ -63,6 +63,9 @@ def print_expr(e: A.Expr, parent: int = 0) -> str:
     if isinstance(e, A.Field):
         return f"the {e.field} of entry {print_expr(e.of.key, 5)} in {e.of.table}" if e.of.key is not None else \
             f"the {e.field} of the entry with the {e.of.order} {e.of.by} in {e.of.table}"
+    if isinstance(e, A.TimerRunning):
+        text = f"timer {e.timer} is running"
+        return f"({text})" if parent > 3 else text
     if isinstance(e, A.TableSize):
         return f"the size of {e.table}"
     if isinstance(e, A.Member):
@@ -99,6 +102,8 @@ def print_term(t: A.Term) -> str:
         if t.angle:
             text += f" with angle {t.angle}"
         return text
+    if isinstance(t, A.TimerTrigger):
+        return f"timer {t.timer} fires"
     if isinstance(t, A.UpdatedTrigger):
         return f"my {t.variable} is updated" + (f" to {print_expr(t.to, 5)}" if t.to is not None else "")
     return print_expr(t, 3)
@@ -142,6 +147,10 @@ def print_action(a: A.Action) -> str:
         return "stop the motor engine"
     if isinstance(a, A.ClearList):
         return f"clear the {a.name} {a.kind}"
+    if isinstance(a, A.StartTimer):
+        return f"start timer {a.timer} {'every' if a.periodic else 'after'} {print_expr(a.period, 5)}"
+    if isinstance(a, A.StopTimer):
+        return f"stop timer {a.timer}"
     if isinstance(a, A.Store):
         evict = f" evicting the entry with the {a.evict[0]} {a.evict[1]}" if a.evict else ""
         return f"store {print_expr(a.item, 5)} in {a.table}{evict}"
@@ -194,6 +203,8 @@ def print_item(item: A.Item) -> str:
         return f'import {item.kind} {", ".join(item.names)} from "{item.path}".'
     if isinstance(item, A.LedsDisplay):
         return f"leds display {item.variable}."
+    if isinstance(item, A.TimerDef):
+        return f"timer {item.name}."
     if isinstance(item, A.Rule):
         body = ";\n    ".join(print_action(a) for a in item.actions)
         if item.condition is None:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from motesim.events import RuleFired
 from motesim.kernel.core import Priority
-from motesim.lang.model import CONVERT, constant, zero
+from motesim.lang.model import CONVERT, MAX_PERIOD, constant, to_int, zero
 from motesim.lang.values import public, status_name, vec
 from motesim.nesc import EBUSY, ECANCEL, SUCCESS, Component, Status
 from motesim.radio.message import Message
@@ -363,6 +363,18 @@ class RuleEngineC(Component):
 
     def _table_changed(self, name: str, loc: dict) -> None:
         self.mote.set_state(name, public(list(self.vars[name].values())), loc.get("@src"))
+
+    # ---- timers ----------------------------------------------------------------------------------------
+    def start_timer(self, name: str, period: Any, periodic: bool) -> None:
+        """Timer.startPeriodic / startOneShot of a named timer, the period in binary ms: truncated to an integer
+        and kept within what a 32-bit timer takes (a periodic timer at least 1 ms, a one-shot at least 0; NaN
+        is 0), so no value a rule computes stops the mote or its clock."""
+        dt = min(MAX_PERIOD, max(1 if periodic else 0, to_int(period)))
+        timer = getattr(self, f"NamedTimer_{name}")
+        if periodic:
+            timer.startPeriodic(dt)
+        else:
+            timer.startOneShot(dt)
 
     def jitter(self, bound: Any) -> int:
         return int(self._rng.integers(0, max(1, int(bound))))

@@ -37,6 +37,7 @@ class Scope:
     params: dict[str, tuple[A.ParamDef, str]] = field(default_factory=dict)
     sensors: dict[str, tuple[A.SensorDef, str]] = field(default_factory=dict)
     leds: list[tuple[A.LedsDisplay, str]] = field(default_factory=list)
+    timers: dict[str, tuple[A.TimerDef, str]] = field(default_factory=dict)
 
 
 class ScopeBuilder:
@@ -57,7 +58,7 @@ class ScopeBuilder:
         for _, target in entry.imports:
             if target is not None and target not in seen:
                 inner = self._globals(target, seen | {path})
-                for kind in ("messages", "params", "sensors"):
+                for kind in ("messages", "params", "sensors", "timers"):
                     for name, value in getattr(inner, kind).items():
                         getattr(scope, kind).setdefault(name, value)
                 for value in inner.leds:
@@ -71,6 +72,8 @@ class ScopeBuilder:
                     scope.params[item.name] = (item, path)
                 case A.SensorDef():
                     scope.sensors[item.name] = (item, path)
+                case A.TimerDef():
+                    scope.timers[item.name] = (item, path)
                 case A.LedsDisplay():
                     scope.leds.append((item, path))
         self.globals_cache[path] = scope
@@ -86,10 +89,12 @@ class ScopeBuilder:
         g = self._globals(path)
         scope.messages, scope.params, scope.sensors, scope.leds = dict(g.messages), dict(g.params), \
             dict(g.sensors), list(g.leds)
+        scope.timers = dict(g.timers)
         own: dict[str, A.Item] = {}
         for item in entry.tree.items:
-            if isinstance(item, (A.StateDef, A.Rule, A.MessageDef, A.ParamDef, A.SensorDef)):
-                name_kind = {A.Rule: "rule", A.MessageDef: "message", A.SensorDef: "sensor"}.get(type(item), "value")
+            if isinstance(item, (A.StateDef, A.Rule, A.MessageDef, A.ParamDef, A.SensorDef, A.TimerDef)):
+                name_kind = {A.Rule: "rule", A.MessageDef: "message", A.SensorDef: "sensor",
+                             A.TimerDef: "timer"}.get(type(item), "value")
                 previous = own.get(f"{name_kind}:{item.name}")
                 if previous is not None:
                     self.errors.append(RuleNameError(

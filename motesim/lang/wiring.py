@@ -27,7 +27,7 @@ def wire_program(w: Wiring, program: Program, motor: type | None = None, heat_de
         w.connect(getattr(engine, f"Send_{name}"), w.new(AMSenderC, message.am_type).AMSend)
         w.connect(getattr(engine, f"Receive_{name}"), w.new(AMReceiverC, message.am_type).Receive)
     for port in uses:
-        if port.startswith("Timer_") or port.startswith("SensorTimer_"):
+        if port.startswith(("Timer_", "SensorTimer_", "NamedTimer_")):
             w.connect(getattr(engine, port), w.new(TimerMilliC).Timer)
     for s in program.sensors:
         w.connect(getattr(engine, f"Sensor_{s}"), w.new(SensorC, s).Read)
