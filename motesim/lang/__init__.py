@@ -19,7 +19,7 @@ from motesim.lang.errors import (
     RuleSyntaxError,
     RuleTypeError,
 )
-from motesim.lang.loader import check_file, load_program, paper_rules, rules_dir
+from motesim.lang.loader import check_file, load_program, paper_rules, protocol_rules, rules_dir
 from motesim.lang.model import INFINITY, MessageType, Program
 
 if TYPE_CHECKING:
@@ -43,4 +43,4 @@ def compile_program(program: Program) -> "CompiledProgram":
 
 __all__ = ["INFINITY", "MessageType", "Program", "RuleError", "RuleErrors", "RuleImportError", "RuleNameError",
            "RuleStructureError", "RuleSyntaxError", "RuleTypeError", "check_file", "compile_program", "load_program",
-           "paper_rules", "parse_text", "rules_dir"]
+           "paper_rules", "parse_text", "protocol_rules", "rules_dir"]

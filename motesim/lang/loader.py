@@ -47,6 +47,13 @@ def paper_rules(*names: str) -> list[Path]:
     return [rules_dir() / (n if n.endswith(".rules") else f"{n}.rules") for n in names]
 
 
+def protocol_rules(*names: str) -> list[Path]:
+    """Paths of the shipped protocol library by stem (``rules/protocols/``, docs/protocols.md):
+    ``protocol_rules("trickle")``."""
+    folder = rules_dir() / "protocols"
+    return [folder / (n if n.endswith(".rules") else f"{n}.rules") for n in names]
+
+
 class _Loader:
     def __init__(self) -> None:
         self.files: dict[str, SourceFile] = {}
