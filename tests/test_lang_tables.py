@@ -171,3 +171,22 @@ defrule Evict : boot => store <1, 2, 3> in nbrs evicting the entry with the leas
     let e := the entry 4 in nbrs; if 4 is not in nbrs and not (nbrs is empty) then store e in nbrs.
 """)
     assert parse_text(print_file(tree)) == tree
+
+
+def test_a_local_entry_field_wraps_to_its_own_tables_width(tmp_path: Path) -> None:
+    """The same local name bound to entries of two tables in two branches: each ``e.v := 300`` wraps to the width
+    of the field of the table it came from (uint8: 44, integer: 300, int8: 44)."""
+    m = _mote(tmp_path, """
+table a of struct <integer id, uint8 v> keyed by id holding at most 2.
+table b of struct <integer id, int8 w, integer v> keyed by id holding at most 2.
+bool flip := TRUE.
+integer big := 300.
+defrule Go : boot =>
+    store <1, 1> in a; store <1, 1, 1> in b;
+    if flip then (let e := the entry 1 in a; e.v := big; store e in a)
+    else (let e := the entry 1 in b; e.v := big; store e in b);
+    flip := FALSE;
+    if flip then (let e := the entry 1 in a; e.v := big; store e in a)
+    else (let e := the entry 1 in b; e.v := big; e.w := big; store e in b).
+""")
+    assert m.state("a") == {1: {"id": 1, "v": 44}} and m.state("b") == {1: {"id": 1, "w": 44, "v": 300}}

@@ -514,12 +514,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             lref = _need_list(c, a.name, a.span, ())
             types = [c.expr(x, locals_, receive) for x in a.item.items]
             if lref is not None:
-                if len(types) != len(lref.fields):
-                    c.err(RuleTypeError, f"list {a.name} holds <{', '.join(f.name for f in lref.fields)}>: "
-                          f"{len(lref.fields)} values, {len(types)} given", a.item.span)
-                for t, f, x in zip(types, lref.fields, a.item.items):
-                    c.assignable(_VALUE_TYPE.get(f.type, f.type), t, x.span, f"field {f.name} of list {a.name}")
-                    c.fits(f.type, x, f"field {f.name} of list {a.name}")
+                _check_row(c, f"list {a.name}", lref.fields, a.item, types)
         case A.If():
             if c.expr(a.condition, locals_, receive) not in ("bool", "any"):
                 c.err(RuleTypeError, "the condition of 'if' must be true or false", a.condition.span)
@@ -538,6 +533,17 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             assert_never(a)
 
 
+def _check_row(c: Checker, holder: str, fields: tuple[A.FieldDef, ...], row: A.Tuple, types: list[str]) -> None:
+    """The values ``<...>`` of a list or table row (``holder``: "list guides"): one per field, each of the field's
+    type and, when constant, within its width."""
+    if len(types) != len(fields):
+        c.err(RuleTypeError, f"{holder} holds <{', '.join(f.name for f in fields)}>: {len(fields)} values, "
+              f"{len(types)} given", row.span)
+    for t, f, x in zip(types, fields, row.items):
+        c.assignable(_VALUE_TYPE.get(f.type, f.type), t, x.span, f"field {f.name} of {holder}")
+        c.fits(f.type, x, f"field {f.name} of {holder}")
+
+
 def _check_store(c: Checker, a: A.Store, locals_: dict[str, str], receive: A.MessageDef | None) -> None:
     """``store <...> in T [evicting the entry with the least/greatest F]``: a tuple of T's fields (each checked
     against its type and width) or an entry of T; F a numeric field."""
@@ -546,12 +552,7 @@ def _check_store(c: Checker, a: A.Store, locals_: dict[str, str], receive: A.Mes
         types = [c.expr(x, locals_, receive) for x in a.item.items]
         if ref is None:
             return
-        if len(types) != len(ref.fields):
-            c.err(RuleTypeError, f"table {a.table} holds <{', '.join(f.name for f in ref.fields)}>: "
-                  f"{len(ref.fields)} values, {len(types)} given", a.item.span)
-        for t, f, x in zip(types, ref.fields, a.item.items):
-            c.assignable(_VALUE_TYPE.get(f.type, f.type), t, x.span, f"field {f.name} of table {a.table}")
-            c.fits(f.type, x, f"field {f.name} of table {a.table}")
+        _check_row(c, f"table {a.table}", ref.fields, a.item, types)
     else:
         t = c.expr(a.item, locals_, receive)
         if ref is not None and t not in ("any", f"entry of {a.table}"):

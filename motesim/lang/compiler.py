@@ -163,6 +163,7 @@ class _Compiler:
                     self._emit(inner, rule, out)
                 case A.ForEach(var=var, table=table, body=body):
                     # the loop's snapshot and position live in the rule's locals, so a wait in the body resumes
+                    rule.entry_tables[var] = table
                     snap, pos = f"@each{len(out)}", f"@at{len(out)}"
                     out.append(_each_start(table, snap, pos))
                     test_at = len(out)
@@ -198,6 +199,12 @@ class _Compiler:
                     return _set_local_field(target[0], target[1], conv, value)
                 return lambda eng, loc: eng.assign(target, value(eng, loc), loc)
             case A.Let(name=local, value=v_expr):
+                # which table a local entry belongs to, as the checker scoped it: emission follows the text, so a
+                # name bound again in another branch is resolved there
+                if isinstance(v_expr, A.TableEntry):
+                    rule.entry_tables[local] = v_expr.table
+                elif isinstance(v_expr, A.Name) and v_expr.name in rule.entry_tables:
+                    rule.entry_tables[local] = rule.entry_tables[v_expr.name]
                 return _set_local(local, self.expr(v_expr, rule))
             case A.Send():
                 return self._send(a, rule)
@@ -297,7 +304,7 @@ class CompiledRule:
     sender: str | None = None
     angle: str | None = None
     local_names: set[str] = field(default_factory=set)
-    entry_tables: dict[str, str] = field(default_factory=dict)  # local entry -> its table
+    entry_tables: dict[str, str] = field(default_factory=dict)  # local entry -> its table (filled while compiling)
     condition: Callable[["RuleEngineC", dict], bool] | None = None
     actions: list[Fn] = field(default_factory=list)
     sensors: tuple[str, ...] = ()
@@ -362,13 +369,8 @@ def compile_program(program: Program) -> CompiledProgram:
                 cr.local_names.add(a.target)
             if isinstance(a, A.Let):
                 cr.local_names.add(a.name)
-                if isinstance(a.value, A.TableEntry):
-                    cr.entry_tables[a.name] = a.value.table
-                elif isinstance(a.value, A.Name) and a.value.name in cr.entry_tables:
-                    cr.entry_tables[a.name] = cr.entry_tables[a.value.name]
             if isinstance(a, A.ForEach):
                 cr.local_names.add(a.var)
-                cr.entry_tables[a.var] = a.table
             if isinstance(a, A.Wait):
                 cr.needs_timer = True
         tests: list[Callable[[RuleEngineC, dict], Any]] = []
