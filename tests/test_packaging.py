@@ -21,11 +21,13 @@ def test_no_top_level_rules_or_firmware_in_the_package_list():
 def test_the_package_list_covers_every_folder():
     """The explicit package list (needed for the mapping) names every folder, so nothing is left
     out of the wheel when a subpackage is added."""
-    folders = {"motesim.firmware": ROOT / "firmware", "motesim.rules": ROOT / "rules"}
-    for top in ("motesim", "tossim_compat"):
-        for folder in [ROOT / top, *(ROOT / top).rglob("*")]:
+    roots = {"motesim": ROOT / "motesim", "tossim_compat": ROOT / "tossim_compat", "motesim.firmware": ROOT / "firmware",
+             "motesim.rules": ROOT / "rules"}
+    folders = {}
+    for name, top in roots.items():  # the mapped folders' subfolders (rules/protocols) are packages too
+        for folder in [top, *top.rglob("*")]:
             if folder.is_dir() and "__pycache__" not in folder.parts and any(folder.iterdir()):
-                folders[".".join(folder.relative_to(ROOT).parts)] = folder
+                folders[".".join((name, *folder.relative_to(top).parts))] = folder
     assert sorted(SETUPTOOLS["packages"]) == sorted(folders)
 
 

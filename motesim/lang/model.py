@@ -1,6 +1,6 @@
-"""The checked program and its parts: message types (packed layouts, saturation, declared ranges), state
-variables, sensors, rules, parameters (with overrides) and constant expressions. Built by :mod:`motesim.lang.loader`,
-compiled by :mod:`motesim.lang.compiler`.
+"""The checked program and its parts: message types (packed layouts, declared ranges), the integer types and their
+wrap-around, state variables, sensors, rules, parameters (with overrides) and constant expressions. Built by
+:mod:`motesim.lang.loader`, compiled by :mod:`motesim.lang.compiler`.
 """
 
 from __future__ import annotations
