@@ -1,9 +1,10 @@
-"""tinyos-main's applications ported as configurations: Blink, RadioCountToLeds and the tutorial's BlinkToRadio.
+"""tinyos-main's applications ported as configurations: Blink, RadioCountToLeds, the tutorial's BlinkToRadio, and
+``apps/tests/TestSimComm`` (the radio model's hidden-terminal test, which prints each reception's strength).
 
 Same timers (TMilli is binary: ``startPeriodic(250)`` is 250/1024 s), the same AM types and nx (big-endian)
 payloads, and the same ``dbg`` strings on the same channels as the nesC sources at tinyos-main c4fcab7
 (``apps/Blink/BlinkC.nc``, ``apps/RadioCountToLeds/RadioCountToLedsC.nc``,
-``apps/tutorials/BlinkToRadio/BlinkToRadioC.nc``). Component state a TOSSIM script reads with
+``apps/tutorials/BlinkToRadio/BlinkToRadioC.nc``, ``apps/tests/TestSimComm/TestCommC.nc``). Component state a TOSSIM script reads with
 ``getVariable("RadioCountToLedsC.counter")`` is the component's attribute of that name.
 """
 
@@ -15,11 +16,13 @@ from typing import Any
 from motesim.kernel.clock import format_time
 from motesim.nesc import SUCCESS, Component, Configuration, Status, Wiring
 from motesim.radio.message import AM_BROADCAST_ADDR, Message
-from motesim.tos import (AMReceiverC, AMSend, AMSenderC, ActiveMessageC, Boot, Leds, LedsC, MainC, Receive,
-                         SplitControl, Timer, TimerMilliC)
+from motesim.radio.tossim2.packet import TossimActiveMessageC, TossimPacket
+from motesim.tos import (AMPacket, AMReceiverC, AMSend, AMSenderC, ActiveMessageC, Boot, Leds, LedsC, MainC,
+                         PacketAcknowledgements, Random, RandomC, Receive, SplitControl, Timer, TimerMilliC)
 
 AM_RADIO_COUNT_MSG = 6
 AM_BLINKTORADIO = 6
+AM_TEST = 133
 TIMER_PERIOD_MILLI = 250
 _U16 = struct.Struct(">H")        # nx_uint16_t
 _BLINK_TO_RADIO = struct.Struct(">HH")  # nodeid, counter
@@ -205,8 +208,73 @@ class BlinkToRadioAppC(Configuration):
         w.connect(app.Leds, w.singleton(LedsP).Leds)
 
 
+class TestCommC(Component):
+    """apps/tests/TestSimComm: motes 1 and 3 send to mote 2 every 128 binary ms with an ack request; every
+    reception prints its source and TossimPacket strength on channel TestComm."""
+
+    uses = {"Boot": Boot, "Timer": Timer, "Receive": Receive, "AMSend": AMSend, "Random": Random,
+            "SplitControl": SplitControl, "AMPacket": AMPacket, "PacketAcknowledgements": PacketAcknowledgements,
+            "TossimPacket": TossimPacket}
+
+    def __init__(self, mote, label: str | None = None) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(mote, label)
+        self.packet = Message(mote.sim.data_length)
+        self.busy = False
+
+    def _now(self) -> str:
+        return format_time(self.mote.kernel.now)
+
+    def Boot_booted(self) -> None:
+        self.mote.dbg("TestComm", f"Booted @ {self._now()}.\n")
+        self.SplitControl.start()
+
+    def SplitControl_startDone(self, err: Status) -> None:
+        if self.mote.id in (1, 3):
+            self.Timer.startPeriodic(128)
+
+    def SplitControl_stopDone(self, err: Status) -> None:
+        pass
+
+    def Timer_fired(self) -> None:
+        if self.busy:
+            self.mote.dbg("TestComm", f"Send when busy at @ {self._now()}\n")
+            return
+        self.PacketAcknowledgements.requestAck(self.packet)
+        if self.AMSend.send(2, self.packet, self.AMSend.maxPayloadLength()) == SUCCESS:
+            self.mote.dbg("TestComm", f"Send succeeded @ {self._now()}\n")
+            self.busy = True
+        else:
+            self.mote.dbg("TestComm", f"Send failed at @ {self._now()}\n")
+
+    def AMSend_sendDone(self, msg: Message, error: Status) -> None:
+        acked = "ACK" if self.PacketAcknowledgements.wasAcked(msg) else "NOACK"
+        self.mote.dbg("TestComm", f"Send completed with {acked} @ {self._now()}\n")
+        self.busy = False
+
+    def Receive_receive(self, msg: Message, payload: memoryview, length: int) -> Message:
+        self.mote.dbg("TestComm", f"Received message from {self.AMPacket.source(msg)} @ {self._now()} with "
+                                  f"strength {self.TossimPacket.strength(msg)}\n")
+        return msg
+
+
+class TestCommAppC(Configuration):
+    def wire(self, w: Wiring) -> None:
+        app = w.new(TestCommC)
+        sender = w.new(AMSenderC, AM_TEST)
+        w.connect(app.Boot, w.singleton(MainC).Boot)
+        w.connect(app.SplitControl, w.singleton(ActiveMessageC).SplitControl)
+        w.connect(app.Timer, w.new(TimerMilliC).Timer)
+        w.connect(app.AMSend, sender.AMSend)
+        w.connect(app.Receive, w.new(AMReceiverC, AM_TEST).Receive)
+        w.connect(app.Random, w.singleton(RandomC).Random)
+        w.connect(app.AMPacket, sender.AMPacket)
+        w.connect(app.PacketAcknowledgements, sender.Acks)
+        w.connect(app.TossimPacket, w.singleton(TossimActiveMessageC).TossimPacket)
+
+
 APPS: dict[str, type[Configuration]] = {
     "Blink": BlinkAppC,
     "RadioCountToLeds": RadioCountToLedsAppC,
     "BlinkToRadio": BlinkToRadioAppC,
+    "TestSimComm": TestCommAppC,
 }

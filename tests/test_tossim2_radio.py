@@ -36,7 +36,7 @@ def _air(links: GainLinks, n: int, seed: int = 1) -> tuple[Simulation, GainMediu
     for i in range(n):
         radio = sim.mote(i).radio
         radio.set_power(True)
-        radio.on_receive = (lambda frame, sender, ber, aoa, i=i: got[i].append((sim.kernel.now, sender)))
+        radio.on_receive = (lambda frame, sender, ber, aoa, *meta, i=i: got[i].append((sim.kernel.now, sender)))
     return sim, medium, got
 
 

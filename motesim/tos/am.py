@@ -177,10 +177,11 @@ class ActiveMessageC(_PacketCommands, Component):
         self._dispatch(frame, 0.0, None)
 
     # -- receiving -----------------------------------------------------------------------------------------
-    def _radio_receive(self, frame: bytes, sender_index: int, ber: float, aoa: float | None) -> None:
-        self._dispatch(frame, ber, aoa)
+    def _radio_receive(self, frame: bytes, sender_index: int, ber: float, aoa: float | None, rssi: float = 0.0,
+                       lqi: int = 0) -> None:
+        self._dispatch(frame, ber, aoa, rssi, lqi)
 
-    def _dispatch(self, frame: bytes, ber: float, aoa: float | None) -> None:
+    def _dispatch(self, frame: bytes, ber: float, aoa: float | None, rssi: float = 0.0, lqi: int = 0) -> None:
         am_type = frame[11]
         dest = int.from_bytes(frame[6:8], "little")
         group = int.from_bytes(frame[4:6], "little")
@@ -194,6 +195,8 @@ class ActiveMessageC(_PacketCommands, Component):
             msg = Message.from_frame(frame, self.mote.sim.data_length)
             msg.ber = ber
             msg.aoa = aoa
+            msg.rssi = rssi
+            msg.lqi = lqi
             msg.time = self.mote.kernel.now
             receiver.receive(msg)
 

@@ -30,12 +30,13 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 from scipy.special import erfc
 
-from motesim.kernel.clock import TICKS_PER_SECOND
+from motesim.kernel.clock import TICKS_PER_SECOND, format_time
 from motesim.kernel.core import Event, Kernel, Priority
 from motesim.kernel.rng import BatchedUniform
 from motesim.nesc import EBUSY, EOFF, SUCCESS, Status
 from motesim.radio.contract import angle_of_arrival
 from motesim.radio.message import AM_BROADCAST_ADDR, FCF_ACK_REQUEST
+from motesim.radio.tossim2.lqi import lqi_from_snr
 from motesim.radio.tossim2.noise import NoiseBank, NoiseModel, ms_of
 
 if TYPE_CHECKING:
@@ -199,6 +200,7 @@ class GainMedium:
         self.csma = csma if csma is not None else CsmaParams()
         self.block_ms = block_ms
         self.rng = kernel.random.for_model("tossim2-gain")
+        self.lqi_rng = kernel.random.for_model("tossim2-lqi")  # its own stream: LQI draws move no other coin
         self.radios: list[GainRadio] = []
         self.noise_models: dict[int, NoiseModel] = {}  # by mote id
         self.clear_threshold: dict[int, float] = {}    # by mote id, default -72 dBm
@@ -333,19 +335,53 @@ class GainMedium:
         self.counts["lost_end"] += int((lost & ~before).sum())
         self.receiving[idx] = False
         good = np.nonzero(~lost)[0]
+        streams = self._snr_loss_streams()
+        if streams:
+            self._dbg_outcomes(streams, air, lost, before)
         if len(good):
             takers = good[~self.pm_transmitting[idx[good]]]
             self.counts["dropped_transmitting"] += len(good) - len(takers)
             radios = self.radios
             frame, sender = air.frame, air.sender
             strength = air.strength
-            for pos in takers.tolist():
-                radios[int(idx[pos])].deliver(frame, sender, int(strength[pos]))
+            lqi = lqi_from_snr(snr[takers], self.lqi_rng.random(len(takers))).tolist()
+            for k, pos in enumerate(takers.tolist()):
+                radios[int(idx[pos])].deliver(frame, sender, int(strength[pos]), lqi[k])
             self.counts["ok"] += len(takers)
             if self.link_ok is not None:
                 self.link_ok[sender, idx[takers]] += 1
         if air.ack and air.dest != AM_BROADCAST_ADDR:
             self._ack(air, lost)
+
+    def _snr_loss_streams(self) -> list[Any]:
+        """The dbg outputs of CpmModelC's end-of-reception lines (channels ``CpmModelC`` and ``SNRLoss``)."""
+        if not self.radios:
+            return []
+        sim = self.radios[0].mote.sim
+        streams = list(sim.dbg_outputs("SNRLoss"))
+        streams += [s for s in sim.dbg_outputs("CpmModelC") if s not in streams]
+        return streams
+
+    def _dbg_outcomes(self, streams: list[Any], air: _Air, lost: np.ndarray, before: np.ndarray) -> None:
+        """CpmModelC's ``sim_gain_receive_handle`` lines for every reception ending now, receiver by receiver:
+        ``Packet from S to R``, the end coin's loss, then ``-signaling reception`` or ``  -packet was lost.``
+        (the last without a header, TOSSIM's ``dbg_clear``)."""
+        stamp = format_time(self.kernel.now)
+        src = int(self.id_of[air.sender])
+        parts = []
+        for pos, k in enumerate(air.idx.tolist()):
+            rid = int(self.id_of[k])
+            head = f"{stamp} DEBUG ({rid}): "
+            parts.append(f"{head}Packet from {src} to {rid}\n")
+            if lost[pos]:
+                if not before[pos]:
+                    parts.append(f"{head} - lost packet from {src} as SNR was too low.\n")
+                parts.append("  -packet was lost.\n")
+            else:
+                parts.append(f"{head}-signaling reception\n")
+        text = "".join(parts)
+        for stream in streams:
+            stream.write(text)
 
     def _ack(self, air: _Air, lost: np.ndarray) -> None:
         """The destination acks a good reception (or a lost one with TOSSIM's 0.1 % false-positive rate); the ack
@@ -401,6 +437,7 @@ class GainRadio:
         self.received = 0
         self.crc_errors = 0
         self.last_strength = 0
+        self.last_lqi = 0
 
     def set_power(self, on: bool) -> None:
         self.on = on
@@ -486,16 +523,18 @@ class GainRadio:
         if done is not None:
             done(status, acked)
 
-    def deliver(self, frame: bytes, sender: int, strength: int) -> None:
-        """A good reception from radio ``sender``: handed to the AM layer in this event, as TOSSIM does."""
+    def deliver(self, frame: bytes, sender: int, strength: int, lqi: int = 0) -> None:
+        """A good reception from radio ``sender``: handed to the AM layer in this event, as TOSSIM does, with
+        CpmModelC's metadata: ``strength`` (dBm, signal plus noise at the packet's start) and ``lqi``."""
         self.received += 1
         self.last_strength = strength
+        self.last_lqi = lqi
         self.last_aoa = None
         if self.aoa_device is not None:
             self.last_aoa = angle_of_arrival(self.medium.positions, sender, self.index, self.aoa_device)
         handler = self.on_receive
         if handler is not None:
-            handler(frame, sender, 0.0, self.last_aoa)
+            handler(frame, sender, 0.0, self.last_aoa, strength, lqi)
 
 
 def gain_medium_factory(links: GainLinks | None = None, csma: CsmaParams | None = None,
