@@ -97,6 +97,7 @@ class RadioCountToLedsC(Component):
 
     uses = {"Boot": Boot, "AMControl": SplitControl, "AMSend": AMSend, "Receive": Receive,
             "MilliTimer": Timer, "Leds": Leds}
+    nesc_variables = {"locked": "unsigned char", "counter": "unsigned short", "packet": "unknown"}
 
     def __init__(self, mote, label: str | None = None) -> None:  # type: ignore[no-untyped-def]
         super().__init__(mote, label)
@@ -157,6 +158,7 @@ class BlinkToRadioC(Component):
 
     uses = {"Boot": Boot, "AMControl": SplitControl, "AMSend": AMSend, "Receive": Receive, "Timer0": Timer,
             "Leds": Leds}
+    nesc_variables = {"busy": "unsigned char", "counter": "unsigned short", "pkt": "unknown"}
 
     def __init__(self, mote, label: str | None = None) -> None:  # type: ignore[no-untyped-def]
         super().__init__(mote, label)
@@ -215,6 +217,7 @@ class TestCommC(Component):
     uses = {"Boot": Boot, "Timer": Timer, "Receive": Receive, "AMSend": AMSend, "Random": Random,
             "SplitControl": SplitControl, "AMPacket": AMPacket, "PacketAcknowledgements": PacketAcknowledgements,
             "TossimPacket": TossimPacket}
+    nesc_variables = {"packet": "unknown", "busy": "unsigned char"}
 
     def __init__(self, mote, label: str | None = None) -> None:  # type: ignore[no-untyped-def]
         super().__init__(mote, label)

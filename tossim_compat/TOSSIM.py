@@ -52,6 +52,59 @@ def _choose_app(app: str | None) -> tuple[str, Any]:
     return name, APPS[name]
 
 
+NO_TASK = 255  # SimSchedulerBasicP's empty queue
+CC2420_DEF_CHANNEL = 26
+# the C types tossim.i's memoryToPrimitive converts (bits, signed); any other type reads as its raw bytes
+_C_INTS = {"char": (8, True), "unsigned char": (8, False), "short": (16, True), "unsigned short": (16, False),
+           "int": (32, True), "unsigned int": (32, False), "long": (64, True), "unsigned long": (64, False)}
+_C_RAW_INTS = {"signed char": (8, True), "long long": (64, True), "unsigned long long": (64, False)}
+
+
+def app_variables(config: Any) -> list[tuple[str, str, str]]:
+    """``(name, "simple" | "array", C type)`` of every variable a TOSSIM ``app.xml`` would list for a motesim
+    application: TOSSIM's SimMoteP and SimSchedulerBasicP state, then each wired component's ``nesc_variables``."""
+    from motesim.nesc import Wiring
+    from motesim.radio.tossim2.gain import gain_medium_factory
+
+    from tossim_compat.tinyos.tossim.TossimApp import SIM_MOTE_VARIABLES, SIM_SCHEDULER_VARIABLES
+
+    out = [(f"SimSchedulerBasicP.{k}", "simple", v) for k, v in SIM_SCHEDULER_VARIABLES.items()]
+    out += [(f"SimMoteP.{k}", "simple", v) for k, v in SIM_MOTE_VARIABLES.items()]
+    scratch = Simulation(seed=0, medium=gain_medium_factory())
+    mote = scratch.add_mote(0, 0.0, 0.0, config(), powered=False)
+    wiring = mote.wiring = Wiring(mote)
+    config().wire(wiring)
+    seen = {name for name, _, _ in out}
+    for component in wiring.components:
+        for attr, ctype in getattr(type(component), "nesc_variables", {}).items():
+            name = f"{type(component).__name__}.{attr}"
+            if name not in seen:
+                seen.add(name)
+                out.append((name, "array" if ctype.endswith("[]") else "simple", ctype.removesuffix("[]")))
+    return out
+
+
+def _typed(value: Any, ctype: str | None) -> Any:
+    """A Python value as TOSSIM's ``valueFromScalar`` returns it for the variable's C type (int wrapped to the
+    type's width, float, or the raw bytes of a struct)."""
+    if hasattr(value, "buffer"):
+        return bytes(value.buffer)
+    if isinstance(value, (list, tuple)):
+        return [_typed(v, ctype) for v in value]
+    if isinstance(value, bool):
+        value = int(value)
+    if ctype in _C_INTS and isinstance(value, int):
+        bits, signed = _C_INTS[ctype]
+        value &= (1 << bits) - 1
+        return value - (1 << bits) if signed and value >> (bits - 1) else value
+    if ctype in ("float", "double") and isinstance(value, (int, float)):
+        return float(value)
+    if ctype in _C_RAW_INTS and isinstance(value, int):
+        bits, signed = _C_RAW_INTS[ctype]
+        return (value & ((1 << bits) - 1)).to_bytes(bits // 8, "little")
+    return value
+
+
 class Variable:
     """A component variable of one mote (``Mote.getVariable("RadioCountToLedsC.counter")``)."""
 
@@ -61,9 +114,14 @@ class Variable:
         self.name = name
 
     def getData(self) -> Any:
-        """The variable's current value (int for integers and booleans, bytes for buffers), or TOSSIM's
-        ``"<no such variable>"``."""
+        """The variable's current value (int for integers and booleans, float, bytes for buffers and structs, a
+        list for arrays), or TOSSIM's ``"<no such variable>"``. With a variable list given to ``Tossim`` (from
+        ``NescApp``), integers are wrapped to their C type as TOSSIM reads them."""
         component, _, attr = self.name.partition(".")
+        ctype = self._tossim._var_types.get(self.name)
+        if component in ("SimMoteP", "SimSchedulerBasicP"):
+            value = self._simulator_state(component, attr)
+            return _NO_SUCH_VARIABLE if value is None else _typed(value, ctype)
         sim = self._tossim._sim
         mote = sim.motes.get(self._node) if sim is not None else None
         wiring = mote.wiring if mote is not None else None
@@ -71,13 +129,23 @@ class Variable:
             return _NO_SUCH_VARIABLE if not self._tossim._declares(component, attr) else 0
         for c in wiring.components:
             if type(c).__name__ == component and hasattr(c, attr) and not attr.startswith("_"):
-                value = getattr(c, attr)
-                if isinstance(value, bool):
-                    return int(value)
-                if hasattr(value, "buffer"):
-                    return bytes(value.buffer)
-                return value
+                return _typed(getattr(c, attr), ctype)
         return _NO_SUCH_VARIABLE
+
+    def _simulator_state(self, component: str, attr: str) -> Any:
+        node = self._tossim._nodes.get(self._node)
+        if node is None:
+            return None
+        if component == "SimMoteP":
+            return {"startTime": node.bootTime(), "euid": node.euid(), "isOn": node.isOn(),
+                    "radioChannel": CC2420_DEF_CHANNEL}.get(attr)
+        if attr not in ("m_head", "m_tail"):
+            return None
+        mote = node._mote()
+        tasks = list(mote._tasks) if mote is not None else []
+        if not tasks:
+            return NO_TASK
+        return node._task_number(tasks[0] if attr == "m_head" else tasks[-1])
 
 
 class Mote:
@@ -91,6 +159,12 @@ class Mote:
         self._readings: list[int] = []
         self._model: NoiseModel | None = None
         self._variables: dict[str, Variable] = {}
+        self._tasks: dict[Any, int] = {}
+
+    def _task_number(self, task: Any) -> int:
+        """A task's number on this mote: motesim numbers tasks in the order they are first seen queued (nesC
+        numbers them at compile time; the numbers differ, NO_TASK and "a task is queued" agree)."""
+        return self._tasks.setdefault(task, len(self._tasks))
 
     def id(self) -> int:
         return self._id
@@ -326,6 +400,18 @@ class Packet:
             handler(frame, -1, 0.0, None)
 
 
+def _variable_list(variables: Any) -> list[str]:
+    """TOSSIM's ``nesc_app_t`` typemap: a list of (name, "simple" | "array", C type) triples, flattened."""
+    if variables is None:
+        return []
+    if not isinstance(variables, list):
+        raise TypeError(f"Tossim(variables): requires a list as a parameter, got {type(variables).__name__}")
+    if len(variables) % 3:
+        raise RuntimeError(f"Tossim(variables): the list must have 3*N elements (name, 'simple'/'array', type), "
+                           f"got {len(variables)}")
+    return [str(v) for v in variables]
+
+
 class Tossim:
     """The simulation (``Tossim([])``). See the module docstring for how the application is chosen."""
 
@@ -344,7 +430,8 @@ class Tossim:
         self._current = 0
         self._radio = Radio(self)
         self._mac = MAC(self._csma)
-        self._variables = list(variables or [])
+        self._variables = _variable_list(variables)
+        self._var_types = {self._variables[i]: self._variables[i + 2] for i in range(0, len(self._variables), 3)}
 
     def init(self) -> None:
         pass

@@ -108,21 +108,43 @@ def build_model(readings: Sequence[int] | np.ndarray) -> NoiseModel:
     trace = raw.astype(np.int8)
     b = bins_of(trace)
     n = len(trace)
-    # keys[i - 20] = bins of trace[i-20:i], for every position i >= 20 that has a reading after its key
-    windows = np.lib.stride_tricks.sliding_window_view(b, NOISE_HISTORY)  # (n - 19, 20)
-    keys = np.ascontiguousarray(windows[:-1])
+    # key i = bins of trace[i:i+20], for every position i + 20 that has a reading after its key. A key is the pair
+    # (rank of its first ten bins, rank of its last ten) among all ten-bin windows: one integer that sorts as the
+    # key does, bin by bin (np.unique on 20-byte rows would compare bytes)
+    n_pos = n - NOISE_HISTORY
+    keys = _window_keys(b, n_pos + 1)   # one more: the window of the trace's last 20 readings
+    last = keys[-1]
+    keys = keys[:-1]
     nxt = trace[NOISE_HISTORY:]
-    void = keys.view(np.dtype((np.void, NOISE_HISTORY))).ravel()
-    uniq, first, state = np.unique(void, return_index=True, return_inverse=True)
-    state = state.ravel().astype(np.int32)
-    n_keys = len(uniq)
+    order = np.argsort(keys)
+    ks = keys[order]
+    new_key = np.empty(n_pos, dtype=bool)
+    new_key[0] = True
+    np.not_equal(ks[1:], ks[:-1], out=new_key[1:])
+    starts = np.flatnonzero(new_key)
+    state = np.empty(n_pos, dtype=np.int32)
+    state[order] = np.cumsum(new_key) - 1
+    first = np.minimum.reduceat(order, starts)  # each key's first position in the trace (states in key order)
+    n_keys = len(starts)
+    unique_keys = ks[starts]
     counts = np.bincount(state, minlength=n_keys)
     # most frequent key; ties go to the key seen first in the trace, as sim_noise_dist's strict '>' does
     best = counts.max()
     freq_state = int(state[first[counts == best].min()])
+    # the trace's last window, if it ever occurred as a key, is where generation starts
+    at_last = int(np.searchsorted(unique_keys, last))
+    start_state = at_last if at_last < n_keys and unique_keys[at_last] == last else freq_state
     # entries: unique (state, value) pairs, sorted by state then value (ascending dBm, sim_noise_dist's order)
     pair = state.astype(np.int64) * 256 + (nxt.astype(np.int64) + 128)
-    upair, pair_counts = np.unique(pair, return_counts=True)
+    by_pair = np.argsort(pair)
+    sorted_pair = pair[by_pair]
+    pair_start = np.empty(n_pos, dtype=bool)
+    pair_start[0] = True
+    np.not_equal(sorted_pair[1:], sorted_pair[:-1], out=pair_start[1:])
+    (at_sorted,) = np.nonzero(pair_start)
+    upair = sorted_pair[at_sorted]
+    at = by_pair[at_sorted]             # a position where each pair occurs (any: its successor is the same)
+    pair_counts = np.diff(np.append(at_sorted, n_pos))
     e_state = (upair // 256).astype(np.int32)
     e_value = (upair % 256 - 128).astype(np.int8)
     offsets = np.zeros(n_keys + 1, dtype=np.int32)
@@ -131,20 +153,35 @@ def build_model(readings: Sequence[int] | np.ndarray) -> NoiseModel:
     before = np.concatenate(([0], run_total))[offsets[e_state]]
     cum = (run_total - before) / counts[e_state]
     cum[offsets[1:] - 1] = 1.0  # exact 1.0 at each run's end: a draw never falls past its state
-    key_rows = keys[first]
-    # successor of (state, value): the key shifted by the value's bin, if it ever occurred as a key
-    succ_keys = np.concatenate([key_rows[e_state, 1:], bins_of(e_value)[:, None]], axis=1)
-    succ_void = np.ascontiguousarray(succ_keys).view(np.dtype((np.void, NOISE_HISTORY))).ravel()
-    pos = np.searchsorted(uniq, succ_void)
-    pos_c = np.minimum(pos, n_keys - 1)
-    found = uniq[pos_c] == succ_void
-    succ = np.where(found, pos_c, freq_state).astype(np.int32)
-    last_key = b[n - NOISE_HISTORY:]
-    last_void = np.ascontiguousarray(last_key).view(np.dtype((np.void, NOISE_HISTORY)))[0]
-    lp = int(np.searchsorted(uniq, last_void))
-    start_state = lp if lp < n_keys and uniq[lp] == last_void else freq_state
+    # successor of (state, value): where the pair occurs at position i, the next key is the one at i + 1 (the key
+    # shifted by the value's bin); after the last key it is the last window's, or the frequent key's if unseen.
+    # Every occurrence gives the same successor: if one is the last key, the last window occurred as key i + 1
+    # after any other
+    nxt_pos = at + 1
+    succ = np.where(nxt_pos < n_pos, state[np.minimum(nxt_pos, n_pos - 1)], start_state).astype(np.int32)
     return NoiseModel(trace=trace, offsets=offsets, cum=cum + e_state, value=e_value, succ=succ,
                       freq_state=freq_state, start_state=start_state, first=first.astype(np.int32))
+
+
+def _window_keys(b: np.ndarray, count: int) -> np.ndarray:
+    """The first ``count`` 20-bin windows of bins ``b`` (1..23) as int64 numbers ordered as the windows are,
+    bin by bin: ten 5-bit bins pack exactly into one word; ranking those half windows makes a whole window the
+    number ``rank(first half) * halves + rank(second half)``."""
+    half = NOISE_HISTORY // 2
+    m = count + half
+    w = b[:m + half - 1].astype(np.int64)
+    h = np.zeros(m, dtype=np.int64)
+    for k in range(half):
+        h = (h << 5) | w[k:k + m]
+    order = np.argsort(h)
+    hs = h[order]
+    step = np.empty(m, dtype=bool)
+    step[0] = True
+    np.not_equal(hs[1:], hs[:-1], out=step[1:])
+    rank = np.empty(m, dtype=np.int64)
+    rank[order] = np.cumsum(step) - 1
+    halves = int(rank.max()) + 1
+    return rank[:count] * halves + rank[half:half + count]
 
 
 _CACHE: dict[bytes, NoiseModel] = {}

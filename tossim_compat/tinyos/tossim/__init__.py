@@ -1,0 +1,3 @@
+"""tinyos-main's ``tinyos.tossim`` package: ``TossimApp`` (``NescApp`` and its variable and enum tables)."""
+
+__all__ = ["TossimApp"]
