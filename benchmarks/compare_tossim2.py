@@ -306,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     sides = ["motesim"] + (["real"] if args.real else [])
     todo = args.only or ["star", "grid", "perf"]
     if args.quick:
-        args.star_seconds, args.grid_seconds, args.perf_seconds = 20.0, 1.5, 2.0
+        args.star_seconds, args.grid_seconds, args.perf_seconds = 10.0, 1.0, 2.0
     motes = 64 if args.quick else 225
     with tempfile.TemporaryDirectory(prefix="compare_tossim2-") as tmp:
         workdir = os.path.abspath(args.keep) if args.keep else tmp

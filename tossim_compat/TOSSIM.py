@@ -388,16 +388,16 @@ class Packet:
             raise TossimError(f"deliver: no node {node} in the simulation")
         frame = self._frame(sim.am_group)
         at = max(int(when), sim.kernel.now)
-        sim.kernel.schedule_at(at, self._arrive, mote, frame, priority=Priority.RADIO)
+        sim.kernel.schedule_at(at, self._arrive, mote, frame, self._strength, priority=Priority.RADIO)
 
     def deliverNow(self, node: int) -> None:
         self.deliver(node, self._t.time())
 
     @staticmethod
-    def _arrive(mote: Any, frame: bytes) -> None:
+    def _arrive(mote: Any, frame: bytes, strength: int) -> None:
         handler = mote.radio.on_receive
         if mote.on and handler is not None:
-            handler(frame, -1, 0.0, None)
+            handler(frame, -1, 0.0, None, strength, 0)  # the metadata sim_packet_set_strength wrote
 
 
 def _variable_list(variables: Any) -> list[str]:
