@@ -39,7 +39,14 @@ def main() -> None:
     shared = best(hundred, 1)
     print(f"full trace ({len(trace)} readings): {model.n_keys} keys, {len(model.value)} entries, "
           f"model {model.nbytes / 1e6:.2f} MB")
-    print(f"  build one model: {one:.2f} s CPU; 100 motes with the same readings (shared): {shared:.2f} s CPU")
+    print(f"  build one model: {one:.3f} s CPU; 100 motes with the same readings (shared): {shared:.2f} s CPU")
+
+    def distinct() -> None:
+        cpm._CACHE.clear()
+        for k in range(20):  # every mote its own trace: the full trace rotated by k readings
+            cpm.model_for(np.roll(trace, 97 * k))
+    many = best(distinct, 1)
+    print(f"  20 motes with distinct traces (one model each): {many:.2f} s CPU, {many / 20:.3f} s per model")
     for n in (100, 225, 5041):
         bank = cpm.NoiseBank([model] * n, np.random.default_rng(1))
         per_mote = (model.nbytes + bank.nbytes) / n
