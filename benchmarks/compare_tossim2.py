@@ -164,6 +164,19 @@ def z_two(k1: int, n1: int, k2: int, n2: int) -> float | None:
     return (k1 / n1 - k2 / n2) / math.sqrt(pooled * (1 - pooled) * (1 / n1 + 1 / n2))
 
 
+def _row(cells: list[tuple[int, int]], trials: str) -> tuple[str, float | None]:
+    """One table row's cells, (successes, trials) per simulator: PRR, its Wilson interval, the trials, and the
+    two-proportion z between the two simulators when there are two."""
+    text = ""
+    for ok, n in cells:
+        lo, hi = wilson(ok, n)
+        text += f"  {ok / max(1, n):6.3f} [{lo:.3f},{hi:.3f}] " + trials.format(n=n)
+    z = z_two(cells[0][0], cells[0][1], cells[1][0], cells[1][1]) if len(cells) == 2 else None
+    if len(cells) == 2:
+        text += f"  {z:+5.2f}" if z is not None else "      -"
+    return text, z
+
+
 # -- running both sides ------------------------------------------------------------------------------------------
 def run_child(impl: str, experiment: str, opts: dict[str, Any], real: str | None, workdir: str) -> dict[str, Any]:
     log = os.path.join(workdir, f"{experiment}-{impl}.log")
@@ -192,22 +205,14 @@ def star(sides: list[str], real: str | None, workdir: str, seconds: float, seed:
     chi2, dof, big = 0.0, 0, 0
     rows = []
     for k, gain in enumerate(gains, start=1):
-        line = f"{gain:6.0f}"
-        cells = []
-        for impl in sides:
-            n, ok = counts[impl].get((0, k), [0, 0])
-            lo, hi = wilson(ok, n)
-            cells.append((ok, n))
-            line += f"  {ok / max(1, n):6.3f} [{lo:.3f},{hi:.3f}] n={n:<5d}"
-        if len(sides) == 2:
-            z = z_two(cells[0][0], cells[0][1], cells[1][0], cells[1][1])
-            line += f"  {z:+5.2f}" if z is not None else "      -"
-            if z is not None:
-                chi2 += z * z
-                dof += 1
-                big += abs(z) > 1.96
+        cells = [(counts[impl].get((0, k), [0, 0])[1], counts[impl].get((0, k), [0, 0])[0]) for impl in sides]
+        text, z = _row(cells, "n={n:<5d}")
+        if z is not None:
+            chi2 += z * z
+            dof += 1
+            big += abs(z) > 1.96
         rows.append(cells)
-        print(line)
+        print(f"{gain:6.0f}" + text)
     summary: dict[str, Any] = {"rows": rows}
     if len(sides) == 2 and dof:
         from scipy.stats import chi2 as chi2_dist
@@ -237,19 +242,11 @@ def grid(sides: list[str], real: str | None, workdir: str, seconds: float, seed:
         links = [lk for lk, g in gains.items() if lo <= g < lo + 1]
         if not links:
             continue
-        line = f"{lo:5d}..{lo + 1:<5d}{len(links):7d}"
-        cells = []
-        for impl in sides:
-            n = sum(counts[impl].get(lk, [0, 0])[0] for lk in links)
-            ok = sum(counts[impl].get(lk, [0, 0])[1] for lk in links)
-            a, b = wilson(ok, n)
-            cells.append((ok, n))
-            line += f"  {ok / max(1, n):6.3f} [{a:.3f},{b:.3f}] ({n:>7d})"
-        if len(sides) == 2:
-            z = z_two(cells[0][0], cells[0][1], cells[1][0], cells[1][1])
-            line += f"  {z:+5.2f}" if z is not None else "      -"
+        cells = [(sum(counts[impl].get(lk, [0, 0])[1] for lk in links),
+                  sum(counts[impl].get(lk, [0, 0])[0] for lk in links)) for impl in sides]
+        text, _ = _row(cells, "({n:>7d})")
         if any(ok for ok, _ in cells):
-            print(line)
+            print(f"{lo:5d}..{lo + 1:<5d}{len(links):7d}" + text)
     for impl in sides:
         print(f"  {impl}: CPU {res[impl]['cpu']:.1f} s (with dbg output), peak RSS {res[impl]['peak_rss_mb']:.0f} MB")
 

@@ -8,6 +8,7 @@ import math
 import os
 import subprocess
 import sys
+from typing import Any
 
 import numpy as np
 import pytest
@@ -124,9 +125,10 @@ def test_received_messages_carry_cpm_strength_and_lqi() -> None:
     sim.radio_startup = 0
     quiet = model_for(np.full(200, -98))
     _ReaderC.seen = []
+    medium: Any = sim.medium
     for i in range(2):
         sim.add_mote(i, 0.0, 0.0, _MetaAppC(), boot_at=1 + i)
-        sim.medium.noise_models[i] = quiet
+        medium.noise_models[i] = quiet
     sim.run(60.0)
     seen = _ReaderC.seen
     assert len(seen) > 300
@@ -258,6 +260,14 @@ def test_nescapp_reads_a_nesc_dump(tmp_path) -> None:  # type: ignore[no-untyped
     assert n.variables.variables() == ["RadioCountToLedsC.counter", "simple", "unsigned short",
                                        "SimSchedulerBasicP.m_next", "array", "unsigned char"]
     assert (n.enums.AM_RADIO_COUNT_MSG, n.enums.MASK) == (6, 31)
+
+
+def test_a_broken_nesc_dump_names_file_line_and_column(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """An app.xml that is not well-formed XML is refused naming the file, line and column."""
+    bad = tmp_path / "app.xml"
+    bad.write_text("<nesc>\n<variables>\n<variable name='x'>\n</nesc>\n")
+    with pytest.raises(ValueError, match=r"app.xml, line 4, column 3: not a nesC XML dump \(mismatched tag"):
+        NescApp(xmlFile=str(bad))
 
 
 def test_bad_variable_lists_are_refused() -> None:

@@ -27,6 +27,7 @@ import re
 import sys
 from typing import Any
 from xml.dom import minidom
+from xml.parsers.expat import ExpatError
 
 __all__ = ["NescApp", "NescEnums", "NescVariables"]
 
@@ -77,6 +78,9 @@ class NescEnums:
             return getattr(self, key)
         raise AttributeError(f"No enum {key!r} defined")
 
+    def __getattr__(self, name: str) -> Any:
+        raise AttributeError(f"No enum {name!r} defined")
+
     def __str__(self) -> str:
         return "\n" + "".join(f"\t{k} = {getattr(self, k)}\n" for k in self._enums)
 
@@ -119,11 +123,23 @@ def _from_motesim(applicationName: str) -> tuple[NescEnums, NescVariables]:
     return enums, variables
 
 
+class NescDumpError(ValueError):
+    """An ``app.xml`` that is not a well-formed nesC dump (the message names file, line and column)."""
+
+
+def _parse(path: str) -> Any:
+    try:
+        return minidom.parse(path)
+    except ExpatError as err:
+        raise NescDumpError(f"{path}, line {err.lineno}, column {err.offset + 1}: not a nesC XML dump "
+                            f"({err.args[0].split(':')[0]})") from None
+
+
 def _xml_variables(path: str) -> list[tuple[str, str, str]]:
     """Component variables of a nesC ``-fnesc-dump=variables`` file, as TossimApp's NescVariables reads them
     (variables of C files are skipped, as there)."""
     out = []
-    for block in minidom.parse(path).getElementsByTagName("variables"):
+    for block in _parse(path).getElementsByTagName("variables"):
         for var in block.getElementsByTagName("variable"):
             component = var.getElementsByTagName("component-ref")
             if not component:
@@ -138,7 +154,7 @@ def _xml_variables(path: str) -> list[tuple[str, str, str]]:
 
 def _xml_enums(path: str) -> list[tuple[str, Any]]:
     out: list[tuple[str, Any]] = []
-    for enum in minidom.parse(path).getElementsByTagName("enum"):
+    for enum in _parse(path).getElementsByTagName("enum"):
         value = enum.getAttribute("value")
         if m := re.fullmatch(r"I:(-?\d+)", value):
             out.append((str(enum.getAttribute("name")), int(m.group(1))))
