@@ -251,11 +251,12 @@ def grid(sides: list[str], real: str | None, workdir: str, seconds: float, seed:
         print(f"  {impl}: CPU {res[impl]['cpu']:.1f} s (with dbg output), peak RSS {res[impl]['peak_rss_mb']:.0f} MB")
 
 
-def perf(sides: list[str], real: str | None, workdir: str, seconds: float, seed: int, motes: int) -> None:
-    opts = {"seconds": seconds, "seed": seed, "readings": 1000, "motes": motes}
+def perf(sides: list[str], real: str | None, workdir: str, seconds: float, seed: int, motes: int,
+         readings: int = 1000) -> None:
+    opts = {"seconds": seconds, "seed": seed, "readings": readings, "motes": motes}
     res = {impl: run_child(impl, "perf", opts, real, workdir) for impl in sides}
     print(f"\nperf: RadioCountToLeds, {motes} motes, {seconds:g} s, 15-15-medium-mica2-grid, meyer-heavy "
-          f"(1 000 readings), seed {seed}; CPU time of the whole driver")
+          f"({readings} readings), seed {seed}; CPU time of the whole driver")
     rows = []
     for impl in sides:
         app = app_counts(res[impl]["log"])
@@ -281,6 +282,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--star-seconds", type=float, default=300.0)
     ap.add_argument("--grid-seconds", type=float, default=10.0)
     ap.add_argument("--perf-seconds", type=float, default=60.0)
+    ap.add_argument("--perf-motes", type=int, metavar="N", help="motes 0..N-1 of the grid in perf (default 225)")
+    ap.add_argument("--perf-readings", type=int, default=1000, metavar="N",
+                    help="noise readings per mote in perf (196608: the full meyer-heavy trace)")
     ap.add_argument("--perf-seeds", type=int, nargs="+", metavar="S", help="seeds of the perf runs (default: --seed)")
     ap.add_argument("--keep", metavar="DIR", help="write the dbg logs here (default: a temporary directory)")
     ap.add_argument("--drive", choices=("star", "grid", "perf"), help=argparse.SUPPRESS)
@@ -314,7 +318,7 @@ def main(argv: list[str] | None = None) -> int:
             grid(sides, args.real, workdir, args.grid_seconds, args.seed, motes)
         if "perf" in todo:
             for seed in args.perf_seeds or [args.seed]:
-                perf(sides, args.real, workdir, args.perf_seconds, seed, motes)
+                perf(sides, args.real, workdir, args.perf_seconds, seed, args.perf_motes or motes, args.perf_readings)
     return 0
 
 

@@ -36,7 +36,7 @@ from motesim.kernel.rng import BatchedUniform
 from motesim.nesc import EBUSY, EOFF, SUCCESS, Status
 from motesim.radio.contract import angle_of_arrival
 from motesim.radio.message import AM_BROADCAST_ADDR, FCF_ACK_REQUEST
-from motesim.radio.tossim2.lqi import lqi_from_snr
+from motesim.radio.tossim2.lqi import lqi_of
 from motesim.radio.tossim2.noise import NoiseBank, NoiseModel, ms_of
 
 if TYPE_CHECKING:
@@ -344,9 +344,9 @@ class GainMedium:
             radios = self.radios
             frame, sender = air.frame, air.sender
             strength = air.strength
-            lqi = lqi_from_snr(snr[takers], self.lqi_rng.random(len(takers))).tolist()
-            for k, pos in enumerate(takers.tolist()):
-                radios[int(idx[pos])].deliver(frame, sender, int(strength[pos]), lqi[k])
+            draws = self.lqi_rng.random(len(takers)).tolist()
+            for pos, u, s in zip(takers.tolist(), draws, snr[takers].tolist()):
+                radios[int(idx[pos])].deliver(frame, sender, int(strength[pos]), lqi_of(s, u))
             self.counts["ok"] += len(takers)
             if self.link_ok is not None:
                 self.link_ok[sender, idx[takers]] += 1

@@ -12,6 +12,8 @@ pairs), in its order; SNRs 1, 4 and 9 have no entry there either.
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
+
 import numpy as np
 
 _TABLE: tuple[tuple[int, tuple[tuple[int, float], ...]], ...] = (
@@ -47,24 +49,41 @@ _TABLE: tuple[tuple[int, tuple[tuple[int, float], ...]], ...] = (
 )
 
 SNRS = np.array([snr for snr, _ in _TABLE], dtype=np.float64)
-_MAX = max(len(pairs) for _, pairs in _TABLE)
-# per table row: the LQI values, and the uint8-truncated cumulative percentages padded with 255 (never reached)
-_LQI = np.zeros((len(_TABLE), _MAX), dtype=np.uint8)
-_CDF = np.full((len(_TABLE), _MAX), 255, dtype=np.int16)
-for _row, (_, _pairs) in enumerate(_TABLE):
-    _LQI[_row, :len(_pairs)] = [lqi for lqi, _ in _pairs]
-    _CDF[_row, :len(_pairs)] = [int(cdf) for _, cdf in _pairs]
+# the table's SNRs in ascending order, each with its row (table position): the nearest SNR is one of the two that
+# bracket a value, and ties go to the earlier row
+_SORTED = sorted((float(snr), row) for row, (snr, _) in enumerate(_TABLE))
+_ASC = [snr for snr, _ in _SORTED]
+_ROW = [row for _, row in _SORTED]
+# per row: the uint8-truncated cumulative percentages as bi_search compares them, and the LQIs
+_CDF = [[int(cdf) for _, cdf in pairs] for _, pairs in _TABLE]
+_LQI = [[lqi for lqi, _ in pairs] for _, pairs in _TABLE]
 
 
-def row_of(snr: np.ndarray) -> np.ndarray:
-    """The table row ``sim_lqi_generate`` uses for each SNR (dB): the nearest table SNR, first on ties."""
-    x = np.asarray(snr, dtype=np.float64)
-    return np.argmin(np.abs(x[..., None] - SNRS), axis=-1)
+def row_of(snr: float) -> int:
+    """The table row ``sim_lqi_generate`` uses for an SNR (dB): an exact match, else the nearest table SNR, the
+    earlier row among equally near ones (the C loop's strict ``<`` on ``fabs`` distances)."""
+    i = bisect_left(_ASC, snr)
+    if i == 0:
+        return _ROW[0]
+    if i == len(_ASC):
+        return _ROW[-1]
+    below, above = abs(snr - _ASC[i - 1]), abs(snr - _ASC[i])
+    if below < above:
+        return _ROW[i - 1]
+    if above < below:
+        return _ROW[i]
+    return min(_ROW[i - 1], _ROW[i])
+
+
+def lqi_of(snr: float, uniform: float) -> int:
+    """``sim_lqi_generate(snr)`` with the uniform draw ``uniform`` in [0, 1): the row's first entry whose
+    truncated cumulative percentage exceeds ``coin = (uint8_t)(uniform * 100)``."""
+    row = row_of(snr)
+    return _LQI[row][bisect_right(_CDF[row], int(uniform * 100))]
 
 
 def lqi_from_snr(snr: np.ndarray, uniform: np.ndarray) -> np.ndarray:
-    """``sim_lqi_generate`` for arrays of SNRs (dB) and uniform draws in [0, 1): the LQI of each (uint8)."""
-    rows = row_of(snr)
-    coin = (np.asarray(uniform, dtype=np.float64) * 100).astype(np.int16)
-    pick = np.sum(_CDF[rows] <= coin[..., None], axis=-1)  # the first entry whose truncated cdf exceeds the coin
-    return _LQI[rows, pick]
+    """:func:`lqi_of` over arrays of SNRs and draws (uint8 LQIs)."""
+    return np.array([lqi_of(s, u) for s, u in zip(np.asarray(snr, dtype=np.float64).tolist(),
+                                                   np.asarray(uniform, dtype=np.float64).tolist())],
+                    dtype=np.uint8)
