@@ -139,7 +139,17 @@ class Tuple:
     span: Span = _span()
 
 
-Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple]
+@dataclass(frozen=True, slots=True)
+class StatusCode:
+    """``EBUSY``: a TinyOS ``error_t`` code (SUCCESS 0, FAIL 1, ESIZE 2, ECANCEL 3, EOFF 4, EBUSY 5, EINVAL 6,
+    ENOACK 11), an integer, compared with the status a send outcome binds."""
+
+    name: str
+    span: Span = _span()
+
+
+Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple,
+             StatusCode]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------
@@ -160,6 +170,22 @@ class ReceiveTrigger:
     sender: str | None = None
     angle: str | None = None
     span: Span = _span()
+    snoop: bool = False
+    """``snoop a report ...``: a frame of this type addressed to another mote, overheard (TinyOS's Snoop)."""
+
+
+@dataclass(frozen=True, slots=True)
+class SentTrigger:
+    """``the send of a report <o, s> to the neighbor p fails with status st after n attempts``: the final outcome
+    of a send of message type ``message`` (outcome ``fails``, ``succeeds`` or ``acknowledged``)."""
+
+    message: str
+    outcome: str
+    binders: tuple[str, ...] = ()
+    dest: str | None = None
+    status: str | None = None
+    attempts: str | None = None
+    span: Span = _span()
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,8 +195,8 @@ class UpdatedTrigger:
     span: Span = _span()
 
 
-Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger]
-TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger)
+Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, SentTrigger]
+TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, SentTrigger)
 """The condition terms that name an event (every other term is a test); a rule has at most one."""
 Term = Union[Trigger, Expr]
 
@@ -206,6 +232,13 @@ class Send:
     dest: "str | Expr"  # "vicinity", "myself" or an expression giving a mote id
     resend: bool = False
     span: Span = _span()
+    queued: bool = False
+    """``queue ...``: the message joins the mote's send queue and the rule goes on at once (``send`` waits while
+    this message type's sender is busy, and a restart of the rule withdraws a message still waiting)."""
+    ack: bool = False
+    """``with acknowledgement``: request a link-layer ack (PacketAcknowledgements); no ack is a failed attempt."""
+    retries: "int | str" = 0
+    """``retrying up to N times``: further attempts after a failed one (a number, or a parameter's name)."""
 
 
 @dataclass(frozen=True, slots=True)

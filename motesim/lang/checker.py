@@ -73,6 +73,8 @@ class Checker:
                          did_you_mean(e.fields[0], [f.name for f in ref.fields]))
                 return "any"
             case A.Mine():
+                if receive is UNKNOWN_MESSAGE:
+                    return "any"  # the trigger's message type is unknown: reported there, once
                 if receive is None:
                     self.err(RuleNameError, "'mine' only means something in a rule triggered by a received message", e.span)
                     return "any"
@@ -83,6 +85,8 @@ class Checker:
                 self.used_states.add(receive.name)
                 return self.state_type(receive.name)
             case A.Received():
+                if receive is UNKNOWN_MESSAGE:
+                    return "any"
                 if receive is None:
                     self.err(RuleNameError, "'received' only means something in a rule triggered by a received message",
                              e.span)
@@ -93,7 +97,7 @@ class Checker:
                              did_you_mean(e.field, [x.name for x in receive.fields]))
                     return "any"
                 return _VALUE_TYPE.get(fdef.type, fdef.type)
-            case A.MyId():
+            case A.MyId() | A.StatusCode():
                 return "integer"
             case A.Reading():
                 if e.sensor not in self.scope.sensors:
@@ -200,20 +204,16 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
               triggers[1].span, "split it into two rules")
     for term in rule.condition or ():
         if isinstance(term, A.ReceiveTrigger):
-            if term.message not in scope.messages:
-                c.err(RuleNameError, f"unknown message type {term.message}", term.span,
-                      did_you_mean(term.message, scope.messages) or "declare it: message NAME <integer field> as AM type N.")
-                continue
-            receive = scope.messages[term.message][0]
-            if len(term.binders) > len(receive.fields):
-                c.err(RuleTypeError, f"message {receive.name} has {len(receive.fields)} field(s), "
-                      f"{len(term.binders)} names bound", term.span)
-            for b, f in zip(term.binders, receive.fields):
-                locals_[b] = _VALUE_TYPE.get(f.type, f.type)
+            receive = _bind_message(c, term.message, term.binders, term.span, locals_)
             if term.sender:
                 locals_[term.sender] = "integer"
             if term.angle:
                 locals_[term.angle] = "double"
+        elif isinstance(term, A.SentTrigger):
+            _bind_message(c, term.message, term.binders, term.span, locals_)
+            for name in (term.dest, term.status, term.attempts):
+                if name is not None:
+                    locals_[name] = "integer"
         elif isinstance(term, A.UpdatedTrigger):
             if term.variable not in scope.states:
                 c.err(RuleNameError, f"undefined state variable {term.variable}", term.span,
@@ -230,6 +230,27 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
                       "compare it: x = 1, x > 0")
     _check_body(c, rule.actions, locals_, receive)
     return c.used_states
+
+
+UNKNOWN_MESSAGE = A.MessageDef("?", (), 0)
+"""The message of a trigger naming an undeclared type: reported once, and its fields are then of any type."""
+
+
+def _bind_message(c: Checker, name: str, binders: tuple[str, ...], span: A.Span,
+                  locals_: dict[str, str]) -> A.MessageDef:
+    """The message a receive, snoop or send-outcome trigger names, its fields bound to ``binders``."""
+    if name not in c.scope.messages:
+        c.err(RuleNameError, f"unknown message type {name}", span,
+              did_you_mean(name, c.scope.messages) or "declare it: message NAME <integer field> as AM type N.")
+        locals_.update((b, "any") for b in binders)
+        return UNKNOWN_MESSAGE
+    message = c.scope.messages[name][0]
+    if len(binders) > len(message.fields):
+        c.err(RuleTypeError, f"message {message.name} has {len(message.fields)} field(s), "
+              f"{len(binders)} names bound", span)
+    for b, f in zip(binders, message.fields):
+        locals_[b] = _VALUE_TYPE.get(f.type, f.type)
+    return message
 
 
 def _check_body(c: Checker, actions: tuple[A.Action, ...], locals_: dict[str, str],
@@ -310,6 +331,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 for item, f in zip(items, message.fields):
                     t = c.expr(item, locals_, receive)
                     c.assignable(_VALUE_TYPE.get(f.type, f.type), t, item.span, f"field {f.name} of message {a.message}")
+            _check_send_options(c, a)
             if not isinstance(a.dest, str):
                 if c.expr(a.dest, locals_, receive) not in ("integer", "any"):
                     c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
@@ -380,6 +402,26 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             pass  # nothing to check (a block's actions are walked on their own)
         case _:
             assert_never(a)
+
+
+MAX_RETRIES = 255
+
+
+def _check_send_options(c: Checker, a: A.Send) -> None:
+    """``with acknowledgement`` needs a unicast; ``retrying up to N times`` a whole number 0..255 (or a parameter)."""
+    if a.ack and a.dest == "vicinity":
+        c.err(RuleTypeError, f"a broadcast of {a.message} is never acknowledged", a.span,
+              "send it to neighbor N with acknowledgement, or drop 'with acknowledgement'")
+    retries = a.retries
+    if isinstance(retries, str):
+        if retries not in c.scope.params:
+            c.err(RuleNameError, f"undefined parameter {retries} in 'retrying up to {retries} times'", a.span,
+                  did_you_mean(retries, c.scope.params) or "write a number, or a parameter holding one")
+            return
+        retries = param_value(c.scope.params[retries][0].value)
+    if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= MAX_RETRIES:
+        c.err(RuleTypeError, f"a send retries a whole number of times from 0 to {MAX_RETRIES}, not {retries!r}",
+              a.span)
 
 
 def _need_list(c: Checker, name: str, span: A.Span, fields: tuple[str, ...]) -> A.TypeRef | None:
@@ -468,6 +510,14 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
 
 def check_reachability(rules: list[RuleSpec], errors: list[RuleError]) -> None:
     activated = {a.rule for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Activate)}
+    acked = {a.message for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Send) and a.ack}
+    for spec in rules:
+        for t in spec.rule.condition or ():
+            if isinstance(t, A.SentTrigger) and t.outcome == "acknowledged" and t.message not in acked:
+                errors.append(RuleStructureError(f"rule {spec.name} waits for an acknowledgement of {t.message}, "
+                                                 f"but no send of {t.message} asks for one", t.span,
+                                                 f"send it 'with acknowledgement', or write 'the send of a "
+                                                 f"{t.message} succeeds'"))
     seen: dict[tuple[Any, ...], str] = {}
     for spec in rules:
         rule = spec.rule

@@ -10,12 +10,13 @@ from typing import Any, Callable, assert_never, cast
 
 from motesim.lang import ast as A
 from motesim.lang.builtins import reversed_gradient
-from motesim.lang.model import INFINITY, UNIT_SCALE, Program
+from motesim.lang.model import INFINITY, SEND_QUEUE_DEFAULT, UNIT_SCALE, Program, send_queue_size
 from motesim.lang.runtime import RuleEngineC
 from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.lang.values import BINARY, address, div, mul, norm, show, vec
 from motesim.robot.interfaces import HeatSourceDetector, Motor
-from motesim.tos import AMSend, Boot, Leds, Notify, Read, Receive, SplitControl, Timer
+from motesim.nesc import Status
+from motesim.tos import AMSend, Boot, Leds, Notify, PacketAcknowledgements, Read, Receive, SplitControl, Timer
 
 Fn = Callable[[RuleEngineC, dict[str, Any]], Any]
 
@@ -53,6 +54,9 @@ class _Compiler:
                 return lambda eng, loc: loc[key]
             case A.MyId():
                 return lambda eng, loc: eng.mote.id
+            case A.StatusCode(name=code):
+                status = int(Status[code])
+                return lambda eng, loc: status
             case A.Reading(sensor=sensor):
                 return lambda eng, loc: eng.sensor_values.get(sensor, 0)
             case A.Norm(operand=operand):
@@ -193,7 +197,11 @@ class _Compiler:
         else:
             dest = self.expr(a.dest, rule)
         name = a.message
-        return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc))
+        if not (a.ack or a.retries or a.queued):  # the paper's sends
+            return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc))
+        ack, queued = a.ack, a.queued
+        retries = int(self.program.params[a.retries]) if isinstance(a.retries, str) else a.retries
+        return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc), ack, retries, queued)
 
     def _gradient(self, a: A.Gradient) -> Fn:
         guides, target = a.guides, a.target
@@ -225,6 +233,8 @@ class CompiledRule:
     sensors: tuple[str, ...] = ()
     needs_timer: bool = False
     binds: bool = False  # binds names of its own (fields, sender, angle) on top of the received fields
+    status: str | None = None  # a send outcome's bound status and number of attempts (``sender`` is its dest)
+    attempts: str | None = None
 
     @property
     def is_guard(self) -> bool:
@@ -244,6 +254,13 @@ class CompiledProgram:
     updated_watch: set[str]
     engine_class: type[RuleEngineC]
     field_keys: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    outcome_keys: frozenset[tuple[Any, ...]] = frozenset()
+    """The send outcomes some rule waits for, ``("sent", message, "ok" | "fails")``: only these are dispatched."""
+    acked: frozenset[str] = frozenset()
+    """Message types some send asks to be acknowledged (their engine ports include ``Acks_<type>``)."""
+    snooped: frozenset[str] = frozenset()
+    """Message types some rule snoops (their engine ports include ``Snoop_<type>``)."""
+    send_queue: int = SEND_QUEUE_DEFAULT
 
 
 def _sensors_in(e: Any) -> list[str]:
@@ -279,6 +296,12 @@ def compile_program(program: Program) -> CompiledProgram:
             cr.binders, cr.sender, cr.angle = trigger.binders, trigger.sender, trigger.angle
             cr.local_names |= set(trigger.binders) | {n for n in (trigger.sender, trigger.angle) if n}
             cr.binds = bool(trigger.binders or trigger.sender or trigger.angle)
+        elif isinstance(trigger, A.SentTrigger):
+            cr.message = trigger.message
+            cr.fields = tuple(f.name for f in program.messages[trigger.message].fields)
+            cr.binders, cr.sender = trigger.binders, trigger.dest
+            cr.status, cr.attempts = trigger.status, trigger.attempts
+            cr.local_names |= set(trigger.binders) | {n for n in (trigger.dest, trigger.status, trigger.attempts) if n}
         for a in A.walk_actions(rule.actions):
             if isinstance(a, (A.Gradient, A.EscapeVector)):
                 cr.local_names.add(a.target)
@@ -307,9 +330,14 @@ def compile_program(program: Program) -> CompiledProgram:
     updated_watch = {r.key[1] for r in rules if r.trigger == "updated"}
     for name in program.messages:
         candidates.setdefault(("receive", name), list(guards))
+    sends = [a for spec in program.rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Send)]
+    acked = frozenset(a.message for a in sends if a.ack)
+    snooped = frozenset(r.key[1] for r in rules if r.trigger == "snoop")
     compiled = CompiledProgram(program, rules, {r.name: r for r in rules}, candidates, guards, updated_watch,
-                               _engine_class(program, rules),
-                               {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()})
+                               _engine_class(program, rules, acked, snooped),
+                               {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()},
+                               frozenset(r.key for r in rules if r.trigger == "sent"), acked, snooped,
+                               send_queue_size(program.params))
     program._compiled = compiled
     return compiled
 
@@ -337,8 +365,10 @@ def _dispatch_key(rule: A.Rule, trigger: A.Term | None) -> tuple[str, tuple[str,
             return "boot", ("boot",)
         case A.OwnerTrigger():
             return "owner", ("owner",)
-        case A.ReceiveTrigger(message=message):
-            return "receive", ("receive", message)
+        case A.ReceiveTrigger(message=message, snoop=snoop):
+            return ("snoop", ("snoop", message)) if snoop else ("receive", ("receive", message))
+        case A.SentTrigger(message=message, outcome=outcome):
+            return "sent", ("sent", message, "fails" if outcome == "fails" else "ok")
         case A.UpdatedTrigger(variable=variable):
             return "updated", ("updated", variable)
     return "guard", ("guard",)
@@ -349,13 +379,18 @@ def _updated_to(to: Fn) -> Fn:
     return lambda eng, loc: loc["@value"] == to(eng, loc)
 
 
-def _engine_class(program: Program, rules: list[CompiledRule]) -> type[RuleEngineC]:
+def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[str],
+                  snooped: frozenset[str]) -> type[RuleEngineC]:
     uses: dict[str, type] = {"Boot": Boot, "Leds": Leds}
     if program.messages:
         uses["RadioControl"] = SplitControl
     for name in program.messages:
         uses[f"Send_{name}"] = AMSend
         uses[f"Receive_{name}"] = Receive
+        if name in acked:
+            uses[f"Acks_{name}"] = PacketAcknowledgements
+        if name in snooped:
+            uses[f"Snoop_{name}"] = Receive
     for r in rules:
         if r.needs_timer:
             uses[f"Timer_{r.name}"] = Timer
@@ -377,6 +412,9 @@ def _engine_class(program: Program, rules: list[CompiledRule]) -> type[RuleEngin
         ns[f"Receive_{name}_receive"] = lambda self, msg, payload, length, _n=name: self._receive(_n, msg, payload,
                                                                                                    length)
         ns[f"Send_{name}_sendDone"] = lambda self, msg, error, _n=name: self._sent(_n, msg, error)
+        if name in snooped:
+            ns[f"Snoop_{name}_receive"] = lambda self, msg, payload, length, _n=name: self._receive(
+                _n, msg, payload, length, ("snoop", _n))
     for r in rules:
         if r.needs_timer:
             ns[f"Timer_{r.name}_fired"] = lambda self, _i=r.index: self._timer(self._instances[_i])

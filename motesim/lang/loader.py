@@ -22,12 +22,14 @@ from motesim.lang.checker import check_definitions, check_reachability, check_ru
 from motesim.lang.errors import RuleError, RuleErrors, RuleImportError, RuleNameError, attach_sources
 from motesim.lang.model import (
     FIELD_FORMATS,
+    SEND_QUEUE,
     MessageType,
     Program,
     RuleSpec,
     SensorSpec,
     StateVar,
     param_value,
+    send_queue_size,
     sensor_period,
 )
 from motesim.lang.parser import parse_partial
@@ -236,6 +238,11 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     message_types = {name: MessageType(name, d.am_type, d.fields,
                                        struct.Struct("<" + "".join(FIELD_FORMATS[f.type] for f in d.fields)))
                      for name, (d, _) in messages.items()}
+    if SEND_QUEUE in params:
+        try:
+            send_queue_size(param_values, params[SEND_QUEUE][0].span)
+        except RuleError as exc:
+            errors.append(exc)
     sensor_specs = {}
     for name, (d, _) in sensors.items():
         try:

@@ -154,6 +154,10 @@ class Program:
                 if isinstance(a, A.Gradient) and isinstance(a.equation, str) and params.get(a.equation) not in (1, 2):
                     errors.append(RuleTypeError(f"parameter {a.equation} must be 1 or 2 (the paper's equations), "
                                                 f"got {params.get(a.equation)!r}", a.span))
+        try:
+            send_queue_size(params)
+        except RuleTypeError as exc:
+            errors.append(exc)
         sensors = {}
         for name, s in self.sensors.items():
             try:
@@ -236,6 +240,20 @@ def constant(e: A.Expr, params: Mapping[str, Any]) -> Any:
             return a * b
         return (a // b if isinstance(a, int) and isinstance(b, int) else a / b) if b else 0
     raise RuleTypeError("this must be a constant (numbers and parameters only)", e.span)
+
+
+SEND_QUEUE = "send_queue"
+SEND_QUEUE_DEFAULT = 12  # CTP's forwarding queue on most platforms (TinyOS tos/lib/net/ctp)
+MAX_SEND_QUEUE = 255
+
+
+def send_queue_size(params: Mapping[str, Any], span: A.Span | None = None) -> int:
+    """How many sends a mote holds at once (waiting or on the radio): ``parameter send_queue := N.``, default 12."""
+    value = params.get(SEND_QUEUE, SEND_QUEUE_DEFAULT)
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_SEND_QUEUE:
+        raise RuleTypeError(f"parameter {SEND_QUEUE} is the size of the mote's send queue, a whole number from 1 to "
+                            f"{MAX_SEND_QUEUE}; got {value!r}", span)
+    return value
 
 
 MAX_PERIOD = 2**32 - 1  # TinyOS timers count 32-bit binary milliseconds

@@ -191,6 +191,13 @@ class _ToAst(Transformer[Token, Any]):
 
     @v_args(meta=True)
     def receive_trigger(self, meta: Any, c: list[Any]) -> list[Any]:
+        return self._receive(meta, c, False)
+
+    @v_args(meta=True)
+    def snoop_trigger(self, meta: Any, c: list[Any]) -> list[Any]:
+        return self._receive(meta, c, True)
+
+    def _receive(self, meta: Any, c: list[Any], snoop: bool) -> list[Any]:
         c = [x for x in c if not (isinstance(x, str) and x in ("a", "an", "the") and not isinstance(x, Token))]
         message = str(c[0])
         binders: tuple[str, ...] = ()
@@ -207,7 +214,7 @@ class _ToAst(Transformer[Token, Any]):
             else:
                 hops.append(clause[1:])
         span = self._span(meta)
-        trigger = A.ReceiveTrigger(message, binders, sender, angle, span)
+        trigger = A.ReceiveTrigger(message, binders, sender, angle, span, snoop)
         subject: Any = A.Name(binders[0], span) if len(binders) == 1 else A.Received(message, span)
         return [trigger] + [_hop(kind, subject, n, rhs, where) for kind, n, rhs, where in hops]
 
@@ -279,15 +286,76 @@ class _ToAst(Transformer[Token, Any]):
 
     @v_args(meta=True)
     def send(self, meta: Any, c: list[Any]) -> A.Send:
-        return A.Send(str(c[1]), c[0], c[2], False, self._span(meta))
+        return _with_options(A.Send(str(c[1]), c[0], c[2], False, self._span(meta)), c[3:])
 
     @v_args(meta=True)
     def send_mine(self, meta: Any, c: list[Any]) -> A.Send:
-        return A.Send(str(c[0]), None, c[1], False, self._span(meta))
+        return _with_options(A.Send(str(c[0]), None, c[1], False, self._span(meta)), c[2:])
 
     @v_args(meta=True)
     def resend_mine(self, meta: Any, c: list[Any]) -> A.Send:
-        return A.Send(str(c[0]), None, c[1], True, self._span(meta))
+        return _with_options(A.Send(str(c[0]), None, c[1], True, self._span(meta)), c[2:])
+
+    # ---- communication: queued sends, send options, outcomes, status codes ---------------------------------
+    @v_args(meta=True)
+    def queue_send(self, meta: Any, c: list[Any]) -> A.Send:
+        return _with_options(A.Send(str(c[1]), c[0], c[2], False, self._span(meta), queued=True), c[3:])
+
+    @v_args(meta=True)
+    def queue_mine(self, meta: Any, c: list[Any]) -> A.Send:
+        return _with_options(A.Send(str(c[0]), None, c[1], False, self._span(meta), queued=True), c[2:])
+
+    def send_options(self, c: list[Any]) -> dict[str, Any]:
+        options: dict[str, Any] = {}
+        for key, value in c:
+            options[key] = value
+        return options
+
+    def ack_option(self, c: list[Any]) -> tuple[str, Any]:
+        return ("ack", True)
+
+    def retry_option(self, c: list[Any]) -> tuple[str, Any]:
+        bound = c[0]
+        return ("retries", str(bound) if isinstance(bound, Token) and bound.type == "NAME" else bound)
+
+    def retry_unit(self, c: list[Any]) -> str:
+        return str(c[0])
+
+    @v_args(meta=True)
+    def sent_trigger(self, meta: Any, c: list[Any]) -> A.SentTrigger:
+        c = [x for x in c if not (isinstance(x, str) and x in ("a", "an", "the") and not isinstance(x, Token))]
+        message = str(c[0])
+        binders: tuple[str, ...] = ()
+        dest = status = attempts = None
+        outcome = "succeeds"
+        for clause in c[1:]:
+            tag = clause[0]
+            if tag == "bind":
+                binders = clause[1]
+            elif tag == "to":
+                dest = clause[1]
+            elif tag == "outcome":
+                outcome = clause[1]
+            elif tag == "status":
+                status = clause[1]
+            else:
+                attempts = clause[1]
+        return A.SentTrigger(message, outcome, binders, dest, status, attempts, self._span(meta))
+
+    def sent_to(self, c: list[Any]) -> tuple[str, str]:
+        return ("to", str(c[-1]))
+
+    def send_outcome(self, c: list[Any]) -> tuple[str, str]:
+        return ("outcome", str(c[-1]))
+
+    def sent_status(self, c: list[Any]) -> tuple[str, str]:
+        return ("status", str(c[0]))
+
+    def sent_attempts(self, c: list[Any]) -> tuple[str, str]:
+        return ("attempts", str(c[0]))
+
+    def status_code(self, c: list[Any]) -> A.StatusCode:
+        return A.StatusCode(str(c[0]), self._tspan(c[0]))
 
     def dest_vicinity(self, c: list[Any]) -> str:
         return "vicinity"
@@ -492,6 +560,14 @@ class _ToAst(Transformer[Token, Any]):
     @v_args(meta=True)
     def norm(self, meta: Any, c: list[Any]) -> A.Norm:
         return A.Norm(c[0], self._span(meta))
+
+
+def _with_options(send: A.Send, rest: list[Any]) -> A.Send:
+    """A send with its ``with acknowledgement`` / ``retrying up to N times`` options (if any were written)."""
+    if not rest:
+        return send
+    options = rest[0]
+    return replace(send, ack=bool(options.get("ack", False)), retries=options.get("retries", 0))
 
 
 def _fold(op: str, items: list[Any], span: A.Span) -> A.Expr:

@@ -36,6 +36,8 @@ def print_expr(e: A.Expr, parent: int = 0) -> str:
         return f"the received {e.field}"
     if isinstance(e, A.MyId):
         return "my id"
+    if isinstance(e, A.StatusCode):
+        return e.name
     if isinstance(e, A.Reading):
         return f"the {e.sensor} reading"
     if isinstance(e, A.Binary) and e.op in ("min", "max"):
@@ -75,19 +77,40 @@ def print_term(t: A.Term) -> str:
     if isinstance(t, A.OwnerTrigger):
         return "become an event owner"
     if isinstance(t, A.ReceiveTrigger):
-        text = f"receive a {t.message}"
-        if len(t.binders) == 1:
-            text += f" {t.binders[0]}"
-        elif t.binders:
-            text += " <" + ", ".join(t.binders) + ">"
+        text = f"{'snoop' if t.snoop else 'receive'} a {t.message}" + _binders(t.binders)
         if t.sender:
             text += f" from the neighbor {t.sender}"
         if t.angle:
             text += f" with angle {t.angle}"
         return text
+    if isinstance(t, A.SentTrigger):
+        return _sent_trigger(t)
     if isinstance(t, A.UpdatedTrigger):
         return f"my {t.variable} is updated" + (f" to {print_expr(t.to, 5)}" if t.to is not None else "")
     return print_expr(t, 3)
+
+
+def _sent_trigger(t: A.SentTrigger) -> str:
+    text = f"the send of a {t.message}" + _binders(t.binders)
+    if t.dest:
+        text += f" to the neighbor {t.dest}"
+    text += " is acknowledged" if t.outcome == "acknowledged" else f" {t.outcome}"
+    if t.status:
+        text += f" with status {t.status}"
+    if t.attempts:
+        text += f" after {t.attempts} attempts"
+    return text
+
+
+def _binders(binders: tuple[str, ...]) -> str:
+    if len(binders) == 1:
+        return f" {binders[0]}"
+    return " <" + ", ".join(binders) + ">" if binders else ""
+
+
+def _send_options(a: A.Send) -> str:
+    text = " with acknowledgement" if a.ack else ""
+    return text + (f" retrying up to {a.retries} times" if a.retries != 0 else "")
 
 
 def _dest(d: "str | A.Expr") -> str:
@@ -107,10 +130,10 @@ def print_action(a: A.Action) -> str:
     if isinstance(a, A.Let):
         return f"let {a.name} := {print_expr(a.value)}"
     if isinstance(a, A.Send):
-        verb = "resend" if a.resend else "send"
+        verb = "queue" if a.queued else "resend" if a.resend else "send"
         if a.value is None:
-            return f"{verb} my {a.message} to {_dest(a.dest)}"
-        return f"send {print_expr(a.value, 5)} {a.message} to {_dest(a.dest)}"
+            return f"{verb} my {a.message} to {_dest(a.dest)}" + _send_options(a)
+        return f"{verb} {print_expr(a.value, 5)} {a.message} to {_dest(a.dest)}" + _send_options(a)
     if isinstance(a, A.Activate):
         return f"activate rule {a.rule}"
     if isinstance(a, A.Wait):

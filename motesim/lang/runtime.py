@@ -15,17 +15,45 @@
 from __future__ import annotations
 
 from collections import deque
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, NamedTuple
 
 from motesim.events import RuleFired
 from motesim.kernel.core import Priority
 from motesim.lang.model import constant
 from motesim.lang.values import public, status_name, vec
-from motesim.nesc import EBUSY, ECANCEL, SUCCESS, Component, Status
+from motesim.nesc import EBUSY, ECANCEL, ENOACK, SUCCESS, Component, Status
 from motesim.radio.message import Message
 
 if TYPE_CHECKING:
     from motesim.lang.compiler import CompiledProgram, CompiledRule
+
+
+class _Pending:
+    """A send held by the mote: waiting in its type's outbox, or on the radio (attempts so far)."""
+
+    __slots__ = ("name", "dest", "payload", "values", "ack", "retries", "attempts", "waiter")
+
+    def __init__(self, name: str, dest: int, payload: bytes, values: tuple[Any, ...], ack: bool, retries: int) -> None:
+        self.name = name
+        self.dest = dest
+        self.payload = payload
+        self.values = values
+        self.ack = ack
+        self.retries = retries
+        self.attempts = 0
+        self.waiter: tuple[_Instance, int] | None = None  # the rule suspended until this send is handed over
+
+
+class SendOutcome(NamedTuple):
+    """How a send ended: ``status`` SUCCESS (acknowledged, when asked), ENOACK, EBUSY (the queue was full), ECANCEL
+    (withdrawn by a restart, or the radio stopped), EOFF, EINVAL, ESIZE or FAIL; ``time`` in seconds."""
+
+    time: float
+    message: str
+    dest: int
+    values: tuple[Any, ...]
+    status: str
+    attempts: int
 
 
 class _Instance:
@@ -53,9 +81,9 @@ class RuleEngineC(Component):
         self._instances = [_Instance(r) for r in compiled.rules]
         self._executing: set[int] = set()
         self._msgs: dict[str, Message] = {}
-        self._busy: dict[str, bool] = {}
-        self._queue: dict[str, list[tuple[Any, ...]]] = {}
-        self._senders: dict[str, Any] = {}
+        self._inflight: dict[str, _Pending | None] = {}  # per message type: the send its AMSenderC holds
+        self._outbox: dict[str, deque[_Pending]] = {}  # per message type: sends waiting for that sender
+        self._held = 0  # sends held by the mote (waiting or on the radio), at most compiled.send_queue
         self._rng = mote.rng("app")
         self._fired = mote.kernel.bus.topic("rule.fired", RuleFired)
         self._guard_truth: dict[int, bool] = {}
@@ -65,10 +93,11 @@ class RuleEngineC(Component):
         self._converging: list[_Instance] = []
         self.sent: deque[tuple[float, str, int, tuple[Any, ...]]] = deque(maxlen=10000)  # for tests and scripts
         self.refused: deque[tuple[float, str, int, tuple[Any, ...], str]] = deque(maxlen=10000)  # (..., status)
+        self.outcomes: deque[SendOutcome] = deque(maxlen=10000)  # every send's final outcome
         for name in self.program.messages:
             self._msgs[name] = Message(mote.sim.data_length)
-            self._busy[name] = False
-            self._queue[name] = []
+            self._inflight[name] = None
+            self._outbox[name] = deque()
 
     # ---- boot ------------------------------------------------------------------------------------------
     def Boot_booted(self) -> None:
@@ -114,8 +143,10 @@ class RuleEngineC(Component):
                 return rule
         return None
 
-    def _receive(self, name: str, msg: Message, payload: memoryview, length: int) -> Message:
-        """Receive.receive for message type ``name``: decode, then offer it to the rules in file order."""
+    def _receive(self, name: str, msg: Message, payload: memoryview, length: int,
+                 key: tuple[str, str] | None = None) -> Message:
+        """Receive.receive for message type ``name`` (or Snoop.receive, ``key`` ``("snoop", name)``): decode, then
+        offer it to the rules in file order."""
         message = self.program.messages[name]
         if length < message.length:
             return msg
@@ -132,7 +163,7 @@ class RuleEngineC(Component):
         base = dict(zip(self.compiled.field_keys[name], values))
         if src != self.mote.id:
             base["@src"] = src
-        for rule in self.compiled.candidates[("receive", name)]:
+        for rule in self.compiled.candidates[key or ("receive", name)]:
             if rule.binds:
                 loc = dict(base)
                 for b, v in zip(rule.binders, values):
@@ -178,6 +209,8 @@ class RuleEngineC(Component):
 
     def _start(self, inst: _Instance, loc: dict) -> None:
         inst.gen += 1
+        if inst.waiting == "send":
+            self._withdraw(inst)
         if inst.waiting is not None:
             if inst.rule.needs_timer:
                 getattr(self, f"Timer_{inst.rule.name}").stop()
@@ -221,7 +254,7 @@ class RuleEngineC(Component):
             getattr(self, f"Timer_{inst.rule.name}").startOneShot(request[1])
         elif kind == "send":
             inst.waiting = "send"
-            self._queue[request[1]].append((inst, inst.gen) + tuple(request[2:]))
+            request[1].waiter = (inst, inst.gen)
         elif kind == "move":
             dx, dy = request[1]
             inst.waiting = "move"
@@ -335,36 +368,100 @@ class RuleEngineC(Component):
             self._cancels += 1
         self.Motor.stop()
 
-    def send(self, name: str, dest: int, values: list[Any]) -> tuple[Any, ...] | None:
-        """Send now, or, while this message type's sender is busy, suspend the rule until it is free."""
-        payload = self.program.messages[name].encode(values)
-        if self._busy[name]:
-            return ("send", name, dest, payload, tuple(values))
-        self._transmit(name, dest, payload, tuple(values))
-        return None
+    # ---- sends: the mote's send queue, acknowledgements, retries, outcomes --------------------------------
+    def send(self, name: str, dest: int, values: list[Any], ack: bool = False, retries: int = 0,
+             queued: bool = False) -> tuple[Any, ...] | None:
+        """Hand a message to the mote's send queue. It goes to its AMSenderC at once when that is free; else it
+        waits in the queue, and a ``send`` (not ``queue``) suspends the rule until it has been handed over. A full
+        queue refuses the send with EBUSY (a failed outcome, never silent)."""
+        pending = _Pending(name, dest, self.program.messages[name].encode(values), tuple(values), ack, retries)
+        if self._held >= self.compiled.send_queue:
+            self.refused.append((self.mote.sim.now, name, dest, pending.values, "EBUSY"))
+            self._finish(pending, EBUSY, held=False)
+            return None
+        self._held += 1
+        if self._inflight[name] is None:
+            self._hand_over(pending)
+            return None
+        self._outbox[name].append(pending)
+        return None if queued else ("send", pending)
 
-    def _transmit(self, name: str, dest: int, payload: bytes, values: tuple[Any, ...]) -> None:
-        """AMSend.send; only an accepted send is recorded as sent (a radio still off answers EOFF, an address
-        outside 16 bits EINVAL: the message is dropped, as a TinyOS application ignoring the status would)."""
+    def _hand_over(self, pending: _Pending) -> bool:
+        """AMSend.send (after PacketAcknowledgements.requestAck/noAck where the type uses acks); only an accepted
+        send is recorded as sent. A refusal (a radio still off answers EOFF, an address outside 16 bits EINVAL) is
+        the send's final outcome."""
+        name = pending.name
         msg = self._msgs[name]
         sender = getattr(self, f"Send_{name}")
+        payload = pending.payload
         view = sender.getPayload(msg, len(payload))
         view[:] = payload
-        status = sender.send(dest, msg, len(payload))
+        if name in self.compiled.acked:
+            acks = getattr(self, f"Acks_{name}")
+            acks.requestAck(msg) if pending.ack else acks.noAck(msg)
+        status = sender.send(pending.dest, msg, len(payload))
+        pending.attempts += 1
         if status == SUCCESS:
-            self._busy[name] = True
-            self.sent.append((self.mote.sim.now, name, dest, values))
-        else:
-            self.refused.append((self.mote.sim.now, name, dest, values, status_name(status)))
+            self._inflight[name] = pending
+            if pending.attempts == 1:
+                self.sent.append((self.mote.sim.now, name, pending.dest, pending.values))
+            return True
+        self.refused.append((self.mote.sim.now, name, pending.dest, pending.values, status_name(status)))
+        self._finish(pending, status)
+        return False
 
     def _sent(self, name: str, msg: Message, error: Status) -> None:
-        """AMSend.sendDone: the sender is free; a rule waiting to send goes next."""
-        self._busy[name] = False
-        queue = self._queue[name]
-        while queue:
-            inst, gen, dest, payload, values = queue.pop(0)
-            if inst.gen == gen and inst.waiting == "send":
-                self._transmit(name, dest, payload, values)
-                inst.waiting = None
-                self._run(inst)
-                break
+        """AMSend.sendDone: retry a failed attempt while retries are left (no ack when one was asked for is a
+        failure), else settle the outcome; then the next waiting send of this type goes to the sender."""
+        pending, self._inflight[name] = self._inflight[name], None
+        if pending is not None:
+            acked = pending.ack and getattr(self, f"Acks_{name}").wasAcked(msg)
+            ok = error == SUCCESS and (acked or not pending.ack)
+            if ok:
+                self._finish(pending, SUCCESS)
+            elif pending.attempts <= pending.retries:
+                if self._hand_over(pending):
+                    return
+            else:
+                self._finish(pending, ENOACK if error == SUCCESS else error)
+        outbox = self._outbox[name]
+        while outbox and self._inflight[name] is None:
+            waiting = outbox.popleft()
+            self._hand_over(waiting)
+            waiter, waiting.waiter = waiting.waiter, None
+            if waiter is not None and waiter[0].gen == waiter[1] and waiter[0].waiting == "send":
+                waiter[0].waiting = None
+                self._run(waiter[0])
+
+    def _withdraw(self, inst: _Instance) -> None:
+        """A rule restarted while its send waited: that message is withdrawn (outcome ECANCEL)."""
+        for outbox in self._outbox.values():
+            for pending in outbox:
+                if pending.waiter is not None and pending.waiter[0] is inst:
+                    outbox.remove(pending)
+                    self._finish(pending, ECANCEL)
+                    return
+
+    def _finish(self, pending: _Pending, status: Status, held: bool = True) -> None:
+        """A send's final outcome: logged in ``outcomes``, and offered to the rules when one waits for it."""
+        if held:
+            self._held -= 1
+        self.outcomes.append(SendOutcome(self.mote.sim.now, pending.name, pending.dest, pending.values,
+                                         status_name(status), pending.attempts))
+        key = ("sent", pending.name, "ok" if status == SUCCESS else "fails")
+        if key in self.compiled.outcome_keys:
+            self.mote.schedule(0, self._outcome, key, pending, status, priority=Priority.TASK)
+
+    def _outcome(self, key: tuple[str, str, str], pending: _Pending, status: Status) -> None:
+        base = dict(zip(self.compiled.field_keys[pending.name], pending.values))
+        base.update({"@dest": pending.dest, "@status": int(status), "@attempts": pending.attempts})
+
+        def bind(rule: CompiledRule) -> dict:
+            loc = dict(base)
+            loc.update(zip(rule.binders, pending.values))
+            for local, value in ((rule.sender, pending.dest), (rule.status, int(status)),
+                                 (rule.attempts, pending.attempts)):
+                if local:
+                    loc[local] = value
+            return loc
+        self.dispatch(key, "sent", base, bind)

@@ -1,5 +1,6 @@
 """Wiring a compiled program into a mote's configuration: the rule engine's ports to Boot, Leds, the radio,
-AMSenderC/AMReceiverC per message type, TimerMilliC, SensorC, the owner event and the robot's devices."""
+AMSenderC/AMReceiverC per message type (with the sender's PacketAcknowledgements and an AMSnooperC where the
+program uses them), TimerMilliC, SensorC, the owner event and the robot's devices."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from motesim.lang.model import Program
 from motesim.lang.runtime import RuleEngineC
 from motesim.nesc import Component, Wiring, WiringError
 from motesim.robot.interfaces import HeatSourceDetector, Motor
-from motesim.tos import AMReceiverC, AMSenderC, ActiveMessageC, ExternalEventC, LedsC, MainC, SensorC, TimerMilliC
+from motesim.tos import AMReceiverC, AMSenderC, AMSnooperC, ActiveMessageC, ExternalEventC, LedsC, MainC, SensorC, TimerMilliC
 
 
 def wire_program(w: Wiring, program: Program, motor: type | None = None, heat_detector: type | None = None,
@@ -24,8 +25,13 @@ def wire_program(w: Wiring, program: Program, motor: type | None = None, heat_de
     if "RadioControl" in uses:
         w.connect(engine.RadioControl, w.singleton(ActiveMessageC).SplitControl)
     for name, message in program.messages.items():
-        w.connect(getattr(engine, f"Send_{name}"), w.new(AMSenderC, message.am_type).AMSend)
+        sender = w.new(AMSenderC, message.am_type)
+        w.connect(getattr(engine, f"Send_{name}"), sender.AMSend)
+        if name in compiled.acked:
+            w.connect(getattr(engine, f"Acks_{name}"), sender.Acks)
         w.connect(getattr(engine, f"Receive_{name}"), w.new(AMReceiverC, message.am_type).Receive)
+        if name in compiled.snooped:
+            w.connect(getattr(engine, f"Snoop_{name}"), w.new(AMSnooperC, message.am_type).Receive)
     for port in uses:
         if port.startswith("Timer_") or port.startswith("SensorTimer_"):
             w.connect(getattr(engine, port), w.new(TimerMilliC).Timer)

@@ -173,6 +173,7 @@ class ActiveMessageC(_PacketCommands, Component):
 
     def _loopback(self, sender: Any, msg: Message) -> None:
         frame = msg.to_frame()
+        msg.acked = msg.ack_requested  # a message to myself arrives for certain: an ack asked for is an ack had
         sender.send_done(msg, SUCCESS)
         self._dispatch(frame, 0.0, None)
 
