@@ -84,6 +84,7 @@ class RuleEngineC(Component):
         self._inflight: dict[str, _Pending | None] = {}  # per message type: the send its AMSenderC holds
         self._outbox: dict[str, deque[_Pending]] = {}  # per message type: sends waiting for that sender
         self._held = 0  # sends held by the mote (waiting or on the radio), at most compiled.send_queue
+        self._radio_ready = False  # RadioControl.startDone(SUCCESS) seen: sends before it wait in the queue
         self._rng = mote.rng("app")
         self._fired = mote.kernel.bus.topic("rule.fired", RuleFired)
         self._guard_truth: dict[int, bool] = {}
@@ -124,6 +125,10 @@ class RuleEngineC(Component):
     def RadioControl_startDone(self, error: Status) -> None:
         if error != SUCCESS:
             self.RadioControl.start()
+            return
+        self._radio_ready = True
+        for name in self._outbox:
+            self._drain(name)
 
     def RadioControl_stopDone(self, error: Status) -> None:
         pass
@@ -371,16 +376,16 @@ class RuleEngineC(Component):
     # ---- sends: the mote's send queue, acknowledgements, retries, outcomes --------------------------------
     def send(self, name: str, dest: int, values: list[Any], ack: bool = False, retries: int = 0,
              queued: bool = False) -> tuple[Any, ...] | None:
-        """Hand a message to the mote's send queue. It goes to its AMSenderC at once when that is free; else it
-        waits in the queue, and a ``send`` (not ``queue``) suspends the rule until it has been handed over. A full
-        queue refuses the send with EBUSY (a failed outcome, never silent)."""
+        """Hand a message to the mote's send queue. It goes to its AMSenderC at once when that is free and the
+        radio has started; else it waits in the queue, and a ``send`` (not ``queue``) suspends the rule until it has
+        been handed over. A full queue refuses the send with EBUSY (a failed outcome, never silent)."""
         pending = _Pending(name, dest, self.program.messages[name].encode(values), tuple(values), ack, retries)
         if self._held >= self.compiled.send_queue:
             self.refused.append((self.mote.sim.now, name, dest, pending.values, "EBUSY"))
             self._finish(pending, EBUSY, held=False)
             return None
         self._held += 1
-        if self._inflight[name] is None:
+        if self._inflight[name] is None and self._radio_ready:
             self._hand_over(pending)
             return None
         self._outbox[name].append(pending)
@@ -424,6 +429,10 @@ class RuleEngineC(Component):
                     return
             else:
                 self._finish(pending, ENOACK if error == SUCCESS else error)
+        self._drain(name)
+
+    def _drain(self, name: str) -> None:
+        """Hand the sends waiting for message type ``name`` to its sender until one is accepted."""
         outbox = self._outbox[name]
         while outbox and self._inflight[name] is None:
             waiting = outbox.popleft()

@@ -9,6 +9,9 @@
     h.assert_sent("hopcount", (4,), count=2)
 
 Failures say what happened instead (the rule firings and sends so far).
+
+Times are seconds everywhere here: :class:`Fired` (a ``RuleFired`` record of the bus, whose ``time`` is kernel
+ticks, converted), :class:`Sent` and :class:`Outcome`.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from motesim.events import RuleFired
+from motesim.kernel.clock import ticks_to_seconds
 from motesim.lang import Program, load_program, paper_rules
 from motesim.radio.message import AM_BROADCAST_ADDR, Message
 
@@ -49,6 +53,37 @@ def program_from(sources: Sequence[str | Path | Program], overrides: Mapping[str
 
 
 @dataclass(frozen=True)
+class Fired:
+    """A rule fired: ``time`` in seconds (``ticks`` the kernel time of the bus record it comes from)."""
+
+    time: float
+    mote: int
+    rule: str
+    trigger: str
+    bindings: dict[str, Any]
+    ticks: int
+
+    @classmethod
+    def of(cls, record: RuleFired) -> "Fired":
+        return cls(ticks_to_seconds(record.time), record.mote, record.rule, record.trigger, record.bindings,
+                   record.time)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How a send ended (the engine's ``outcomes``): ``status`` SUCCESS, ENOACK, EBUSY, ECANCEL, EOFF, EINVAL...,
+    after ``attempts`` transmissions; ``time`` in seconds."""
+
+    time: float
+    mote: int
+    message: str
+    dest: int
+    values: tuple[Any, ...]
+    status: str
+    attempts: int
+
+
+@dataclass(frozen=True)
 class Sent:
     time: float
     mote: int
@@ -65,7 +100,11 @@ class _Observed:
     """Shared assertions over the rule firings and sends of the observed motes."""
 
     sim: Any
-    fired: list[RuleFired]
+    fired: list[Fired]
+
+    def _observe(self) -> None:
+        self.fired = []
+        self.sim.bus.subscribe("rule.fired", lambda record: self.fired.append(Fired.of(record)))
 
     def _engine(self, mote_id: int) -> Any:
         from motesim.lang.engine import RuleEngineC
@@ -76,29 +115,39 @@ class _Observed:
                 return component
         raise AssertionError(f"mote {mote_id} runs no rule program")
 
-    def sends(self, mote_id: int | None = None) -> list[Sent]:
-        out: list[Sent] = []
+    def _engines(self, mote_id: int | None) -> Iterable[tuple[int, Any]]:
         for mote in self.sim:
             if mote_id is not None and mote.id != mote_id or not mote.on:
                 continue
             try:
-                engine = self._engine(mote.id)
+                yield mote.id, self._engine(mote.id)
             except AssertionError:
                 continue
-            out += [Sent(t, mote.id, name, dest, values) for t, name, dest, values in engine.sent]
+
+    def sends(self, mote_id: int | None = None) -> list[Sent]:
+        """The sends accepted by the AM layer (a retransmission is part of its send, not another one)."""
+        out = [Sent(t, node, name, dest, values) for node, engine in self._engines(mote_id)
+               for t, name, dest, values in engine.sent]
         return sorted(out, key=lambda s: s.time)
 
-    def firings(self, rule: str | None = None, mote_id: int | None = None) -> list[RuleFired]:
+    def outcomes(self, mote_id: int | None = None, status: str | None = None) -> list[Outcome]:
+        """How sends ended (with ``status`` only those), in time order."""
+        out = [Outcome(o.time, node, o.message, o.dest, o.values, o.status, o.attempts)
+               for node, engine in self._engines(mote_id) for o in engine.outcomes
+               if status is None or o.status == status]
+        return sorted(out, key=lambda o: o.time)
+
+    def firings(self, rule: str | None = None, mote_id: int | None = None) -> list[Fired]:
         return [f for f in self.fired if (rule is None or f.rule == rule) and (mote_id is None or f.mote == mote_id)]
 
     def _story(self) -> str:
-        lines = [f"  t={f.time / 1e10:.4f}s mote {f.mote} fired {f.rule} ({f.trigger}) {f.bindings}"
+        lines = [f"  t={f.time:.4f}s mote {f.mote} fired {f.rule} ({f.trigger}) {f.bindings}"
                  for f in self.fired[-20:]] or ["  (no rule fired)"]
         sends = [f"  {s}" for s in self.sends()[-10:]] or ["  (nothing sent)"]
         return "rule firings so far:\n" + "\n".join(lines) + "\nsends so far:\n" + "\n".join(sends)
 
     def assert_fired(self, rule: str, times: int | None = None, mote: int | None = None,
-                     bindings: Mapping[str, Any] | None = None) -> list[RuleFired]:
+                     bindings: Mapping[str, Any] | None = None) -> list[Fired]:
         """Assert ``rule`` fired (exactly ``times`` times, with these bindings among its firings)."""
         found = self.firings(rule, mote)
         if bindings is not None:
@@ -154,8 +203,7 @@ class RuleMote(_Observed):
         self.mote = self.sim.add_mote(mote_id, 0.0, 0.0, firmware, boot_at=0.0)
         for name, value in (sensors or {}).items():
             self.set_sensor(name, value)
-        self.fired: list[RuleFired] = []
-        self.sim.bus.subscribe("rule.fired", self.fired.append)
+        self._observe()
         self.states: list[Any] = []
         self.sim.bus.subscribe("mote.state", self.states.append)
 
@@ -169,7 +217,7 @@ class RuleMote(_Observed):
 
     def set_sensor(self, name: str, value: float) -> None:
         """Fix the reading of sensor ``name`` (SensorC(name)) on this mote."""
-        self.mote.sensors[name] = lambda mote, v=value: v
+        _set_sensor(self.mote, name, value)
 
     def boot(self, settle: float = 0.01) -> "RuleMote":
         self.sim.run(settle)
@@ -201,7 +249,8 @@ class RuleMote(_Observed):
         return self
 
     def state(self, name: str) -> Any:
-        return self.engine.vars[name]
+        """The current value of state variable ``name`` (as the program holds it)."""
+        return _state(self.engine, name, self.id)
 
     def assert_state(self, **expected: Any) -> None:
         actual = {k: self.state(k) for k in expected}
@@ -209,11 +258,27 @@ class RuleMote(_Observed):
             raise AssertionError(f"expected state {expected}, found {actual}\n" + self._story())
 
 
+def _set_sensor(mote: Any, name: str, value: Any) -> None:
+    """Fix a sensor's reading: a number, or a callable ``f(mote) -> number`` read at every ``read()``."""
+    mote.sensors[name] = value if callable(value) else (lambda mote, v=value: v)
+
+
+def _state(engine: Any, name: str, mote_id: int) -> Any:
+    if name not in engine.vars:
+        known = ", ".join(engine.vars) or "none"
+        raise KeyError(f"mote {mote_id} has no state variable {name!r} (its state: {known})")
+    return engine.vars[name]
+
+
 class RuleNetwork(_Observed):
-    """A small network: rule program(s) on every mote of a topology over a channel."""
+    """A small network: rule program(s) on every mote of a topology over a channel.
+
+    ``sensors`` fixes sensor readings: ``{"temperature": 20.0}`` on every mote, a callable ``f(mote)`` read at each
+    ``read()``, or per mote ``{3: {"temperature": 95.0}}`` (mote ids as keys).
+    """
 
     def __init__(self, program: Program, topology: Iterable[tuple[int, float, float]], channel: Any = None,
-                 seed: int = 0) -> None:
+                 seed: int = 0, sensors: Mapping[Any, Any] | None = None) -> None:
         from motesim.firmware.rule_sensor import RuleSensorAppC
         from motesim.radio.channel import UnitDiskChannel
         from motesim.simulation import Simulation
@@ -221,9 +286,17 @@ class RuleNetwork(_Observed):
         self.program = program
         self.sim = Simulation(seed=seed, channel=channel if channel is not None else UnitDiskChannel(15.0))
         for node_id, x, y in topology:
-            self.sim.add_mote(node_id, x, y, RuleSensorAppC(program))
-        self.fired: list[RuleFired] = []
-        self.sim.bus.subscribe("rule.fired", self.fired.append)
+            mote = self.sim.add_mote(node_id, x, y, RuleSensorAppC(program))
+            for key, value in (sensors or {}).items():
+                if isinstance(key, str):
+                    _set_sensor(mote, key, value)
+                elif key == node_id:
+                    for name, reading in value.items():
+                        _set_sensor(mote, name, reading)
+        unknown = {k for k in (sensors or {}) if not isinstance(k, str)} - {m.id for m in self.sim}
+        if unknown:
+            raise ValueError(f"sensors given for motes {sorted(unknown)}, which are not in the topology")
+        self._observe()
 
     def owner(self, mote_id: int, at: float | None = None) -> "RuleNetwork":
         self.sim.inject(mote_id, "owner", at=at)
@@ -235,3 +308,11 @@ class RuleNetwork(_Observed):
 
     def hopcounts(self) -> dict[int, Any]:
         return {m.id: m.state.get("hopcount") for m in self.sim}
+
+    def state(self, mote_id: int, name: str) -> Any:
+        """State variable ``name`` of one mote, as its program holds it now (a list or table as a list of dicts)."""
+        return _state(self._engine(mote_id), name, mote_id)
+
+    def states(self, name: str) -> dict[int, Any]:
+        """State variable ``name`` of every mote that is on, by mote id."""
+        return {node: _state(engine, name, node) for node, engine in self._engines(None)}
