@@ -50,9 +50,11 @@ def test_huge_values_are_saturated_on_the_air(rule_mote) -> None:
     assert [s[1] for s in mote.engine.sent] == ["m", "d"] and not mote.engine.refused
 
 
-def test_a_send_before_the_radio_started_is_not_recorded_as_sent(rule_mote) -> None:
-    """A boot rule's send runs before the radio's startDone: AMSend answers EOFF, and the engine lists it as
-    refused (with EOFF), not as sent."""
+def test_a_send_before_the_radio_started_waits_for_it(rule_mote) -> None:
+    """A boot rule's send runs before the radio's startDone: it waits in the mote's send queue and goes out once
+    the radio is on (recorded as sent then), never dropped and never refused."""
     mote = rule_mote("message m <integer a> as AM type 0x31.\ndefrule Go : boot => send 1 m to vicinity.\n")
     mote.run(1.0)
-    assert not mote.engine.sent and [r[4] for r in mote.engine.refused] == ["EOFF"]
+    [(time, name, _, values)] = mote.engine.sent
+    assert (name, values) == ("m", (1,)) and time >= mote.sim.radio_startup / 1e10  # ticks: 1e10 per second
+    assert not mote.engine.refused and [o.status for o in mote.engine.outcomes] == ["SUCCESS"]
