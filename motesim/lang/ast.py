@@ -412,6 +412,8 @@ class RuleFile:
     path: str = field(compare=False)
     items: tuple[Item, ...]
     span: Span = _span()
+    broken: tuple[str, ...] = field(default=(), compare=False)
+    """Names the definitions that failed to parse would have defined: their uses are not reported again."""
 
     def rules(self) -> list[Rule]:
         return [item for item in self.items if isinstance(item, Rule)]

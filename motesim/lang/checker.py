@@ -24,7 +24,22 @@ class Checker:
         self.errors = errors
         self.used_states: set[str] = set()
 
-    def err(self, cls: type[RuleError], message: str, span: A.Span, hint: str | None = None) -> None:
+    def err(self, cls: type[RuleError], message: str, span: A.Span, hint: str | None = None,
+            about: str | None = None) -> None:
+        """Report a problem. One ``about`` an undefined name is reported once per file (later uses are listed in
+        its hint), and not at all when the name's definition failed to parse (that failure is the error)."""
+        if about is not None:
+            if about in self.scope.broken:
+                return
+            first = self.scope.undefined.get(about)
+            if first is not None:
+                if first.span is not None and span.file == first.span.file:
+                    first.uses.append(span.line)
+                    return
+            error = cls(message, span, hint)
+            self.scope.undefined[about] = error
+            self.errors.append(error)
+            return
         self.errors.append(cls(message, span, hint))
 
     def _all_names(self, locals_: dict[str, str]) -> list[str]:
@@ -55,11 +70,13 @@ class Checker:
                     return "bool" if isinstance(value, A.Bool) else ("double" if isinstance(value, A.Num)
                                                                      and isinstance(value.value, float) else "integer")
                 self.err(RuleNameError, f"undefined name {e.name}", e.span,
-                         did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it")
+                         did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it",
+                         e.name)
                 return "any"
             case A.Dotted():
                 if e.base not in self.scope.states:
-                    self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)))
+                    self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)),
+                             e.base)
                     return "any"
                 self.used_states.add(e.base)
                 ref = self.scope.states[e.base][0].type
@@ -80,7 +97,7 @@ class Checker:
                     return "any"
                 if receive.name not in self.scope.states:
                     self.err(RuleNameError, f"'mine' needs a state variable named {receive.name}", e.span,
-                             f"define or import state {receive.name}")
+                             f"define or import state {receive.name}", receive.name)
                     return "any"
                 self.used_states.add(receive.name)
                 return self.state_type(receive.name)
@@ -102,7 +119,8 @@ class Checker:
             case A.Reading():
                 if e.sensor not in self.scope.sensors:
                     self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
-                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read every 1 s.")
+                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read every 1 s.",
+                             e.sensor)
                 return "double"
             case A.Norm():
                 t = self.expr(e.operand, locals_, receive)
@@ -115,7 +133,8 @@ class Checker:
             case A.Sensed():
                 if e.sensor not in self.scope.sensors:
                     self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
-                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read at boot.")
+                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read at boot.",
+                             e.sensor)
                 if e.value is not None:
                     t = self.expr(e.value, locals_, receive)
                     if t not in NUMERIC + ("any",):
@@ -217,7 +236,7 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
         elif isinstance(term, A.UpdatedTrigger):
             if term.variable not in scope.states:
                 c.err(RuleNameError, f"undefined state variable {term.variable}", term.span,
-                      did_you_mean(term.variable, scope.states))
+                      did_you_mean(term.variable, scope.states), term.variable)
             else:
                 c.used_states.add(term.variable)
                 if term.to is not None:
@@ -241,7 +260,7 @@ def _bind_message(c: Checker, name: str, binders: tuple[str, ...], span: A.Span,
     """The message a receive, snoop or send-outcome trigger names, its fields bound to ``binders``."""
     if name not in c.scope.messages:
         c.err(RuleNameError, f"unknown message type {name}", span,
-              did_you_mean(name, c.scope.messages) or "declare it: message NAME <integer field> as AM type N.")
+              did_you_mean(name, c.scope.messages) or "declare it: message NAME <integer field> as AM type N.", name)
         locals_.update((b, "any") for b in binders)
         return UNKNOWN_MESSAGE
     message = c.scope.messages[name][0]
@@ -291,7 +310,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 return
             if base not in scope.states:
                 c.err(RuleNameError, f"undefined state variable {base}", a.span,
-                      did_you_mean(base, list(scope.states) + list(locals_)))
+                      did_you_mean(base, list(scope.states) + list(locals_)), base)
                 return
             c.used_states.add(base)
             ref = scope.states[base][0].type
@@ -302,7 +321,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 if target == "list":
                     c.err(RuleTypeError, f"{base} is a list; use append and clear", a.span)
                     return
-                c.assignable(target, value, a.value.span)
+                c.assignable(target, value, a.value.span, f"state variable {base}")
             else:
                 fields = {f.name: f.type for f in ref.fields}
                 if ref.kind != "struct" or a.target[1] not in fields or len(a.target) > 2:
@@ -310,17 +329,18 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                           did_you_mean(a.target[1], fields))
                     return
                 c.assignable(_VALUE_TYPE.get(fields[a.target[1]], fields[a.target[1]]), value,
-                             a.value.span)
+                             a.value.span, f"field {a.target[1]} of {base}")
         case A.Send():
             if a.message not in scope.messages:
-                c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages))
+                c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages),
+                      a.message)
                 return
             message = scope.messages[a.message][0]
             if a.value is None:
                 for f in message.fields:
                     if f.name not in scope.states:
                         c.err(RuleNameError, f"'send my {a.message}' needs my state variable {f.name}", a.span,
-                              did_you_mean(f.name, scope.states) or f"define or import state {f.name}")
+                              did_you_mean(f.name, scope.states) or f"define or import state {f.name}", f.name)
                     else:
                         c.used_states.add(f.name)
             else:
@@ -341,7 +361,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
         case A.Activate():
             if a.rule not in scope.rules:
                 c.err(RuleNameError, f"unknown rule {a.rule} in activate", a.span,
-                      did_you_mean(a.rule, scope.rules) or "define it, or import rule NAME from \"file.rules\"")
+                      did_you_mean(a.rule, scope.rules) or "define it, or import rule NAME from \"file.rules\"", a.rule)
             elif scope.rules[a.rule][0].condition is not None:
                 c.err(RuleStructureError, f"rule {a.rule} has a condition; only rules without one can be activated",
                       a.span, "drop its condition, or move its body into a rule without one")
@@ -351,13 +371,13 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
         case A.Gradient():
             _need_list(c, a.guides, a.span, ("hopcount", "aoa"))
             if "hopcount" not in scope.states:
-                c.err(RuleNameError, "the reversed gradient needs my state variable hopcount", a.span)
+                c.err(RuleNameError, "the reversed gradient needs my state variable hopcount", a.span, None, "hopcount")
             else:
                 c.used_states.add("hopcount")
             if isinstance(a.equation, str):
                 if a.equation not in scope.params:
                     c.err(RuleNameError, f"undefined parameter {a.equation}", a.span,
-                          did_you_mean(a.equation, scope.params) or "write 1 or 2, or a parameter holding one")
+                          did_you_mean(a.equation, scope.params) or "write 1 or 2, or a parameter holding one", a.equation)
                 elif param_value(scope.params[a.equation][0].value) not in (1, 2):
                     c.err(RuleTypeError, f"parameter {a.equation} must be 1 or 2 (the paper's equations)", a.span)
             elif a.equation not in (1, 2):
@@ -370,7 +390,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 if locals_[a.force] != "vector":
                     c.err(RuleTypeError, f"{a.force} is not a vector", a.span)
             elif a.force not in scope.states:
-                c.err(RuleNameError, f"undefined name {a.force}", a.span, did_you_mean(a.force, scope.states))
+                c.err(RuleNameError, f"undefined name {a.force}", a.span, did_you_mean(a.force, scope.states), a.force)
             else:
                 c.used_states.add(a.force)
                 if not _is_vector(scope.states[a.force][0].type):
@@ -416,7 +436,7 @@ def _check_send_options(c: Checker, a: A.Send) -> None:
     if isinstance(retries, str):
         if retries not in c.scope.params:
             c.err(RuleNameError, f"undefined parameter {retries} in 'retrying up to {retries} times'", a.span,
-                  did_you_mean(retries, c.scope.params) or "write a number, or a parameter holding one")
+                  did_you_mean(retries, c.scope.params) or "write a number, or a parameter holding one", retries)
             return
         retries = param_value(c.scope.params[retries][0].value)
     if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= MAX_RETRIES:
@@ -426,7 +446,7 @@ def _check_send_options(c: Checker, a: A.Send) -> None:
 
 def _need_list(c: Checker, name: str, span: A.Span, fields: tuple[str, ...]) -> A.TypeRef | None:
     if name not in c.scope.states:
-        c.err(RuleNameError, f"undefined list {name}", span, did_you_mean(name, c.scope.states))
+        c.err(RuleNameError, f"undefined list {name}", span, did_you_mean(name, c.scope.states), name)
         return None
     c.used_states.add(name)
     ref = c.scope.states[name][0].type
@@ -455,11 +475,12 @@ def _check_range(f: A.FieldDef, message: str, errors: list[RuleError]) -> None:
                                     f.span, f"write from {f.high} to {f.low}"))
     lo, hi = FIELD_LIMITS.get(f.type, (-math.inf, math.inf))
     if f.type in FIELD_LIMITS and (not float(f.low).is_integer() or not float(f.high).is_integer()):
-        errors.append(RuleTypeError(f"field {f.name} of message {message} is an {f.type}; its range needs whole "
+        errors.append(RuleTypeError(f"field {f.name} of message {message} is {_a(_VALUE_TYPE.get(f.type, f.type))}; "
+                                    f"its range needs whole "
                                     f"numbers, got {f.low} to {f.high}", f.span))
     elif f.low < lo or f.high > hi:
         errors.append(RuleTypeError(f"field {f.name} of message {message}: the range {f.low} to {f.high} exceeds "
-                                    f"what an {f.type} holds ({lo} to {hi})", f.span))
+                                    f"what {_a(f.type)} holds ({lo} to {hi})", f.span))
 
 
 def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) -> None:
@@ -488,7 +509,8 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
             if item.init is not None:
                 c = Checker(scope, errors)
                 t = c.expr(item.init, {}, None)
-                c.assignable(_VALUE_TYPE.get(item.type.kind, item.type.kind), t, item.init.span)
+                c.assignable(_VALUE_TYPE.get(item.type.kind, item.type.kind), t, item.init.span,
+                             f"state variable {item.name}")
                 bounds = INT_RANGES.get(item.type.kind)
                 if bounds is not None and isinstance(item.init, A.Num) and not bounds[0] <= item.init.value <= bounds[1]:
                     errors.append(RuleTypeError(f"{item.init.value} does not fit in {item.type.kind} "
@@ -497,7 +519,7 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
         elif isinstance(item, A.SensorDef) and item.period is not None:
             Checker(scope, errors).expr(item.period, {}, None)
         elif isinstance(item, A.LedsDisplay):
-            if item.variable not in scope.states:
+            if item.variable not in scope.states and item.variable not in scope.broken:
                 errors.append(RuleNameError(f"undefined state variable {item.variable}", item.span,
                                             did_you_mean(item.variable, scope.states)))
     ams: dict[int, str] = {}

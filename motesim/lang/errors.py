@@ -28,6 +28,8 @@ class RuleError(MotesimError):
         self.span = span
         self.hint = hint
         self.source_line = source_line
+        self.uses: list[int] = []
+        """Lines of the same file where the same undefined name is used again (reported once, here)."""
 
     def format(self) -> str:
         where = f"{self.span}: " if self.span is not None else ""
@@ -42,6 +44,9 @@ class RuleError(MotesimError):
             lines.append("    " + " " * (len(lead) + column - start) + "^")
         if self.hint:
             lines.append(f"    hint: {self.hint}")
+        if self.uses:
+            shown = ", ".join(str(line) for line in dict.fromkeys(self.uses))
+            lines.append(f"    (also used on line{'s' if len(set(self.uses)) > 1 else ''} {shown})")
         return "\n".join(lines)
 
     def __str__(self) -> str:

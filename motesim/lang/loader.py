@@ -157,10 +157,12 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     builder = ScopeBuilder(loader.files, loader.errors)
     errors = loader.errors
     used: dict[tuple[str, str], set[str]] = {}
+    broken = frozenset(name for entry in loader.files.values() if entry.tree is not None for name in entry.tree.broken)
     for path, entry in list(loader.files.items()):
         if entry.tree is None:
             continue
         scope = builder.scope(path)
+        scope.broken = broken
         check_definitions(entry, scope, errors)
         for item in entry.tree.items:
             if isinstance(item, A.Rule):
@@ -221,6 +223,8 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     # imported rules must find their state variables
     for spec in rules:
         for state in sorted(used.get((spec.origin, spec.name), ())):
+            if state in broken:
+                continue
             if state not in states or states[state].origin != builder.scope(spec.origin).states[state][1]:
                 errors.append(RuleImportError(
                     f"rule {spec.name} (from {Path(spec.origin).name}) uses state {state}, which is not loaded",

@@ -702,6 +702,31 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
     return RuleSyntaxError(what, A.Span(filename, line, column), hint)
 
 
+_WORDS = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def _defined_names(piece: str) -> list[str]:
+    """What a definition that failed to parse was about to define, read from its first words (``message hopcount
+    <...``, a misspelt ``messge hopcount``, ``defrule Push :``, ``import state a, b from``): the checker does not
+    report their uses as undefined, so one mistake is one error."""
+    lines = [line.split("#", 1)[0] for line in piece.splitlines()]
+    code = " ".join(lines)
+    words = _WORDS.findall(code.split(":", 1)[0] if code.lstrip().startswith("defrule") else code)
+    names: list[str] = []
+    if len(words) >= 2:
+        if words[0] == "import":
+            imported = words[2:] if len(words) > 2 and words[1] in ("state", "rule") else words[1:]
+            names = imported[: imported.index("from")] if "from" in imported else imported
+        elif words[0] != "leds":
+            names = [words[1]]
+    for line in lines[1:]:  # a definition swallowed by this one (an indented line after a missing '.')
+        inner = DEFINITION_START.match(line.lstrip())
+        if inner is not None:
+            found = _WORDS.findall(line.lstrip()[inner.end():])
+            names.extend(found[:1] if inner.group(1) != "import" else [])
+    return names
+
+
 def parse_text(text: str, filename: str = "<string>") -> A.RuleFile:
     """Parse the text of one rule file; raises :class:`RuleErrors` listing every syntax error."""
     tree, errors = parse_partial(text, filename)
@@ -716,6 +741,7 @@ def parse_partial(text: str, filename: str = "<string>") -> tuple[A.RuleFile, li
     builder = _ToAst(filename)
     items: list[A.Item] = []
     errors: list[RuleError] = []
+    broken: list[str] = []
     for first_line, piece in _chunks(text):
         offset = first_line - 1  # lark counts lines from the piece's start; spans count from the file's
         try:
@@ -725,12 +751,14 @@ def parse_partial(text: str, filename: str = "<string>") -> tuple[A.RuleFile, li
             if error.span is not None:
                 error.span = replace(error.span, line=error.span.line + offset)
             errors.append(error)
+            broken.extend(_defined_names(piece))
             continue
         depth = _depth(tree)
         if depth > MAX_DEPTH:  # later passes recurse over the tree: bound it here, with a message
             errors.append(RuleSyntaxError(f"this definition is nested too deeply ({depth} levels; the limit is "
                                           f"{MAX_DEPTH})", A.Span(filename, first_line, 1),
                                           "split long sums and chains of operators with intermediate state"))
+            broken.extend(_defined_names(piece))
             continue
         builder.offset = offset
         try:
@@ -747,7 +775,7 @@ def parse_partial(text: str, filename: str = "<string>") -> tuple[A.RuleFile, li
                 errors.append(RuleSyntaxError(f"cannot read this definition ({exc.orig_exc})",
                                               A.Span(filename, first_line, 1)))
     attach_sources(errors, {filename: text})
-    return A.RuleFile(filename, tuple(items), A.Span(filename, 1, 1)), errors
+    return A.RuleFile(filename, tuple(items), A.Span(filename, 1, 1), tuple(dict.fromkeys(broken))), errors
 
 
 def parse_expression(text: str) -> A.Expr:

@@ -37,6 +37,10 @@ class Scope:
     params: dict[str, tuple[A.ParamDef, str]] = field(default_factory=dict)
     sensors: dict[str, tuple[A.SensorDef, str]] = field(default_factory=dict)
     leds: list[tuple[A.LedsDisplay, str]] = field(default_factory=list)
+    broken: frozenset[str] = frozenset()
+    """Names that definitions which failed to parse (in any loaded file) would have defined."""
+    undefined: dict[str, RuleError] = field(default_factory=dict)
+    """The error reported for each undefined name so far (the checker reports a name once per file)."""
 
 
 class ScopeBuilder:
