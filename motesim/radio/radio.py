@@ -5,8 +5,9 @@ drives it through :meth:`Radio.send` and gets ``send_done`` / ``receive`` callba
 ``TossimPacketModelC``: an initial backoff, then a CCA; a busy channel costs a congestion backoff and a new CCA
 (without limit, like ``SIM_CSMA_MAX_ITERATIONS = 0``); a clear one starts the transmission after the rx/tx
 turnaround. A unicast frame with the ack-request bit set waits the ack time; the ack arrives when the
-destination received the frame and a 5-byte ack frame survives the reverse link's bit errors (acks themselves
-are not put on the air).
+destination received the frame, a 5-byte ack frame survives the reverse link's bit errors, and no other signal
+reaches the sender during the ack window (an ack collides like a frame; acks themselves are not put on the air,
+so they do not block others' carrier sense).
 """
 
 from __future__ import annotations
@@ -143,10 +144,20 @@ class Radio:
             return
         wants_ack = tx.dest != AM_BROADCAST_ADDR and bool(tx.frame[1] & 0x20)
         if wants_ack:
-            self._acked = self._ack_arrives(tx)
-            self._schedule(self.profile.ack_time, lambda: self._finish(SUCCESS))
+            self._acked = self._ack_arrives(tx) and not self._ack_jammed()
+            self._schedule(self.profile.ack_time, self._ack_window_over)
         else:
             self._finish(SUCCESS)
+
+    def _ack_jammed(self) -> bool:
+        """Whether another signal is arriving here, so an ack arriving now collides with it (no capture). Checked
+        as the ack window opens and as it closes: a frame lasts longer than an ack, so any frame overlapping the
+        window is on the air at one of its ends."""
+        return bool(self.medium.n_active[self.index])
+
+    def _ack_window_over(self) -> None:
+        self._acked = self._acked and not self._ack_jammed()
+        self._finish(SUCCESS)
 
     def _ack_arrives(self, tx: "Transmission") -> bool:
         radios = self.medium.radios
