@@ -33,7 +33,7 @@ def wire_program(w: Wiring, program: Program, motor: type | None = None, heat_de
         if name in compiled.snooped:
             w.connect(getattr(engine, f"Snoop_{name}"), w.new(AMSnooperC, message.am_type).Receive)
     for port in uses:
-        if port.startswith("Timer_") or port.startswith("SensorTimer_"):
+        if port.startswith(("Timer_", "SensorTimer_", "NamedTimer_")):
             w.connect(getattr(engine, port), w.new(TimerMilliC).Timer)
     for s in program.sensors:
         w.connect(getattr(engine, f"Sensor_{s}"), w.new(SensorC, s).Read)
