@@ -6,8 +6,8 @@ drives it through :meth:`Radio.send` and gets ``send_done`` / ``receive`` callba
 (without limit, like ``SIM_CSMA_MAX_ITERATIONS = 0``); a clear one starts the transmission after the rx/tx
 turnaround. A unicast frame with the ack-request bit set waits the ack time; the ack arrives when the
 destination received the frame, a 5-byte ack frame survives the reverse link's bit errors, and no other signal
-reaches the sender during the ack window (an ack collides like a frame; acks themselves are not put on the air,
-so they do not block others' carrier sense).
+is arriving at the sender as its frame ends (the ack would collide with it; acks themselves are not put on the
+air).
 """
 
 from __future__ import annotations
@@ -145,19 +145,15 @@ class Radio:
         wants_ack = tx.dest != AM_BROADCAST_ADDR and bool(tx.frame[1] & 0x20)
         if wants_ack:
             self._acked = self._ack_arrives(tx) and not self._ack_jammed()
-            self._schedule(self.profile.ack_time, self._ack_window_over)
+            self._schedule(self.profile.ack_time, lambda: self._finish(SUCCESS))
         else:
             self._finish(SUCCESS)
 
     def _ack_jammed(self) -> bool:
-        """Whether another signal is arriving here, so an ack arriving now collides with it (no capture). Checked
-        as the ack window opens and as it closes: a frame lasts longer than an ack, so any frame overlapping the
-        window is on the air at one of its ends."""
+        """Whether another signal is arriving here as our frame ends, so the ack that follows at once collides
+        with it (no capture). Signals that would start during the ack window are not counted: on the air the ack
+        would have kept those senders' carrier sense busy."""
         return bool(self.medium.n_active[self.index])
-
-    def _ack_window_over(self) -> None:
-        self._acked = self._acked and not self._ack_jammed()
-        self._finish(SUCCESS)
 
     def _ack_arrives(self, tx: "Transmission") -> bool:
         radios = self.medium.radios

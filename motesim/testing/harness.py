@@ -264,10 +264,15 @@ def _set_sensor(mote: Any, name: str, value: Any) -> None:
 
 
 def _state(engine: Any, name: str, mote_id: int) -> Any:
+    """A copy of a state variable as ``mote.state`` publishes it: a table as the list of its entries (dicts) in
+    table order, a list as a list of dicts, a struct as a dict."""
+    from motesim.lang.values import public
+
     if name not in engine.vars:
         known = ", ".join(engine.vars) or "none"
         raise KeyError(f"mote {mote_id} has no state variable {name!r} (its state: {known})")
-    return engine.vars[name]
+    value = engine.vars[name]
+    return public(list(value.values()) if engine.program.states[name].type.kind == "table" else value)
 
 
 class RuleNetwork(_Observed):

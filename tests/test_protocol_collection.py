@@ -1,0 +1,91 @@
+"""rules/protocols/collection.rules (CTP in spirit) on a lossy 10 x 10 grid on the empirical channel at k = 1: the
+sink (mote 0, a corner) gets at least 90 % of the reports, each once, over loop-free ETX routes; without
+retransmissions the same protocol gets a small fraction."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from motesim.lang import INFINITY
+from motesim.radio.channel import EmpiricalChannel
+from motesim.testing.harness import RuleNetwork, program_from
+from motesim.topology import grid
+
+COLLECTION = "rules/protocols/collection.rules"
+
+
+def _run(seed: int, **overrides: Any) -> tuple[RuleNetwork, int]:
+    program = program_from([COLLECTION], overrides or None)
+    net = RuleNetwork(program, grid(10, 10), EmpiricalChannel(k=1.0), seed=seed,
+                      sensors={"sample": lambda mote: float(mote.id)})
+    p = program.params
+    net.run((p["warmup"] + p["reports"] * p["report_period"]) / 1024 + 40.0)
+    return net, 99 * p["reports"]
+
+
+@pytest.fixture(scope="module", params=[1, 4])
+def collected(request: Any) -> tuple[RuleNetwork, int]:
+    return _run(request.param)
+
+
+def _delivered(net: RuleNetwork) -> list[tuple[int, int]]:
+    return [(f.bindings["o"], f.bindings["s"]) for f in net.firings("Collect", 0)]
+
+
+def test_at_least_90_percent_of_reports_reach_the_sink(collected):
+    """Every mote made its reports, and the sink got >= 90 % of them (measured: 98-99.5 % over seeds 1-5)."""
+    net, expected = collected
+    assert sum(net.states("seqno").values()) == expected
+    unique = set(_delivered(net))
+    assert len(unique) >= 0.90 * expected
+    assert {o for o, _ in unique} <= set(range(1, 100))
+    assert [net.sim.mote(o).state["seqno"] >= s for o, s in unique] == [True] * len(unique)
+
+
+def test_duplicates_are_suppressed_by_origin_and_sequence(collected):
+    """Lost acks make senders retry reports the receiver has: the sink counts each report once and the
+    retransmissions as duplicates (there are some, so the suppression was exercised)."""
+    net, _ = collected
+    sink_dups = net.state(0, "duplicates")
+    assert sink_dups > 0
+    delivered = net.state(0, "delivered")
+    assert delivered == len(set(_delivered(net)))
+    assert len(_delivered(net)) == delivered + sink_dups
+
+
+def test_parents_form_loop_free_etx_routes(collected):
+    """Every mote's ETX is its parent's entry in its neighbour table (link + advertised path ETX), the parent
+    advertised a smaller ETX, following parents reaches the sink without a loop, and (beacons being periodic, a
+    parent's ETX may have risen since) for nearly all motes the parent's current ETX is smaller too."""
+    net, _ = collected
+    etx, parent = net.states("etx"), net.states("parent")
+    assert etx[0] == 0 and parent[0] == -1
+    for mote in range(1, 100):
+        table = {entry["id"]: entry for entry in net.state(mote, "nbrs")}
+        entry = table[parent[mote]]
+        assert etx[mote] == entry["total"] == entry["path"] + entry["link"] < INFINITY
+        assert entry["path"] < etx[mote] and entry["link"] >= 10
+        hop, path = mote, [mote]
+        while hop != 0:
+            hop = parent[hop]
+            assert hop not in path, f"loop {path + [hop]}"
+            path.append(hop)
+    fresh = sum(etx[parent[mote]] < etx[mote] for mote in range(1, 100))
+    assert fresh >= 90
+
+
+def test_reports_are_retransmitted_and_failures_seen(collected):
+    """Some reports needed several attempts, and some sends ended ENOACK after all of them (8 attempts)."""
+    net, _ = collected
+    reports = [o for o in net.outcomes() if o.message == "report"]
+    assert any(o.attempts > 1 and o.status == "SUCCESS" for o in reports)
+    assert all(o.attempts == 8 for o in reports if o.status == "ENOACK")
+
+
+def test_without_retransmissions_most_reports_are_lost():
+    """The same protocol with 'retrying up to 0 times' delivers under 30 % of the reports (measured 9-16 %):
+    the retransmissions are what carries the reports (the issue's naive convergecast got 21 of 99)."""
+    net, expected = _run(2, retries=0)
+    assert len(set(_delivered(net))) < 0.30 * expected
