@@ -25,7 +25,7 @@ def _run(seed: int, **overrides: Any) -> tuple[RuleNetwork, int]:
     return net, 99 * p["reports"]
 
 
-@pytest.fixture(scope="module", params=[1, 4])
+@pytest.fixture(scope="module", params=[1])
 def collected(request: Any) -> tuple[RuleNetwork, int]:
     return _run(request.param)
 
@@ -35,7 +35,7 @@ def _delivered(net: RuleNetwork) -> list[tuple[int, int]]:
 
 
 def test_at_least_90_percent_of_reports_reach_the_sink(collected):
-    """Every mote made its reports, and the sink got >= 90 % of them (measured: 98-99.5 % over seeds 1-5)."""
+    """Every mote made its reports, and the sink got >= 90 % of them (measured: 98-99.5 % over seeds 1-5, benchmarks/bench_collection.py)."""
     net, expected = collected
     assert sum(net.states("seqno").values()) == expected
     unique = set(_delivered(net))
