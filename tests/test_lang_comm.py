@@ -142,7 +142,8 @@ def test_loopback_with_acknowledgement_is_acknowledged(rule_network):
     ("defrule X : boot => send 1 ping to vicinity with acknowledgement.", RuleTypeError, "never acknowledged"),
     ("defrule X : boot => send 1 ping to neighbor 2 retrying up to 300 times.", RuleTypeError, "0 to 255"),
     ("defrule X : boot => send 1 ping to neighbor 2 retrying up to tries times.", RuleNameError, "undefined parameter"),
-    ("defrule X : the send of a ping is acknowledged => do nothing.", RuleStructureError, "no send of ping asks"),
+    ("defrule X : the send of a ping is acknowledged => do nothing.\ndefrule Y : boot => send 1 ping to neighbor 2.",
+     RuleStructureError, "no send of ping asks"),
     ("parameter send_queue := 0.\ndefrule X : boot => do nothing.", RuleTypeError, "send queue"),
 ])
 def test_send_options_are_checked(tmp_path, line, error, words):
@@ -156,10 +157,70 @@ def test_send_options_are_checked(tmp_path, line, error, words):
 
 
 def test_outcome_bindings_and_status_codes_are_checked(tmp_path):
-    """A status compared with a string, or an outcome binding used as a vector, are type errors."""
+    """A status is an integer: comparing it with a truth value is a type error."""
     path = tmp_path / "t.rules"
-    path.write_text("message ping <integer n> as AM type 0x30.\n"
+    path.write_text("message ping <integer n> as AM type 0x30.\ndefrule Y : boot => send 1 ping to neighbor 2.\n"
                     "defrule X : the send of a ping fails with status st => if st = TRUE then do nothing.\n")
     with pytest.raises(RuleErrors) as info:
         load_program(path)
     assert "cannot compare integer with bool" in info.value.errors[0].message
+
+
+def test_an_outcome_of_a_message_nobody_sends_is_unreachable(tmp_path):
+    """A rule waiting for the outcome of a message type no rule sends can never fire: a structure error."""
+    path = tmp_path / "t.rules"
+    path.write_text("message ping <integer n> as AM type 0x30.\ndefrule X : the send of a ping fails => do nothing.\n")
+    with pytest.raises(RuleErrors) as info:
+        load_program(path)
+    [problem] = info.value.errors
+    assert isinstance(problem, RuleStructureError) and "no rule sends one" in problem.message
+
+
+def test_a_retry_parameter_override_is_checked(tmp_path):
+    """Overriding the parameter a send retries by with a fraction or a negative number is refused by name."""
+    path = tmp_path / "t.rules"
+    path.write_text("message ping <integer n> as AM type 0x30.\nparameter tries := 3.\n"
+                    "defrule X : boot => send 1 ping to neighbor 2 retrying up to tries times.\n")
+    program = load_program(path)
+    for bad in (-1, 2.5, 300):
+        with pytest.raises(RuleErrors) as info:
+            program.with_overrides({"tries": bad})
+        assert "parameter tries is a number of retries" in info.value.errors[0].message
+    assert program.with_overrides({"tries": 5}).params["tries"] == 5
+
+
+def test_communication_forms_round_trip_through_the_printer():
+    """Queued sends, send options, outcome triggers with all bindings, snoop triggers and status codes print
+    back to text that parses to the same tree."""
+    from motesim.lang import parse_text
+    from motesim.lang.printer import print_file
+
+    text = PING + QUEUE.split("\n", 1)[1].replace("message item", "message thing").replace(" item ", " thing ") + """
+defrule S : snoop a ping <o, n> from the neighbor last => queue my ping to neighbor last with acknowledgement.
+defrule T : the send of a ping <o, n> to the neighbor d fails with status st after k attempts
+    => if st = ENOACK or st = EBUSY then resend my ping to neighbor d retrying up to 1 times.
+"""
+    tree = parse_text(text)
+    assert parse_text(print_file(tree)) == tree
+
+
+def test_power_cycling_motes_with_queued_sends_does_not_crash(rule_network):
+    """Motes switched off and on while reports wait in their queues keep running (a rebooted mote starts afresh)."""
+    text = """
+message item <integer n> as AM type 0x31.
+integer count := 0.
+timer tick.
+defrule Go : boot => start timer tick every 50 ms.
+defrule Tick : timer tick fires => count := count + 1;
+    queue count item to neighbor 2 with acknowledgement retrying up to 3 times;
+    queue count item to neighbor 3 with acknowledgement retrying up to 3 times.
+defrule Lost : the send of an item fails with status st => do nothing.
+"""
+    net = rule_network(text, topology=TRIO)
+    mote = net.sim.mote(2)
+    for i in range(5):
+        net.sim.call_at(0.3 + 0.4 * i, mote.turn_off)
+        net.sim.call_at(0.5 + 0.4 * i, mote.turn_on)
+    net.run(3.0)
+    statuses = {o.status for o in net.outcomes(1)}
+    assert "SUCCESS" in statuses and "ENOACK" in statuses

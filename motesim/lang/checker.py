@@ -727,9 +727,14 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
 
 def check_reachability(rules: list[RuleSpec], errors: list[RuleError]) -> None:
     activated = {a.rule for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Activate)}
-    acked = {a.message for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Send) and a.ack}
+    sends = [a for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Send)]
+    acked = {a.message for a in sends if a.ack}
     for spec in rules:
         for t in spec.rule.condition or ():
+            if isinstance(t, A.SentTrigger) and t.message not in {a.message for a in sends}:
+                errors.append(RuleStructureError(f"rule {spec.name} waits for the outcome of a send of {t.message}, "
+                                                 f"but no rule sends one: it can never fire", t.span))
+                continue
             if isinstance(t, A.SentTrigger) and t.outcome == "acknowledged" and t.message not in acked:
                 errors.append(RuleStructureError(f"rule {spec.name} waits for an acknowledgement of {t.message}, "
                                                  f"but no send of {t.message} asks for one", t.span,

@@ -185,6 +185,11 @@ class Program:
                 errors.append(exc)
         for spec in self.rules:
             for a in A.walk_actions(spec.rule.actions):
+                if isinstance(a, A.Send) and isinstance(a.retries, str):
+                    retries = params.get(a.retries)
+                    if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= 255:
+                        errors.append(RuleTypeError(f"parameter {a.retries} is a number of retries, a whole number "
+                                                    f"from 0 to 255; got {retries!r}", a.span))
                 if isinstance(a, A.Gradient) and isinstance(a.equation, str) and params.get(a.equation) not in (1, 2):
                     errors.append(RuleTypeError(f"parameter {a.equation} must be 1 or 2 (the paper's equations), "
                                                 f"got {params.get(a.equation)!r}", a.span))
