@@ -63,7 +63,7 @@ def test_parents_form_loop_free_etx_routes(collected):
     etx, parent = net.states("etx"), net.states("parent")
     assert etx[0] == 0 and parent[0] == -1
     for mote in range(1, 100):
-        table = {entry["id"]: entry for entry in net.state(mote, "nbrs")}
+        table = net.state(mote, "nbrs")
         entry = table[parent[mote]]
         assert etx[mote] == entry["total"] == entry["path"] + entry["link"] < INFINITY
         assert entry["path"] < etx[mote] and entry["link"] >= 10

@@ -325,23 +325,9 @@ class _ToAst(Transformer[Token, Any]):
     @v_args(meta=True)
     def sent_trigger(self, meta: Any, c: list[Any]) -> A.SentTrigger:
         c = [x for x in c if not (isinstance(x, str) and x in ("a", "an", "the") and not isinstance(x, Token))]
-        message = str(c[0])
-        binders: tuple[str, ...] = ()
-        dest = status = attempts = None
-        outcome = "succeeds"
-        for clause in c[1:]:
-            tag = clause[0]
-            if tag == "bind":
-                binders = clause[1]
-            elif tag == "to":
-                dest = clause[1]
-            elif tag == "outcome":
-                outcome = clause[1]
-            elif tag == "status":
-                status = clause[1]
-            else:
-                attempts = clause[1]
-        return A.SentTrigger(message, outcome, binders, dest, status, attempts, self._span(meta))
+        clauses: dict[str, Any] = dict(c[1:])  # (tag, value) pairs: bind, to, outcome, status, attempts
+        return A.SentTrigger(str(c[0]), clauses["outcome"], clauses.get("bind", ()), clauses.get("to"),
+                             clauses.get("status"), clauses.get("attempts"), self._span(meta))
 
     def sent_to(self, c: list[Any]) -> tuple[str, str]:
         return ("to", str(c[-1]))

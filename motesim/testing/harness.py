@@ -264,15 +264,14 @@ def _set_sensor(mote: Any, name: str, value: Any) -> None:
 
 
 def _state(engine: Any, name: str, mote_id: int) -> Any:
-    """A copy of a state variable as ``mote.state`` publishes it: a table as the list of its entries (dicts) in
-    table order, a list as a list of dicts, a struct as a dict."""
+    """A copy of a state variable: a table as a dict from key to entry (a dict of its fields) in table order, a list
+    as a list of dicts, a struct as a dict."""
     from motesim.lang.values import public
 
     if name not in engine.vars:
         known = ", ".join(engine.vars) or "none"
         raise KeyError(f"mote {mote_id} has no state variable {name!r} (its state: {known})")
-    value = engine.vars[name]
-    return public(list(value.values()) if engine.program.states[name].type.kind == "table" else value)
+    return public(engine.vars[name])
 
 
 class RuleNetwork(_Observed):
@@ -315,7 +314,7 @@ class RuleNetwork(_Observed):
         return {m.id: m.state.get("hopcount") for m in self.sim}
 
     def state(self, mote_id: int, name: str) -> Any:
-        """State variable ``name`` of one mote, as its program holds it now (a list or table as a list of dicts)."""
+        """State variable ``name`` of one mote, as its program holds it now (a copy; a table as key -> entry)."""
         return _state(self._engine(mote_id), name, mote_id)
 
     def states(self, name: str) -> dict[int, Any]:
