@@ -14,7 +14,9 @@ import statistics
 import time
 from typing import Any
 
-COLLECTION = "rules/protocols/collection.rules"
+from motesim.lang import protocol_rules
+
+COLLECTION = protocol_rules("collection")[0]
 
 
 def bench_compile(repeat: int = 20) -> float:
@@ -44,7 +46,7 @@ def run(seed: int, **overrides: Any) -> dict[str, Any]:
     unique = {(f.bindings["o"], f.bindings["s"]) for f in net.firings("Collect", 0)}
     return {"delivered": len(unique), "expected": expected, "ratio": len(unique) / expected,
             "sink_duplicates": net.state(0, "duplicates"), "given_up": sum(net.states("lost").values()),
-            "events": net.sim.kernel.events_run, "wall": time.perf_counter() - wall, "cpu": time.process_time() - cpu}
+            "transmissions": net.sim.medium.transmissions, "events": net.sim.kernel.events_run, "wall": time.perf_counter() - wall, "cpu": time.process_time() - cpu}
 
 
 def main() -> None:
@@ -58,7 +60,8 @@ def main() -> None:
             r = run(seed, **overrides)
             ratios.append(r["ratio"])
             print(f"{label:19s} seed {seed}: {r['delivered']}/{r['expected']} = {r['ratio']:.3f}  sink duplicates "
-                  f"{r['sink_duplicates']:3d}  given up {r['given_up']:3d}  events {r['events']:6d}  "
+                  f"{r['sink_duplicates']:3d}  given up {r['given_up']:3d}  frames {r['transmissions']:5d}  "
+                  f"events {r['events']:6d}  "
                   f"wall {r['wall']:.1f} s  cpu {r['cpu']:.1f} s")
         print(f"{label:19s} delivery: min {min(ratios):.3f}  median {statistics.median(ratios):.3f}  "
               f"max {max(ratios):.3f}")

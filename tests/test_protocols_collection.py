@@ -8,12 +8,12 @@ from typing import Any
 
 import pytest
 
-from motesim.lang import INFINITY
+from motesim.lang import INFINITY, protocol_rules
 from motesim.radio.channel import EmpiricalChannel
 from motesim.testing.harness import RuleNetwork, program_from
 from motesim.topology import grid
 
-COLLECTION = "rules/protocols/collection.rules"
+COLLECTION = protocol_rules("collection")[0]
 
 
 def _run(seed: int, **overrides: Any) -> tuple[RuleNetwork, int]:
@@ -35,7 +35,8 @@ def _delivered(net: RuleNetwork) -> list[tuple[int, int]]:
 
 
 def test_at_least_90_percent_of_reports_reach_the_sink(collected):
-    """Every mote made its reports, and the sink got >= 90 % of them (measured: 98-99.5 % over seeds 1-5, benchmarks/bench_collection.py)."""
+    """Every mote made its reports, and the sink got >= 90 % of them (measured 98-99.5 % over seeds 1-5:
+    benchmarks/bench_collection.py)."""
     net, expected = collected
     assert sum(net.states("seqno").values()) == expected
     unique = set(_delivered(net))
