@@ -112,3 +112,12 @@ def test_all_problems_are_listed_in_file_order(tmp_path):
     with pytest.raises(RuleErrors) as info:
         load_program(tmp_path / "t.rules")
     assert [e.span.line for e in info.value.errors] == [9, 10, 11, 12]
+
+
+def test_a_table_keyed_by_a_missing_field_is_one_error_not_a_crash(tmp_path):
+    """A table keyed by a name that is not one of its fields is reported at the table; rules using its key are
+    checked without failing (found by mutation fuzzing of collection.rules)."""
+    text = ("table seen of struct <uint16 origin, uint8 seqno> keyed by origit holding at most 10.\n"
+            "integer n := 0.\ndefrule A : boot => if 3 is in seen then n := the seqno of entry 3 in seen.\n")
+    errors = problems(tmp_path, text)
+    assert len(errors) == 1 and "origit" in errors[0].message

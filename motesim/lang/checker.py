@@ -231,8 +231,9 @@ class Checker:
         if t not in ("integer", "any"):
             self.err(RuleTypeError, f"the key of table {table} is its integer field {ref.key}, not {_a(t)}", key.span)
         else:
-            kind = next(f.type for f in ref.fields if f.name == ref.key)
-            self.fits(kind, key, f"the key {ref.key} of table {table}")
+            kind = next((f.type for f in ref.fields if f.name == ref.key), None)
+            if kind is not None:  # a key that is not a field is the table definition's error, reported there
+                self.fits(kind, key, f"the key {ref.key} of table {table}")
 
     def table_expr(self, e: A.TableEntry | A.Field | A.TableSize | A.Member | A.TableIs, locals_: dict[str, str],
                    receive: A.MessageDef | None) -> str:
