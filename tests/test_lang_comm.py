@@ -190,15 +190,16 @@ def test_a_retry_parameter_override_is_checked(tmp_path):
 
 
 def test_communication_forms_round_trip_through_the_printer():
-    """Queued sends, send options, outcome triggers with all bindings, snoop triggers and status codes print
-    back to text that parses to the same tree."""
+    """Queued sends, send options, outcome triggers with all bindings, snoop triggers, status codes and the send
+    status print back to text that parses to the same tree."""
     from motesim.lang import parse_text
     from motesim.lang.printer import print_file
 
     text = PING + QUEUE.split("\n", 1)[1].replace("message item", "message thing").replace(" item ", " thing ") + """
 defrule S : snoop a ping <o, n> from the neighbor last => queue my ping to neighbor last with acknowledgement.
 defrule T : the send of a ping <o, n> to the neighbor d fails with status st after k attempts
-    => if st = ENOACK or st = EBUSY then resend my ping to neighbor d retrying up to 1 times.
+    => if st = ENOACK or st = EBUSY then resend my ping to neighbor d retrying up to 1 times;
+    if the send status != SUCCESS then do nothing.
 """
     tree = parse_text(text)
     assert parse_text(print_file(tree)) == tree
@@ -224,3 +225,26 @@ defrule Lost : the send of an item fails with status st => do nothing.
     net.run(3.0)
     statuses = {o.status for o in net.outcomes(1)}
     assert "SUCCESS" in statuses and "ENOACK" in statuses
+
+
+def test_the_send_status_is_what_the_send_got_at_once(rule_network):
+    """'the send status' reads what the firing's latest send got: EINVAL for an address outside 16 bits, EBUSY
+    when the queue is full, SUCCESS when it was accepted or queued (and, for a waiting send, once handed over)."""
+    text = """
+message item <integer n> as AM type 0x31.
+parameter send_queue := 2.
+integer bad := -1.
+integer first := -1.
+integer second := -1.
+integer third := -1.
+integer waited := -1.
+integer invalid := -1.
+defrule Go : boot ^ my id = 1 => queue 1 item to neighbor 2; first := the send status;
+    queue 2 item to neighbor 2; second := the send status;
+    queue 3 item to neighbor 2; third := the send status.
+defrule Later : become an event owner => send 4 item to neighbor bad; invalid := the send status;
+    send 5 item to vicinity; send 6 item to vicinity; waited := the send status.
+"""
+    net = rule_network(text, topology=PAIR).run(0.5).owner(1).run(1.0)
+    states = {name: net.state(1, name) for name in ("first", "second", "third", "invalid", "waited")}
+    assert states == {"first": 0, "second": 0, "third": 5, "invalid": 6, "waited": 0}

@@ -205,8 +205,16 @@ class TimerRunning:
     span: Span = _span()
 
 
+@dataclass(frozen=True, slots=True)
+class SendStatus:
+    """``the send status``: what this firing's latest send action got (SUCCESS: accepted, or waiting in the send
+    queue; EBUSY: the queue was full; EINVAL, EOFF, ESIZE, FAIL: refused by the AM layer); SUCCESS before any."""
+
+    span: Span = _span()
+
+
 Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple,
-             StatusCode, TableEntry, Field, TableSize, Member, TableIs, TimerRunning]
+             StatusCode, SendStatus, TableEntry, Field, TableSize, Member, TableIs, TimerRunning]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------

@@ -119,7 +119,7 @@ class Checker:
                              did_you_mean(e.field, [x.name for x in receive.fields]))
                     return "any"
                 return _VALUE_TYPE.get(fdef.type, fdef.type)
-            case A.MyId() | A.StatusCode():
+            case A.MyId() | A.StatusCode() | A.SendStatus():
                 return "integer"
             case A.Reading():
                 if e.sensor not in self.scope.sensors:

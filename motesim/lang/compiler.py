@@ -59,6 +59,8 @@ class _Compiler:
             case A.StatusCode(name=code):
                 status = int(Status[code])
                 return lambda eng, loc: status
+            case A.SendStatus():
+                return lambda eng, loc: loc.get("@sent", 0)
             case A.Reading(sensor=sensor):
                 return lambda eng, loc: eng.sensor_values.get(sensor, 0)
             case A.Norm(operand=operand):
@@ -282,10 +284,10 @@ class _Compiler:
             dest = self.expr(a.dest, rule)
         name = a.message
         if not (a.ack or a.retries or a.queued):  # the paper's sends
-            return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc))
+            return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc), loc)
         ack, queued = a.ack, a.queued
         retries = int(self.program.params[a.retries]) if isinstance(a.retries, str) else a.retries
-        return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc), ack, retries, queued)
+        return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc), loc, ack, retries, queued)
 
     def _gradient(self, a: A.Gradient) -> Fn:
         guides, target = a.guides, a.target

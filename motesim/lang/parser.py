@@ -344,6 +344,10 @@ class _ToAst(Transformer[Token, Any]):
     def status_code(self, c: list[Any]) -> A.StatusCode:
         return A.StatusCode(str(c[0]), self._tspan(c[0]))
 
+    @v_args(meta=True)
+    def send_status(self, meta: Any, c: list[Any]) -> A.SendStatus:
+        return A.SendStatus(self._span(meta))
+
     def dest_vicinity(self, c: list[Any]) -> str:
         return "vicinity"
 

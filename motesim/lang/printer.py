@@ -38,6 +38,8 @@ def print_expr(e: A.Expr, parent: int = 0) -> str:
         return "my id"
     if isinstance(e, A.StatusCode):
         return e.name
+    if isinstance(e, A.SendStatus):
+        return "the send status"
     if isinstance(e, A.Reading):
         return f"the {e.sensor} reading"
     if isinstance(e, A.Binary) and e.op in ("min", "max"):

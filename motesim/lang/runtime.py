@@ -431,24 +431,27 @@ class RuleEngineC(Component):
         self.Motor.stop()
 
     # ---- sends: the mote's send queue, acknowledgements, retries, outcomes --------------------------------
-    def send(self, name: str, dest: int, values: list[Any], ack: bool = False, retries: int = 0,
+    def send(self, name: str, dest: int, values: list[Any], loc: dict, ack: bool = False, retries: int = 0,
              queued: bool = False) -> tuple[Any, ...] | None:
         """Hand a message to the mote's send queue. It goes to its AMSenderC at once when that is free and the
         radio has started; else it waits in the queue, and a ``send`` (not ``queue``) suspends the rule until it has
-        been handed over. A full queue refuses the send with EBUSY (a failed outcome, never silent)."""
+        been handed over. A full queue refuses the send with EBUSY (a failed outcome, never silent). The status the
+        action got is ``loc["@sent"]`` (``the send status``; for a waiting send, set when it is handed over)."""
         pending = _Pending(name, dest, self.program.messages[name].encode(values), tuple(values), ack, retries)
         if self._held >= self.compiled.send_queue:
             self.refused.append((self.mote.sim.now, name, dest, pending.values, "EBUSY"))
             self._finish(pending, EBUSY, held=False)
+            loc["@sent"] = int(EBUSY)
             return None
         self._held += 1
         if self._inflight[name] is None and self._radio_ready:
-            self._hand_over(pending)
+            loc["@sent"] = int(self._hand_over(pending))
             return None
         self._outbox[name].append(pending)
+        loc["@sent"] = 0
         return None if queued else ("send", pending)
 
-    def _hand_over(self, pending: _Pending) -> bool:
+    def _hand_over(self, pending: _Pending) -> Status:
         """AMSend.send (after PacketAcknowledgements.requestAck/noAck where the type uses acks); only an accepted
         send is recorded as sent. A refusal (a radio still off answers EOFF, an address outside 16 bits EINVAL) is
         the send's final outcome."""
@@ -467,10 +470,10 @@ class RuleEngineC(Component):
             self._inflight[name] = pending
             if pending.attempts == 1:
                 self.sent.append((self.mote.sim.now, name, pending.dest, pending.values))
-            return True
+            return SUCCESS
         self.refused.append((self.mote.sim.now, name, pending.dest, pending.values, status_name(status)))
         self._finish(pending, status)
-        return False
+        return status
 
     def _sent(self, name: str, msg: Message, error: Status) -> None:
         """AMSend.sendDone: retry a failed attempt while retries are left (no ack when one was asked for is a
@@ -482,7 +485,7 @@ class RuleEngineC(Component):
             if ok:
                 self._finish(pending, SUCCESS)
             elif pending.attempts <= pending.retries:
-                if self._hand_over(pending):
+                if self._hand_over(pending) == SUCCESS:
                     return
             else:
                 self._finish(pending, ENOACK if error == SUCCESS else error)
@@ -493,10 +496,11 @@ class RuleEngineC(Component):
         outbox = self._outbox[name]
         while outbox and self._inflight[name] is None:
             waiting = outbox.popleft()
-            self._hand_over(waiting)
+            status = self._hand_over(waiting)
             waiter, waiting.waiter = waiting.waiter, None
             if waiter is not None and waiter[0].gen == waiter[1] and waiter[0].waiting == "send":
                 waiter[0].waiting = None
+                waiter[0].locals["@sent"] = int(status)
                 self._run(waiter[0])
 
     def _withdraw(self, inst: _Instance) -> None:
