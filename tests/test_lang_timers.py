@@ -9,7 +9,7 @@ from motesim.lang import check_file, parse_text
 from motesim.lang.printer import print_file
 from motesim.testing.harness import RuleMote, program_from
 
-TICKS_PER_SECOND = 10**10  # RuleFired.time is in kernel ticks
+BINARY_MS = 1024  # TinyOS milliseconds per second; the harness reports firing times in seconds
 
 DOUBLING = """
 timer interval_end.
@@ -39,7 +39,7 @@ def test_one_shot_re_armed_with_a_doubling_period(tmp_path: Path) -> None:
     4700 binary ms: Trickle's interval doubling."""
     m = _mote(tmp_path, DOUBLING)
     m.run(5.0)
-    times = [round(f.time * 1024 / TICKS_PER_SECOND) for f in m.firings("End")]
+    times = [round(f.time * BINARY_MS) for f in m.firings("End")]
     assert times == [100, 300, 700, 1500, 3100, 4700]
     assert m.state("interval") == 1600
 
@@ -48,7 +48,7 @@ def test_periodic_timer_fires_every_period_until_stopped(tmp_path: Path) -> None
     """A periodic timer fires at 256, 512, 768 ms and not again once a rule stops it; ``is running`` says so."""
     m = _mote(tmp_path, DOUBLING)
     m.run(5.0)
-    times = [round(f.time * 1024 / TICKS_PER_SECOND) for f in m.firings("Beacon")]
+    times = [round(f.time * BINARY_MS) for f in m.firings("Beacon")]
     assert times == [256, 512, 768] and m.state("beacons") == 3
     assert m.state("beacon_was_running") is False  # read at 1500 ms and later: stopped at 768 ms
     m.assert_fired("End", bindings={})

@@ -139,6 +139,15 @@ class Tuple:
     span: Span = _span()
 
 
+@dataclass(frozen=True, slots=True)
+class StatusCode:
+    """``EBUSY``: a TinyOS ``error_t`` code (SUCCESS 0, FAIL 1, ESIZE 2, ECANCEL 3, EOFF 4, EBUSY 5, EINVAL 6,
+    ENOACK 11), an integer, compared with the status a send outcome binds."""
+
+    name: str
+    span: Span = _span()
+
+
 # -- tables (expressions) ----------------------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
 class TableEntry:
@@ -196,8 +205,16 @@ class TimerRunning:
     span: Span = _span()
 
 
+@dataclass(frozen=True, slots=True)
+class SendStatus:
+    """``the send status``: what this firing's latest send action got (SUCCESS: accepted, or waiting in the send
+    queue; EBUSY: the queue was full; EINVAL, EOFF, ESIZE, FAIL: refused by the AM layer); SUCCESS before any."""
+
+    span: Span = _span()
+
+
 Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple,
-             TableEntry, Field, TableSize, Member, TableIs, TimerRunning]
+             StatusCode, SendStatus, TableEntry, Field, TableSize, Member, TableIs, TimerRunning]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------
@@ -218,6 +235,22 @@ class ReceiveTrigger:
     sender: str | None = None
     angle: str | None = None
     span: Span = _span()
+    snoop: bool = False
+    """``snoop a report ...``: a frame of this type addressed to another mote, overheard (TinyOS's Snoop)."""
+
+
+@dataclass(frozen=True, slots=True)
+class SentTrigger:
+    """``the send of a report <o, s> to the neighbor p fails with status st after n attempts``: the final outcome
+    of a send of message type ``message`` (outcome ``fails``, ``succeeds`` or ``acknowledged``)."""
+
+    message: str
+    outcome: str
+    binders: tuple[str, ...] = ()
+    dest: str | None = None
+    status: str | None = None
+    attempts: str | None = None
+    span: Span = _span()
 
 
 @dataclass(frozen=True, slots=True)
@@ -235,8 +268,8 @@ class TimerTrigger:
     span: Span = _span()
 
 
-Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, TimerTrigger]
-TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, TimerTrigger)
+Trigger = Union[BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, SentTrigger, TimerTrigger]
+TRIGGERS = (BootTrigger, OwnerTrigger, ReceiveTrigger, UpdatedTrigger, SentTrigger, TimerTrigger)
 """The condition terms that name an event (every other term is a test); a rule has at most one."""
 Term = Union[Trigger, Expr]
 
@@ -272,6 +305,13 @@ class Send:
     dest: "str | Expr"  # "vicinity", "myself" or an expression giving a mote id
     resend: bool = False
     span: Span = _span()
+    queued: bool = False
+    """``queue ...``: the message joins the mote's send queue and the rule goes on at once (``send`` waits while
+    this message type's sender is busy, and a restart of the rule withdraws a message still waiting)."""
+    ack: bool = False
+    """``with acknowledgement``: request a link-layer ack (PacketAcknowledgements); no ack is a failed attempt."""
+    retries: "int | str" = 0
+    """``retrying up to N times``: further attempts after a failed one (a number, or a parameter's name)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -511,6 +551,8 @@ class RuleFile:
     path: str = field(compare=False)
     items: tuple[Item, ...]
     span: Span = _span()
+    broken: tuple[str, ...] = field(default=(), compare=False)
+    """Names the definitions that failed to parse would have defined: their uses are not reported again."""
 
     def rules(self) -> list[Rule]:
         return [item for item in self.items if isinstance(item, Rule)]

@@ -26,7 +26,22 @@ class Checker:
         self.errors = errors
         self.used_states: set[str] = set()
 
-    def err(self, cls: type[RuleError], message: str, span: A.Span, hint: str | None = None) -> None:
+    def err(self, cls: type[RuleError], message: str, span: A.Span, hint: str | None = None,
+            about: str | None = None) -> None:
+        """Report a problem. One ``about`` an undefined name is reported once per file (later uses are listed in
+        its hint), and not at all when the name's definition failed to parse (that failure is the error)."""
+        if about is not None:
+            if about in self.scope.broken:
+                return
+            first = self.scope.undefined.get(about)
+            if first is not None:
+                if first.span is not None and span.file == first.span.file:
+                    first.uses.append(span.line)
+                    return
+            error = cls(message, span, hint)
+            self.scope.undefined[about] = error
+            self.errors.append(error)
+            return
         self.errors.append(cls(message, span, hint))
 
     def _all_names(self, locals_: dict[str, str]) -> list[str]:
@@ -57,14 +72,16 @@ class Checker:
                     return "bool" if isinstance(value, A.Bool) else ("double" if isinstance(value, A.Num)
                                                                      and isinstance(value.value, float) else "integer")
                 self.err(RuleNameError, f"undefined name {e.name}", e.span,
-                         did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it")
+                         did_you_mean(e.name, self._all_names(locals_)) or "define it as state, a parameter, or bind it",
+                         e.name)
                 return "any"
             case A.Dotted():
                 if e.base in locals_ and locals_[e.base].startswith("entry of "):
                     return self.entry_field(locals_[e.base][9:], e.fields[0] if len(e.fields) == 1 else ".".join(
                         e.fields), e.span)
                 if e.base not in self.scope.states:
-                    self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)))
+                    self.err(RuleNameError, f"undefined name {e.base}", e.span, did_you_mean(e.base, self._all_names(locals_)),
+                             e.base)
                     return "any"
                 self.used_states.add(e.base)
                 ref = self.scope.states[e.base][0].type
@@ -78,16 +95,20 @@ class Checker:
                          did_you_mean(e.fields[0], [f.name for f in ref.fields]))
                 return "any"
             case A.Mine():
+                if receive is UNKNOWN_MESSAGE:
+                    return "any"  # the trigger's message type is unknown: reported there, once
                 if receive is None:
                     self.err(RuleNameError, "'mine' only means something in a rule triggered by a received message", e.span)
                     return "any"
                 if receive.name not in self.scope.states:
                     self.err(RuleNameError, f"'mine' needs a state variable named {receive.name}", e.span,
-                             f"define or import state {receive.name}")
+                             f"define or import state {receive.name}", receive.name)
                     return "any"
                 self.used_states.add(receive.name)
                 return self.state_type(receive.name)
             case A.Received():
+                if receive is UNKNOWN_MESSAGE:
+                    return "any"
                 if receive is None:
                     self.err(RuleNameError, "'received' only means something in a rule triggered by a received message",
                              e.span)
@@ -98,12 +119,13 @@ class Checker:
                              did_you_mean(e.field, [x.name for x in receive.fields]))
                     return "any"
                 return _VALUE_TYPE.get(fdef.type, fdef.type)
-            case A.MyId():
+            case A.MyId() | A.StatusCode() | A.SendStatus():
                 return "integer"
             case A.Reading():
                 if e.sensor not in self.scope.sensors:
                     self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
-                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read every 1 s.")
+                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read every 1 s.",
+                             e.sensor)
                 return "double"
             case A.Norm():
                 t = self.expr(e.operand, locals_, receive)
@@ -116,7 +138,8 @@ class Checker:
             case A.Sensed():
                 if e.sensor not in self.scope.sensors:
                     self.err(RuleNameError, f"sensor {e.sensor} is not declared", e.span,
-                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read at boot.")
+                             did_you_mean(e.sensor, self.scope.sensors) or f"add: sensor {e.sensor} read at boot.",
+                             e.sensor)
                 if e.value is not None:
                     t = self.expr(e.value, locals_, receive)
                     if t not in NUMERIC + ("any",):
@@ -208,8 +231,9 @@ class Checker:
         if t not in ("integer", "any"):
             self.err(RuleTypeError, f"the key of table {table} is its integer field {ref.key}, not {_a(t)}", key.span)
         else:
-            kind = next(f.type for f in ref.fields if f.name == ref.key)
-            self.fits(kind, key, f"the key {ref.key} of table {table}")
+            kind = next((f.type for f in ref.fields if f.name == ref.key), None)
+            if kind is not None:  # a key that is not a field is the table definition's error, reported there
+                self.fits(kind, key, f"the key {ref.key} of table {table}")
 
     def table_expr(self, e: A.TableEntry | A.Field | A.TableSize | A.Member | A.TableIs, locals_: dict[str, str],
                    receive: A.MessageDef | None) -> str:
@@ -307,26 +331,22 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
               triggers[1].span, "split it into two rules")
     for term in rule.condition or ():
         if isinstance(term, A.ReceiveTrigger):
-            if term.message not in scope.messages:
-                c.err(RuleNameError, f"unknown message type {term.message}", term.span,
-                      did_you_mean(term.message, scope.messages) or "declare it: message NAME <integer field> as AM type N.")
-                continue
-            receive = scope.messages[term.message][0]
-            if len(term.binders) > len(receive.fields):
-                c.err(RuleTypeError, f"message {receive.name} has {len(receive.fields)} field(s), "
-                      f"{len(term.binders)} names bound", term.span)
-            for b, f in zip(term.binders, receive.fields):
-                locals_[b] = _VALUE_TYPE.get(f.type, f.type)
+            receive = _bind_message(c, term.message, term.binders, term.span, locals_)
             if term.sender:
                 locals_[term.sender] = "integer"
             if term.angle:
                 locals_[term.angle] = "double"
+        elif isinstance(term, A.SentTrigger):
+            _bind_message(c, term.message, term.binders, term.span, locals_)
+            for name in (term.dest, term.status, term.attempts):
+                if name is not None:
+                    locals_[name] = "integer"
         elif isinstance(term, A.TimerTrigger):
             c.timer(term.timer, term.span)
         elif isinstance(term, A.UpdatedTrigger):
             if term.variable not in scope.states:
                 c.err(RuleNameError, f"undefined state variable {term.variable}", term.span,
-                      did_you_mean(term.variable, scope.states))
+                      did_you_mean(term.variable, scope.states), term.variable)
             else:
                 c.used_states.add(term.variable)
                 if scope.states[term.variable][0].type.kind == "table":
@@ -342,6 +362,27 @@ def check_rule(rule: A.Rule, scope: Scope, errors: list[RuleError]) -> set[str]:
                       "compare it: x = 1, x > 0")
     _check_body(c, rule.actions, locals_, receive)
     return c.used_states
+
+
+UNKNOWN_MESSAGE = A.MessageDef("?", (), 0)
+"""The message of a trigger naming an undeclared type: reported once, and its fields are then of any type."""
+
+
+def _bind_message(c: Checker, name: str, binders: tuple[str, ...], span: A.Span,
+                  locals_: dict[str, str]) -> A.MessageDef:
+    """The message a receive, snoop or send-outcome trigger names, its fields bound to ``binders``."""
+    if name not in c.scope.messages:
+        c.err(RuleNameError, f"unknown message type {name}", span,
+              did_you_mean(name, c.scope.messages) or "declare it: message NAME <integer field> as AM type N.", name)
+        locals_.update((b, "any") for b in binders)
+        return UNKNOWN_MESSAGE
+    message = c.scope.messages[name][0]
+    if len(binders) > len(message.fields):
+        c.err(RuleTypeError, f"message {message.name} has {len(message.fields)} field(s), "
+              f"{len(binders)} names bound", span)
+    for b, f in zip(binders, message.fields):
+        locals_[b] = _VALUE_TYPE.get(f.type, f.type)
+    return message
 
 
 def _check_body(c: Checker, actions: tuple[A.Action, ...], locals_: dict[str, str],
@@ -394,7 +435,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 return
             if base not in scope.states:
                 c.err(RuleNameError, f"undefined state variable {base}", a.span,
-                      did_you_mean(base, list(scope.states) + list(locals_)))
+                      did_you_mean(base, list(scope.states) + list(locals_)), base)
                 return
             c.used_states.add(base)
             ref = scope.states[base][0].type
@@ -408,7 +449,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 if target == "table":
                     c.err(RuleTypeError, f"{base} is a table; use store, remove and clear", a.span)
                     return
-                c.assignable(target, value, a.value.span)
+                c.assignable(target, value, a.value.span, f"state variable {base}")
                 c.fits(ref.kind, a.value, base)
             else:
                 fields = {f.name: f.type for f in ref.fields}
@@ -417,18 +458,19 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                           did_you_mean(a.target[1], fields))
                     return
                 c.assignable(_VALUE_TYPE.get(fields[a.target[1]], fields[a.target[1]]), value,
-                             a.value.span)
+                             a.value.span, f"field {a.target[1]} of {base}")
                 c.fits(fields[a.target[1]], a.value, f"field {a.target[1]} of {base}")
         case A.Send():
             if a.message not in scope.messages:
-                c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages))
+                c.err(RuleNameError, f"unknown message type {a.message}", a.span, did_you_mean(a.message, scope.messages),
+                      a.message)
                 return
             message = scope.messages[a.message][0]
             if a.value is None:
                 for f in message.fields:
                     if f.name not in scope.states:
                         c.err(RuleNameError, f"'send my {a.message}' needs my state variable {f.name}", a.span,
-                              did_you_mean(f.name, scope.states) or f"define or import state {f.name}")
+                              did_you_mean(f.name, scope.states) or f"define or import state {f.name}", f.name)
                     else:
                         c.used_states.add(f.name)
             else:
@@ -440,6 +482,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                     t = c.expr(item, locals_, receive)
                     c.assignable(_VALUE_TYPE.get(f.type, f.type), t, item.span, f"field {f.name} of message {a.message}")
                     c.fits(f.type, item, f"field {f.name} of message {a.message}")
+            _check_send_options(c, a)
             if not isinstance(a.dest, str):
                 if c.expr(a.dest, locals_, receive) not in ("integer", "any"):
                     c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
@@ -449,7 +492,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
         case A.Activate():
             if a.rule not in scope.rules:
                 c.err(RuleNameError, f"unknown rule {a.rule} in activate", a.span,
-                      did_you_mean(a.rule, scope.rules) or "define it, or import rule NAME from \"file.rules\"")
+                      did_you_mean(a.rule, scope.rules) or "define it, or import rule NAME from \"file.rules\"", a.rule)
             elif scope.rules[a.rule][0].condition is not None:
                 c.err(RuleStructureError, f"rule {a.rule} has a condition; only rules without one can be activated",
                       a.span, "drop its condition, or move its body into a rule without one")
@@ -459,13 +502,13 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
         case A.Gradient():
             _need_list(c, a.guides, a.span, ("hopcount", "aoa"))
             if "hopcount" not in scope.states:
-                c.err(RuleNameError, "the reversed gradient needs my state variable hopcount", a.span)
+                c.err(RuleNameError, "the reversed gradient needs my state variable hopcount", a.span, None, "hopcount")
             else:
                 c.used_states.add("hopcount")
             if isinstance(a.equation, str):
                 if a.equation not in scope.params:
                     c.err(RuleNameError, f"undefined parameter {a.equation}", a.span,
-                          did_you_mean(a.equation, scope.params) or "write 1 or 2, or a parameter holding one")
+                          did_you_mean(a.equation, scope.params) or "write 1 or 2, or a parameter holding one", a.equation)
                 elif param_value(scope.params[a.equation][0].value) not in (1, 2):
                     c.err(RuleTypeError, f"parameter {a.equation} must be 1 or 2 (the paper's equations)", a.span)
             elif a.equation not in (1, 2):
@@ -478,7 +521,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                 if locals_[a.force] != "vector":
                     c.err(RuleTypeError, f"{a.force} is not a vector", a.span)
             elif a.force not in scope.states:
-                c.err(RuleNameError, f"undefined name {a.force}", a.span, did_you_mean(a.force, scope.states))
+                c.err(RuleNameError, f"undefined name {a.force}", a.span, did_you_mean(a.force, scope.states), a.force)
             else:
                 c.used_states.add(a.force)
                 if not _is_vector(scope.states[a.force][0].type):
@@ -533,6 +576,26 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             assert_never(a)
 
 
+MAX_RETRIES = 255
+
+
+def _check_send_options(c: Checker, a: A.Send) -> None:
+    """``with acknowledgement`` needs a unicast; ``retrying up to N times`` a whole number 0..255 (or a parameter)."""
+    if a.ack and a.dest == "vicinity":
+        c.err(RuleTypeError, f"a broadcast of {a.message} is never acknowledged", a.span,
+              "send it to neighbor N with acknowledgement, or drop 'with acknowledgement'")
+    retries = a.retries
+    if isinstance(retries, str):
+        if retries not in c.scope.params:
+            c.err(RuleNameError, f"undefined parameter {retries} in 'retrying up to {retries} times'", a.span,
+                  did_you_mean(retries, c.scope.params) or "write a number, or a parameter holding one", retries)
+            return
+        retries = param_value(c.scope.params[retries][0].value)
+    if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= MAX_RETRIES:
+        c.err(RuleTypeError, f"a send retries a whole number of times from 0 to {MAX_RETRIES}, not {retries!r}",
+              a.span)
+
+
 def _check_row(c: Checker, holder: str, fields: tuple[A.FieldDef, ...], row: A.Tuple, types: list[str]) -> None:
     """The values ``<...>`` of a list or table row (``holder``: "list guides"): one per field, each of the field's
     type and, when constant, within its width."""
@@ -566,7 +629,7 @@ def _check_store(c: Checker, a: A.Store, locals_: dict[str, str], receive: A.Mes
 
 def _need_list(c: Checker, name: str, span: A.Span, fields: tuple[str, ...]) -> A.TypeRef | None:
     if name not in c.scope.states:
-        c.err(RuleNameError, f"undefined list {name}", span, did_you_mean(name, c.scope.states))
+        c.err(RuleNameError, f"undefined list {name}", span, did_you_mean(name, c.scope.states), name)
         return None
     c.used_states.add(name)
     ref = c.scope.states[name][0].type
@@ -612,11 +675,11 @@ def _check_range(f: A.FieldDef, message: str, errors: list[RuleError]) -> None:
                                     f.span, f"write from {f.high} to {f.low}"))
     lo, hi = INT_RANGES.get(f.type, (-math.inf, math.inf))
     if f.type in INT_RANGES and (not float(f.low).is_integer() or not float(f.high).is_integer()):
-        errors.append(RuleTypeError(f"field {f.name} of message {message} is an {f.type}; its range needs whole "
+        errors.append(RuleTypeError(f"field {f.name} of message {message} is of type {f.type}; its range needs whole "
                                     f"numbers, got {f.low} to {f.high}", f.span))
     elif f.low < lo or f.high > hi:
         errors.append(RuleTypeError(f"field {f.name} of message {message}: the range {f.low} to {f.high} exceeds "
-                                    f"what an {f.type} holds ({lo} to {hi})", f.span))
+                                    f"what type {f.type} holds ({lo} to {hi})", f.span))
 
 
 def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) -> None:
@@ -645,14 +708,15 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
             if item.init is not None:
                 c = Checker(scope, errors)
                 t = c.expr(item.init, {}, None)
-                c.assignable(_VALUE_TYPE.get(item.type.kind, item.type.kind), t, item.init.span)
+                c.assignable(_VALUE_TYPE.get(item.type.kind, item.type.kind), t, item.init.span,
+                             f"state variable {item.name}")
                 c.fits(item.type.kind, item.init, item.name)
             if item.type.kind == "table":
                 _check_table(item, errors)
         elif isinstance(item, A.SensorDef) and item.period is not None:
             Checker(scope, errors).expr(item.period, {}, None)
         elif isinstance(item, A.LedsDisplay):
-            if item.variable not in scope.states:
+            if item.variable not in scope.states and item.variable not in scope.broken:
                 errors.append(RuleNameError(f"undefined state variable {item.variable}", item.span,
                                             did_you_mean(item.variable, scope.states)))
     ams: dict[int, str] = {}
@@ -665,6 +729,19 @@ def check_definitions(entry: SourceFile, scope: Scope, errors: list[RuleError]) 
 
 def check_reachability(rules: list[RuleSpec], errors: list[RuleError]) -> None:
     activated = {a.rule for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Activate)}
+    sends = [a for spec in rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Send)]
+    acked = {a.message for a in sends if a.ack}
+    for spec in rules:
+        for t in spec.rule.condition or ():
+            if isinstance(t, A.SentTrigger) and t.message not in {a.message for a in sends}:
+                errors.append(RuleStructureError(f"rule {spec.name} waits for the outcome of a send of {t.message}, "
+                                                 f"but no rule sends one: it can never fire", t.span))
+                continue
+            if isinstance(t, A.SentTrigger) and t.outcome == "acknowledged" and t.message not in acked:
+                errors.append(RuleStructureError(f"rule {spec.name} waits for an acknowledgement of {t.message}, "
+                                                 f"but no send of {t.message} asks for one", t.span,
+                                                 f"send it 'with acknowledgement', or write 'the send of a "
+                                                 f"{t.message} succeeds'"))
     seen: dict[tuple[Any, ...], str] = {}
     for spec in rules:
         rule = spec.rule

@@ -22,12 +22,14 @@ from motesim.lang.checker import check_definitions, check_reachability, check_ru
 from motesim.lang.errors import RuleError, RuleErrors, RuleImportError, RuleNameError, attach_sources
 from motesim.lang.model import (
     FIELD_FORMATS,
+    SEND_QUEUE,
     MessageType,
     Program,
     RuleSpec,
     SensorSpec,
     StateVar,
     param_value,
+    send_queue_size,
     sensor_period,
 )
 from motesim.lang.parser import parse_partial
@@ -162,10 +164,12 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     builder = ScopeBuilder(loader.files, loader.errors)
     errors = loader.errors
     used: dict[tuple[str, str], set[str]] = {}
+    broken = frozenset(name for entry in loader.files.values() if entry.tree is not None for name in entry.tree.broken)
     for path, entry in list(loader.files.items()):
         if entry.tree is None:
             continue
         scope = builder.scope(path)
+        scope.broken = broken
         check_definitions(entry, scope, errors)
         for item in entry.tree.items:
             if isinstance(item, A.Rule):
@@ -227,6 +231,8 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     # imported rules must find their state variables
     for spec in rules:
         for state in sorted(used.get((spec.origin, spec.name), ())):
+            if state in broken:
+                continue
             if state not in states or states[state].origin != builder.scope(spec.origin).states[state][1]:
                 errors.append(RuleImportError(
                     f"rule {spec.name} (from {Path(spec.origin).name}) uses state {state}, which is not loaded",
@@ -244,6 +250,11 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     message_types = {name: MessageType(name, d.am_type, d.fields,
                                        struct.Struct("<" + "".join(FIELD_FORMATS[f.type] for f in d.fields)))
                      for name, (d, _) in messages.items()}
+    if SEND_QUEUE in params:
+        try:
+            send_queue_size(param_values, params[SEND_QUEUE][0].span)
+        except RuleError as exc:
+            errors.append(exc)
     sensor_specs = {}
     for name, (d, _) in sensors.items():
         try:

@@ -192,6 +192,13 @@ class _ToAst(Transformer[Token, Any]):
 
     @v_args(meta=True)
     def receive_trigger(self, meta: Any, c: list[Any]) -> list[Any]:
+        return self._receive(meta, c, False)
+
+    @v_args(meta=True)
+    def snoop_trigger(self, meta: Any, c: list[Any]) -> list[Any]:
+        return self._receive(meta, c, True)
+
+    def _receive(self, meta: Any, c: list[Any], snoop: bool) -> list[Any]:
         c = [x for x in c if not (isinstance(x, str) and x in ("a", "an", "the") and not isinstance(x, Token))]
         message = str(c[0])
         binders: tuple[str, ...] = ()
@@ -208,7 +215,7 @@ class _ToAst(Transformer[Token, Any]):
             else:
                 hops.append(clause[1:])
         span = self._span(meta)
-        trigger = A.ReceiveTrigger(message, binders, sender, angle, span)
+        trigger = A.ReceiveTrigger(message, binders, sender, angle, span, snoop)
         subject: Any = A.Name(binders[0], span) if len(binders) == 1 else A.Received(message, span)
         return [trigger] + [_hop(kind, subject, n, rhs, where) for kind, n, rhs, where in hops]
 
@@ -280,15 +287,66 @@ class _ToAst(Transformer[Token, Any]):
 
     @v_args(meta=True)
     def send(self, meta: Any, c: list[Any]) -> A.Send:
-        return A.Send(str(c[1]), c[0], c[2], False, self._span(meta))
+        return _with_options(A.Send(str(c[1]), c[0], c[2], False, self._span(meta)), c[3:])
 
     @v_args(meta=True)
     def send_mine(self, meta: Any, c: list[Any]) -> A.Send:
-        return A.Send(str(c[0]), None, c[1], False, self._span(meta))
+        return _with_options(A.Send(str(c[0]), None, c[1], False, self._span(meta)), c[2:])
 
     @v_args(meta=True)
     def resend_mine(self, meta: Any, c: list[Any]) -> A.Send:
-        return A.Send(str(c[0]), None, c[1], True, self._span(meta))
+        return _with_options(A.Send(str(c[0]), None, c[1], True, self._span(meta)), c[2:])
+
+    # ---- communication: queued sends, send options, outcomes, status codes ---------------------------------
+    @v_args(meta=True)
+    def queue_send(self, meta: Any, c: list[Any]) -> A.Send:
+        return _with_options(A.Send(str(c[1]), c[0], c[2], False, self._span(meta), queued=True), c[3:])
+
+    @v_args(meta=True)
+    def queue_mine(self, meta: Any, c: list[Any]) -> A.Send:
+        return _with_options(A.Send(str(c[0]), None, c[1], False, self._span(meta), queued=True), c[2:])
+
+    def send_options(self, c: list[Any]) -> dict[str, Any]:
+        options: dict[str, Any] = {}
+        for key, value in c:
+            options[key] = value
+        return options
+
+    def ack_option(self, c: list[Any]) -> tuple[str, Any]:
+        return ("ack", True)
+
+    def retry_option(self, c: list[Any]) -> tuple[str, Any]:
+        bound = c[0]
+        return ("retries", str(bound) if isinstance(bound, Token) and bound.type == "NAME" else bound)
+
+    def retry_unit(self, c: list[Any]) -> str:
+        return str(c[0])
+
+    @v_args(meta=True)
+    def sent_trigger(self, meta: Any, c: list[Any]) -> A.SentTrigger:
+        c = [x for x in c if not (isinstance(x, str) and x in ("a", "an", "the") and not isinstance(x, Token))]
+        clauses: dict[str, Any] = dict(c[1:])  # (tag, value) pairs: bind, to, outcome, status, attempts
+        return A.SentTrigger(str(c[0]), clauses["outcome"], clauses.get("bind", ()), clauses.get("to"),
+                             clauses.get("status"), clauses.get("attempts"), self._span(meta))
+
+    def sent_to(self, c: list[Any]) -> tuple[str, str]:
+        return ("to", str(c[-1]))
+
+    def send_outcome(self, c: list[Any]) -> tuple[str, str]:
+        return ("outcome", str(c[-1]))
+
+    def sent_status(self, c: list[Any]) -> tuple[str, str]:
+        return ("status", str(c[0]))
+
+    def sent_attempts(self, c: list[Any]) -> tuple[str, str]:
+        return ("attempts", str(c[0]))
+
+    def status_code(self, c: list[Any]) -> A.StatusCode:
+        return A.StatusCode(str(c[0]), self._tspan(c[0]))
+
+    @v_args(meta=True)
+    def send_status(self, meta: Any, c: list[Any]) -> A.SendStatus:
+        return A.SendStatus(self._span(meta))
 
     def dest_vicinity(self, c: list[Any]) -> str:
         return "vicinity"
@@ -593,6 +651,14 @@ class _ToAst(Transformer[Token, Any]):
         return A.Norm(c[0], self._span(meta))
 
 
+def _with_options(send: A.Send, rest: list[Any]) -> A.Send:
+    """A send with its ``with acknowledgement`` / ``retrying up to N times`` options (if any were written)."""
+    if not rest:
+        return send
+    options = rest[0]
+    return replace(send, ack=bool(options.get("ack", False)), retries=options.get("retries", 0))
+
+
 def _order(children: list[Any]) -> str:
     """The ``least``/``greatest`` of a table phrase (the ``order`` rule's result among the children)."""
     return next(str(x)[6:] for x in children if isinstance(x, str) and not isinstance(x, Token)
@@ -731,6 +797,31 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
     return RuleSyntaxError(what, A.Span(filename, line, column), hint)
 
 
+_WORDS = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def _defined_names(piece: str) -> list[str]:
+    """What a definition that failed to parse was about to define, read from its first words (``message hopcount
+    <...``, a misspelt ``messge hopcount``, ``defrule Push :``, ``import state a, b from``): the checker does not
+    report their uses as undefined, so one mistake is one error."""
+    lines = [line.split("#", 1)[0] for line in piece.splitlines()]
+    code = " ".join(lines)
+    words = _WORDS.findall(code.split(":", 1)[0] if code.lstrip().startswith("defrule") else code)
+    names: list[str] = []
+    if len(words) >= 2:
+        if words[0] == "import":
+            imported = words[2:] if len(words) > 2 and words[1] in ("state", "rule") else words[1:]
+            names = imported[: imported.index("from")] if "from" in imported else imported
+        elif words[0] != "leds":
+            names = [words[1]]
+    for line in lines[1:]:  # a definition swallowed by this one (an indented line after a missing '.')
+        inner = DEFINITION_START.match(line.lstrip())
+        if inner is not None:
+            found = _WORDS.findall(line.lstrip()[inner.end():])
+            names.extend(found[:1] if inner.group(1) != "import" else [])
+    return names
+
+
 def parse_text(text: str, filename: str = "<string>") -> A.RuleFile:
     """Parse the text of one rule file; raises :class:`RuleErrors` listing every syntax error."""
     tree, errors = parse_partial(text, filename)
@@ -745,6 +836,7 @@ def parse_partial(text: str, filename: str = "<string>") -> tuple[A.RuleFile, li
     builder = _ToAst(filename)
     items: list[A.Item] = []
     errors: list[RuleError] = []
+    broken: list[str] = []
     for first_line, piece in _chunks(text):
         offset = first_line - 1  # lark counts lines from the piece's start; spans count from the file's
         try:
@@ -754,12 +846,14 @@ def parse_partial(text: str, filename: str = "<string>") -> tuple[A.RuleFile, li
             if error.span is not None:
                 error.span = replace(error.span, line=error.span.line + offset)
             errors.append(error)
+            broken.extend(_defined_names(piece))
             continue
         depth = _depth(tree)
         if depth > MAX_DEPTH:  # later passes recurse over the tree: bound it here, with a message
             errors.append(RuleSyntaxError(f"this definition is nested too deeply ({depth} levels; the limit is "
                                           f"{MAX_DEPTH})", A.Span(filename, first_line, 1),
                                           "split long sums and chains of operators with intermediate state"))
+            broken.extend(_defined_names(piece))
             continue
         builder.offset = offset
         try:
@@ -776,7 +870,7 @@ def parse_partial(text: str, filename: str = "<string>") -> tuple[A.RuleFile, li
                 errors.append(RuleSyntaxError(f"cannot read this definition ({exc.orig_exc})",
                                               A.Span(filename, first_line, 1)))
     attach_sources(errors, {filename: text})
-    return A.RuleFile(filename, tuple(items), A.Span(filename, 1, 1)), errors
+    return A.RuleFile(filename, tuple(items), A.Span(filename, 1, 1), tuple(dict.fromkeys(broken))), errors
 
 
 def parse_expression(text: str) -> A.Expr:
