@@ -7,7 +7,10 @@ number of kernel events exactly as they were. Save a reference before the change
     python benchmarks/check_identical.py --check /tmp/ref.json    # after: exit status 1 on any difference
 
 Each configuration reports a SHA-256 over ``repr((topic, record))`` of every record, the record count and
-``kernel.events_run``.
+``kernel.events_run``. Publishing is skipped when nobody listens, so each configuration also runs a second time with
+no listener and reports ``quiet``: a SHA-256 over what that run leaves behind (every mote's state, parents and radio
+counters, the medium's outcome counts, the kernel's clock and event count), which must match too. ``--only`` picks
+cases; the largest (``rules-mica-1000``) is the benchmarks' default flood at 1 000 motes.
 """
 
 from __future__ import annotations
@@ -48,6 +51,7 @@ CASES = (
     Case("hand-mica-100-move", "hand", "mica", 100, 8, scenario="move"),
     Case("rules-mica-100-move", "rules", "mica", 100, 9, scenario="move"),
     Case("hand-mica-100-power", "hand", "mica", 100, 10, scenario="power"),
+    Case("rules-mica-1000", "rules", "mica", 1000, 1),
 )
 
 
@@ -75,9 +79,27 @@ def _scripted(case: Case) -> Callable[[Simulation], None] | None:
     return None
 
 
-def fingerprint(case: Case) -> dict[str, Any]:
+def _build(case: Case) -> tuple[Any, Simulation]:
     topology = make_topology("disturbed-grid", case.motes, seed=case.seed)
-    sim = build_flood(topology, _firmware(case.firmware), k=1.0, seed=case.seed, profile=case.profile)
+    return topology, build_flood(topology, _firmware(case.firmware), k=1.0, seed=case.seed, profile=case.profile)
+
+
+def quiet_fingerprint(case: Case) -> dict[str, Any]:
+    """The same run with nobody listening on the bus: a digest of the state it leaves behind."""
+    topology, sim = _build(case)
+    result = run_flood(sim, default_owner(topology), limit=case.limit, on_start=_scripted(case))
+    digest = hashlib.sha256()
+    for mote in sim:
+        radio = mote.radio
+        digest.update(repr((mote.id, sorted(mote.state.items()), sorted(mote.parents.items()), mote.rejected,
+                            radio.sent, radio.received, radio.crc_errors)).encode())
+    digest.update(repr((sim.stats(), sim.kernel.now, sim.kernel.last_event_time, result.hopcounts,
+                        result.convergence_time)).encode())
+    return {"quiet": digest.hexdigest(), "quiet_events": sim.kernel.events_run}
+
+
+def fingerprint(case: Case) -> dict[str, Any]:
+    topology, sim = _build(case)
     digest = hashlib.sha256()
     count = [0]
 
@@ -89,7 +111,7 @@ def fingerprint(case: Case) -> dict[str, Any]:
     sim.bus.subscribe_all(listen)
     result = run_flood(sim, default_owner(topology), limit=case.limit, on_start=_scripted(case))
     return {"sha256": digest.hexdigest(), "records": count[0], "events": sim.kernel.events_run,
-            "coverage": result.coverage}
+            "coverage": result.coverage, **quiet_fingerprint(case)}
 
 
 def main() -> int:
@@ -110,10 +132,12 @@ def main() -> int:
         verdict = ""
         if args.check:
             want = reference.get(case.name)
-            same = want is not None and all(want[k] == got[k] for k in ("sha256", "records", "events"))
+            keys = ("sha256", "records", "events", "quiet", "quiet_events")
+            same = want is not None and all(want.get(k) == got[k] for k in keys)
             verdict = "identical" if same else f"DIFFERENT (want {want})"
             failed += not same
         print(f"{case.name:<22} {got['sha256'][:16]} records {got['records']:>8} events {got['events']:>8} "
+              f"quiet {got['quiet'][:8]} "
               f"({time.process_time() - t0:.1f} s cpu) {verdict}", flush=True)
     if args.save:
         with open(args.save, "w") as out:

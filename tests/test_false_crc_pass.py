@@ -28,8 +28,9 @@ def forge_from(sim: Any, sender: int) -> list[int]:
     original = profile.corrupt
     forged: list[int] = []
 
-    def corrupt(frame: bytes, ber: np.ndarray, rng: np.random.Generator) -> list[tuple[bytes | None, int]]:
-        out = original(frame, ber, rng)
+    def corrupt(frame: bytes, ber: np.ndarray | None, rng: np.random.Generator,
+                rates: np.ndarray | None = None) -> list[tuple[bytes | None, int]]:
+        out = original(frame, ber, rng, rates)
         msg = Message.from_frame(profile.from_air(frame))
         if msg.src != sender or msg.am_type != 0x21:
             return out

@@ -82,7 +82,7 @@ class _SenderLinks:
     :meth:`ChannelModel.audible` returns the same array objects (a model that changes links returns new arrays).
     """
 
-    __slots__ = ("receivers", "ber", "receiver_list", "ber_list", "_mote_ids")
+    __slots__ = ("receivers", "ber", "receiver_list", "ber_list", "_mote_ids", "_rates")
 
     def __init__(self, receivers: np.ndarray, ber: np.ndarray) -> None:
         self.receivers = receivers
@@ -90,6 +90,14 @@ class _SenderLinks:
         self.receiver_list: list[int] = receivers.tolist()
         self.ber_list: list[float] = ber.tolist()
         self._mote_ids: list[int] | None = None
+        self._rates: tuple[RadioProfile, np.ndarray] | None = None
+
+    def error_rates(self, profile: RadioProfile) -> np.ndarray:
+        """``profile.error_rates`` of every link (made on first use, again only if the profile changes)."""
+        rates = self._rates
+        if rates is None or rates[0] is not profile:
+            rates = self._rates = (profile, profile.error_rates(self.ber))
+        return rates[1]
 
     def mote_ids(self, radios: list["Radio"]) -> list[int]:
         """The receivers' mote ids (made on first use: only a traced run needs them)."""
@@ -232,7 +240,8 @@ class Medium:
         publish = self._rx_topic.active
         deliveries: list[tuple[int, bytes, int]] = []
         if pending:
-            received = self.profile.corrupt(tx.frame, tx.ber[pending], self.rng)
+            profile = self.profile
+            received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile)[:, pending])
             radios = self.radios
             receivers = links.receiver_list
             ber = links.ber_list

@@ -35,12 +35,14 @@ FCF_ADDR16 = 0x8800
 FCF_DEFAULT = FCF_DATA | FCF_PANID_COMPRESSION | FCF_ADDR16
 
 _HEADER = struct.Struct("<BHBHHHBB")
+_ZEROS = [bytes(n) for n in range(114 + FOOTER_LENGTH + 1)]  # the zero tail of a rebuilt buffer, by length
 
 
 class Message:
     """A ``message_t``: a fixed-size buffer holding header, payload and footer, plus metadata."""
 
-    __slots__ = ("buffer", "payload_length", "max_payload", "rssi", "lqi", "acked", "crc_ok", "aoa", "ber", "time")
+    __slots__ = ("buffer", "payload_length", "max_payload", "rssi", "lqi", "acked", "_crc_ok", "_frame", "aoa", "ber",
+                 "time")
 
     def __init__(self, max_payload: int = TOSH_DATA_LENGTH) -> None:
         if not 0 < max_payload <= 114:
@@ -51,11 +53,28 @@ class Message:
         self.rssi = 0.0
         self.lqi = 0
         self.acked = False
-        self.crc_ok = False
+        self._crc_ok: bool | None = False
+        self._frame: bytes | None = None
         self.aoa: float | None = None
         self.ber = 0.0
         self.time = 0
         self.set_header(fcf=FCF_DEFAULT, group=DEFAULT_AM_GROUP, network=TINYOS_NETWORK)
+
+    @property
+    def crc_ok(self) -> bool:
+        """The CRC result of the frame this message was rebuilt from (checked on first read: most readers of a
+        received message never ask)."""
+        result = self._crc_ok
+        if result is None:
+            assert self._frame is not None
+            result = self._crc_ok = crc_ok(self._frame)
+            self._frame = None
+        return result
+
+    @crc_ok.setter
+    def crc_ok(self, value: bool) -> None:
+        self._crc_ok = bool(value)
+        self._frame = None
 
     # -- header fields -------------------------------------------------------------------------------------
     def set_header(self, *, fcf: int | None = None, dsn: int | None = None, group: int | None = None,
@@ -77,11 +96,13 @@ class Message:
 
     @property
     def dest(self) -> int:
-        return int.from_bytes(self.buffer[6:8], "little")
+        buffer = self.buffer
+        return buffer[6] | buffer[7] << 8
 
     @property
     def src(self) -> int:
-        return int.from_bytes(self.buffer[8:10], "little")
+        buffer = self.buffer
+        return buffer[8] | buffer[9] << 8
 
     @property
     def am_type(self) -> int:
@@ -139,14 +160,15 @@ class Message:
             raise ValueError(f"frame of {len(frame)} bytes does not fit a message_t with {max_payload}-byte payload")
         msg = cls.__new__(cls)
         msg.max_payload = max_payload
-        buffer = bytearray(frame[:-FOOTER_LENGTH])
-        buffer.extend(bytes(max_payload - payload_length + FOOTER_LENGTH))
+        buffer = bytearray(frame)
+        buffer[-FOOTER_LENGTH:] = _ZEROS[max_payload - payload_length + FOOTER_LENGTH]
         msg.buffer = buffer
         msg.payload_length = payload_length
         msg.rssi = 0.0
         msg.lqi = 0
         msg.acked = False
-        msg.crc_ok = crc_ok(frame)
+        msg._crc_ok = None
+        msg._frame = frame
         msg.aoa = None
         msg.ber = 0.0
         msg.time = 0

@@ -82,18 +82,35 @@ class RadioProfile:
         body = wire[: wire[0] + 1 - 2]
         return body + binascii.crc_hqx(body[1:], 0).to_bytes(2, "little")
 
-    def corrupt(self, frame: bytes, ber: np.ndarray, rng: np.random.Generator) -> list[tuple[bytes | None, int]]:
+    def error_rates(self, ber: np.ndarray) -> np.ndarray:
+        """The probabilities :meth:`corrupt` draws its binomials with, one column per link of bit-error rate
+        ``ber``: ``raw``, the BER itself (one row); ``secded``, the start symbol's bit-error rate (with a start
+        symbol) then the chance that a 21:8 codeword arrives corrupted, ``1 - q**8 - 8 * ber * q**12`` for
+        ``q = 1 - ber``. A medium computes them once per sender's links and gathers the receivers of each frame."""
+        ber = np.asarray(ber, dtype=float)
+        if self.error_model == "raw":
+            return ber.reshape(1, -1)
+        q = 1.0 - ber
+        p_bad = 1.0 - q**8 - 8 * ber * q**12
+        return np.stack((ber, p_bad)) if self.start_symbol_bits else p_bad.reshape(1, -1)
+
+    def corrupt(self, frame: bytes, ber: np.ndarray | None, rng: np.random.Generator,
+                rates: np.ndarray | None = None) -> list[tuple[bytes | None, int]]:
         """Apply bit errors to one frame at several receivers (one BER each).
 
         Returns, per receiver, the received bytes (None when the frame was never detected: a start-symbol hit)
-        and the number of data bits that arrived wrong.
+        and the number of data bits that arrived wrong. ``rates`` (optional) are those receivers' columns of
+        :meth:`error_rates`, precomputed; then ``ber`` is not needed.
         """
-        n = len(ber)
+        if rates is None:
+            assert ber is not None
+            rates = self.error_rates(ber)
+        n = rates.shape[1]
         out: list[tuple[bytes | None, int]] = [(frame, 0)] * n
         length = len(frame)
         if self.error_model == "raw":
             nbits = length * 8
-            flips = rng.binomial(_trials(n, nbits), ber).tolist()
+            flips = rng.binomial(_trials(n, nbits), rates[0]).tolist()
             rows = [i for i in range(n) if flips[i]]
             if rows:
                 counts = [flips[i] for i in rows]
@@ -102,16 +119,14 @@ class RadioProfile:
                 _apply(out, frame, masks, rows, counts)
             return out
         # secded: start symbol, then one 21:8 codeword per wire byte
-        q = 1.0 - ber
-        p_bad = 1.0 - q**8 - 8 * ber * q**12
         wire = self.wire_bytes(length)
         if self.start_symbol_bits:
             # One binomial call draws the start-symbol errors of every receiver, then the bad codewords of every
             # receiver: the same numbers, in the same order, as two calls (and half the numpy overhead).
-            draws = rng.binomial(_trials(n, self.start_symbol_bits, wire), np.concatenate((ber, p_bad))).tolist()
+            draws = rng.binomial(_trials(n, self.start_symbol_bits, wire), rates.reshape(-1)).tolist()
             sync_errors, bad = draws[:n], draws[n:]
         else:
-            sync_errors, bad = [0] * n, rng.binomial(_trials(n, wire), p_bad).tolist()
+            sync_errors, bad = [0] * n, rng.binomial(_trials(n, wire), rates[0]).tolist()
         rows: list[int] = []
         for i in range(n):
             if sync_errors[i]:

@@ -179,10 +179,14 @@ class Radio:
             self.crc_errors += 1
             return False
         self.received += 1
-        self.last_aoa = None
+        aoa = None
         if self.aoa_device is not None:
-            self.last_aoa = angle_of_arrival(self.medium.channel.positions, tx.sender, self.index, self.aoa_device)
+            aoa = angle_of_arrival(self.medium.channel.positions, tx.sender, self.index, self.aoa_device)
+        self.last_aoa = aoa
         handler = self.on_receive
         if handler is not None:
-            self.mote.schedule(0, handler, compact, tx.sender, ber, self.last_aoa, priority=_RADIO)
+            # Mote.schedule(0, handler, ..., priority=RADIO), inlined: one delivery per good reception
+            mote = self.mote
+            kernel = self._kernel
+            kernel._push(kernel.now, _RADIO, mote._guard, (mote._epoch, handler, (compact, tx.sender, ber, aoa)))
         return True

@@ -181,20 +181,22 @@ class ActiveMessageC(_PacketCommands, Component):
         self._dispatch(frame, ber, aoa)
 
     def _dispatch(self, frame: bytes, ber: float, aoa: float | None) -> None:
-        am_type = frame[11]
-        dest = int.from_bytes(frame[6:8], "little")
-        group = int.from_bytes(frame[4:6], "little")
-        if group != self.mote.sim.am_group:
+        mote = self.mote
+        sim = mote.sim
+        if frame[4] | frame[5] << 8 != sim.am_group:
             return
-        for_me = dest == self.mote.id or dest == AM_BROADCAST_ADDR
-        targets = (self._receivers if for_me else self._snoopers).get(am_type)
+        dest = frame[6] | frame[7] << 8
+        for_me = dest == mote.id or dest == AM_BROADCAST_ADDR
+        targets = (self._receivers if for_me else self._snoopers).get(frame[11])
         if not targets:
             return
+        data_length = sim.data_length
+        now = mote.kernel.now
         for receiver in targets:
-            msg = Message.from_frame(frame, self.mote.sim.data_length)
+            msg = Message.from_frame(frame, data_length)
             msg.ber = ber
             msg.aoa = aoa
-            msg.time = self.mote.kernel.now
+            msg.time = now
             receiver.receive(msg)
 
     def send_done_record(self, msg: Message, status: Status) -> None:
