@@ -9,7 +9,6 @@ in FIFO order, one task per scheduler turn; posting a task that is already queue
 
 from __future__ import annotations
 
-from collections import deque
 from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
@@ -44,7 +43,7 @@ class Mote:
         self.booted = False
         self._epoch = 0
         self._guard = self._guarded  # one bound method for every scheduled event
-        self._tasks: deque[Callable[[], Any]] = deque()
+        self._tasks: list[Callable[[], Any]] = []  # a list, not a deque: rarely more than two, and 56 bytes empty
         self._posted: set[Callable[[], Any]] = set()
         self._task_event: Event | None = None
         self.leds = 0
@@ -113,7 +112,7 @@ class Mote:
         return SUCCESS
 
     def _run_task(self) -> None:
-        task = self._tasks.popleft()
+        task = self._tasks.pop(0)
         self._posted.discard(task)
         if self._tasks:
             self._task_event = self.schedule(0, self._run_task, priority=_TASK)

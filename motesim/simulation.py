@@ -75,7 +75,7 @@ class Simulation:
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ValueError(f"Mote {node_id}: position must be finite, got ({x!r}, {y!r})")
         if boot_at is None:
-            offset = float(self.kernel.random.for_mote(int(node_id), "boot").uniform(0, self.boot_spread)) \
+            offset = float(self.kernel.random.once("mote", int(node_id), "boot").uniform(0, self.boot_spread)) \
                 if self.boot_spread > 0 else 0.0
             boot_ticks = seconds_to_ticks(offset)
         else:

@@ -155,3 +155,36 @@ def test_columns_index_select_and_refuse_ragged_input() -> None:
         Columns(Reading, 3, {"time": 5}, {"mote": [1, 2, 3], "value": [0.5, 1.5]})
     with pytest.raises(ValueError, match="Negative record count -1"):
         Columns(Reading, -1, {}, {})
+
+def test_batched_uniform_draws_whole_blocks_in_chunks_and_sync_completes_the_block() -> None:
+    """BatchedUniform yields the numbers of 256-draw blocks, and after sync() a direct draw from its generator
+    gets the number it would get had every block been drawn at once (the radio's ack draw)."""
+    import numpy as np
+
+    from motesim.kernel.rng import BatchedUniform
+
+    def reference(seed: int, pops: list[int]) -> list[float]:
+        rng, out, buffer = np.random.default_rng(seed), [], []
+        for count in pops:
+            for _ in range(count):
+                if not buffer:
+                    buffer = list(rng.random(256)[::-1])
+                out.append(buffer.pop())
+            out.append(float(rng.random()))  # a direct draw between batches of pops
+        return out
+
+    pops = [1, 31, 32, 33, 0, 200, 256, 300, 5]
+    rng = np.random.default_rng(7)
+    batched = BatchedUniform(rng)
+    got: list[float] = []
+    for count in pops:
+        for _ in range(count):
+            if not batched.buffer:
+                batched.refill()
+            got.append(batched.buffer.pop())
+        batched.sync()
+        got.append(float(rng.random()))
+    assert got == reference(7, pops)
+    lean = BatchedUniform(np.random.default_rng(7))
+    lean.refill()
+    assert len(lean.buffer) == BatchedUniform.CHUNK < 256  # the memory it holds between refills

@@ -31,10 +31,19 @@ class RandomStreams:
         """The generator for ``key`` (e.g. ``("mote", 7, "mac")`` or ``("model", "channel")``), made on first use."""
         generator = self._streams.get(key)
         if generator is None:
-            sequence = np.random.SeedSequence(entropy=self.seed, spawn_key=tuple(_key_words(key)))
-            generator = np.random.Generator(np.random.PCG64(sequence))
-            self._streams[key] = generator
+            generator = self._streams[key] = self._make(key)
         return generator
+
+    def _make(self, key: tuple[object, ...]) -> np.random.Generator:
+        sequence = np.random.SeedSequence(entropy=self.seed, spawn_key=tuple(_key_words(key)))
+        return np.random.Generator(np.random.PCG64(sequence))
+
+    def once(self, *key: object) -> np.random.Generator:
+        """A generator for ``key`` in the state :meth:`stream` would first return it, not kept: for a stream that
+        is drawn from once (a mote's boot offset), so that it costs no memory for the rest of the run. A later
+        :meth:`stream` of the same key starts from the beginning again."""
+        generator = self._streams.get(key)
+        return generator if generator is not None else self._make(key)
 
     def for_mote(self, mote_id: int, purpose: str) -> np.random.Generator:
         """The stream a mote uses for one purpose (``"mac"``, ``"app"``, ``"timer"`` ...)."""
@@ -46,24 +55,45 @@ class RandomStreams:
 
 
 class BatchedUniform:
-    """Uniform integers from a Generator, drawn 256 at a time: a numpy call costs microseconds, a list pop
+    """Uniform integers from a Generator, drawn in batches: a numpy call costs microseconds, a list pop
     nanoseconds. Deterministic for a given generator, like the generator itself.
 
-    ``buffer`` holds the unused draws in [0, 1), next one last, as packed doubles (an ``array``: 2 KiB per stream
-    instead of 256 float objects scattered over the heap). A hot loop may inline :meth:`integers` as
-    ``if not u.buffer: u.refill()`` then ``low + int(u.buffer.pop() * (high - low))``; the buffer object never
-    changes.
+    The numbers come in blocks of :attr:`BLOCK` (256) consecutive draws of the generator, exactly as if each block
+    were drawn at once, but a block is drawn :attr:`CHUNK` (32) numbers at a time, so a stream holds at most 256
+    bytes of unused draws. Whoever draws from the same generator directly calls :meth:`sync` first: it completes
+    the current block, leaving the generator where whole blocks leave it.
+
+    ``buffer`` holds the unused draws in [0, 1), next one last, as packed doubles (an ``array``). A hot loop may
+    inline :meth:`integers` as ``if not u.buffer: u.refill()`` then ``low + int(u.buffer.pop() * (high - low))``;
+    the buffer object never changes.
     """
 
-    __slots__ = ("_rng", "buffer")
+    BLOCK = 256
+    CHUNK = 32
+
+    __slots__ = ("_rng", "buffer", "_owed")
 
     def __init__(self, rng: np.random.Generator) -> None:
         self._rng = rng
         self.buffer = array("d")
+        self._owed = 0  # draws of the current block not made yet
 
     def refill(self) -> None:
-        """Draw the next 256 numbers into the (empty) buffer."""
-        self.buffer.frombytes(self._rng.random(256)[::-1].tobytes())
+        """Draw the next numbers into the (empty) buffer."""
+        owed = self._owed or self.BLOCK
+        count = min(self.CHUNK, owed)
+        self._owed = owed - count
+        self.buffer.frombytes(self._rng.random(count)[::-1].tobytes())
+
+    def sync(self) -> None:
+        """Draw the rest of the current block (queued behind the buffered draws), so that the generator stands
+        where drawing whole blocks would have left it."""
+        owed = self._owed
+        if owed:
+            self._owed = 0
+            rest = array("d", self._rng.random(owed)[::-1].tobytes())
+            rest.extend(self.buffer)
+            self.buffer[:] = rest
 
     def integers(self, low: int, high: int) -> int:
         """A uniform integer in [low, high)."""

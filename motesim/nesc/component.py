@@ -68,14 +68,17 @@ class _Unwired:
 class Port:
     """One side of an interface instance on a component: ``component.Name``. Its attributes are the callables.
 
-    Wiring sets them; until then a provided port's events are no-ops and a used port's commands raise
-    WiringError (looked up lazily, so an unwired port costs nothing to create).
+    Wiring sets a provided port's event handlers; until then its events are no-ops. A wired used port binds each
+    command to the provider's implementation on its first call (a Timer has ten commands, a user calls two), an
+    unwired one raises WiringError (looked up lazily, so an unwired port costs nothing to create).
 
-    The fixed fields are slots and the wired callables live in the instance dictionary, which holds nothing else:
-    a network has some twenty ports per mote, so each port's size counts (docs/architecture.md, hot paths).
+    Every port is an instance of a subclass made once per interface and side (:func:`_port_class`) whose slots
+    are the interface's commands (a used port) or events (a provided port): the wired callables live in those
+    slots, with no instance dictionary. A network has some twenty ports per mote, so each port's size counts
+    (docs/architecture.md, hot paths).
     """
 
-    __slots__ = ("_component", "_name", "_interface", "_provided", "_peers", "__dict__")
+    __slots__ = ("_component", "_name", "_interface", "_provided", "_peers")
 
     def __init__(self, component: "Component", name: str, interface: type[Interface], provided: bool) -> None:
         self._component = component
@@ -92,6 +95,11 @@ class Port:
         if self._provided and attribute in interface.events:
             return _no_op
         if not self._provided and attribute in interface.commands:
+            if self._peers:  # wired: bind the provider's implementation on first call (most are never called)
+                provider = self._peers[0]
+                implementation = getattr(provider._component, f"{provider._name}_{attribute}")
+                setattr(self, attribute, implementation)
+                return implementation
             return _Unwired(f"{self._component.label}.{self._name}.{attribute}")
         side = "events" if self._provided else "commands"
         raise AttributeError(f"{self._component.label}.{self._name} ({interface.__name__}) has no {attribute!r}; "
@@ -131,23 +139,22 @@ class Component:
     def __init__(self, mote: "Mote", label: str | None = None) -> None:
         self.mote = mote
         self.label = label or type(self).__name__
-        self._ports: dict[str, Port] = {}
-        for name, interface in self.provides.items():
-            port = Port(self, name, interface, provided=True)
-            self._ports[name] = port
-            setattr(self, name, port)
-        for name, interface in self.uses.items():
-            port = Port(self, name, interface, provided=False)
-            self._ports[name] = port
-            setattr(self, name, port)
+        cls = type(self)
+        specs = _PORT_SPECS.get(cls) if "provides" not in self.__dict__ and "uses" not in self.__dict__ else None
+        if specs is None:
+            specs = _port_specs(self.provides, self.uses)
+            if "provides" not in self.__dict__ and "uses" not in self.__dict__:
+                _PORT_SPECS[cls] = specs
+        for name, port_class, interface, provided in specs:
+            setattr(self, name, port_class(self, name, interface, provided))
 
     def port(self, name: str) -> Port:
         """The port called ``name``; a WiringError naming the component's ports if there is none."""
-        try:
-            return self._ports[name]
-        except KeyError:
-            known = ", ".join(self._ports) or "none"
-            raise WiringError(f"{self.label} has no interface {name!r} (it has: {known})") from None
+        port = getattr(self, name, None) if name in self.provides or name in self.uses else None
+        if not isinstance(port, Port):
+            known = ", ".join(dict.fromkeys([*self.provides, *self.uses])) or "none"
+            raise WiringError(f"{self.label} has no interface {name!r} (it has: {known})")
+        return port
 
     def init(self) -> None:
         """SoftwareInit: called once at boot, before ``Boot.booted``, in wiring order."""
@@ -164,6 +171,32 @@ class Component:
 
 
 Module = Component
+
+_PortSpec = tuple[str, type[Port], type[Interface], bool]
+_PORT_SPECS: dict[type, tuple[_PortSpec, ...]] = {}
+_PORT_CLASSES: dict[tuple[type[Interface], bool], type[Port]] = {}
+
+
+def _port_specs(provides: dict[str, type[Interface]], uses: dict[str, type[Interface]]) -> tuple[_PortSpec, ...]:
+    """What a component's ``__init__`` makes: (attribute, port class, interface, provided), provided ports first
+    (a name both provided and used ends up as the used port, set last)."""
+    return (tuple((name, _port_class(iface, True), iface, True) for name, iface in provides.items())
+            + tuple((name, _port_class(iface, False), iface, False) for name, iface in uses.items()))
+
+
+def _port_class(interface: type[Interface], provided: bool) -> type[Port]:
+    """The :class:`Port` subclass of one interface and side, with a slot for each event (provided) or command
+    (used) the wiring may set; made once."""
+    key = (interface, provided)
+    cls = _PORT_CLASSES.get(key)
+    if cls is None:
+        reserved = set(dir(Port))
+        names = interface.events if provided else interface.commands
+        slots = tuple(name for name in dict.fromkeys(names) if name not in reserved)
+        side = "provides" if provided else "uses"
+        cls = type(f"Port[{side} {interface.__name__}]", (Port,), {"__slots__": slots})
+        _PORT_CLASSES[key] = cls
+    return cls
 
 
 class Wiring:
@@ -207,17 +240,15 @@ class Wiring:
         user._peers = (provider,)
         provider._peers = (*provider._peers, user)
         implementer = provider._component
-        for command, method in _method_names(provider._name, interface.commands):
-            implementation = getattr(implementer, method, None)
-            if implementation is None:
+        for _, method in _method_names(provider._name, interface.commands):  # bound on first call (Port)
+            if not hasattr(implementer, method):
                 raise WiringError(f"{implementer.label} provides {provider._name} but has no {method}")
-            setattr(user, command, implementation)
         handlers = user._component
         for event, method in _method_names(user._name, interface.events):
             handler = getattr(handlers, method, None)
             if handler is None:
                 continue
-            current = provider.__dict__.get(event, _no_op)
+            current = getattr(provider, event)  # _no_op while unset
             if current is _no_op:
                 setattr(provider, event, handler)
             elif isinstance(current, _FanOut):

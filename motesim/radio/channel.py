@@ -121,8 +121,8 @@ class IrregularityModel:
         self.coefficients = np.ones((0, 360))
 
     def draw(self, count: int, rng: np.random.Generator) -> None:
-        if self.doi == 0.0:
-            self.coefficients = np.ones((count, 360))
+        if self.doi == 0.0:  # every coefficient 1: one shared cell seen as (count, 360), not 2.9 KB per radio
+            self.coefficients = np.broadcast_to(np.ones(1), (count, 360))
             return
         walks = np.zeros((count, 360))
         todo = np.arange(count)

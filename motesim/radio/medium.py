@@ -42,7 +42,7 @@ class Transmission:
     """
 
     __slots__ = ("seq", "sender", "frame", "receivers", "ber", "codes", "start", "end", "am_type", "dest", "_links",
-                 "_intact")
+                 "_intact", "receiver_list", "ber_list")
 
     def __init__(self, seq: int, sender: int, frame: bytes, receivers: np.ndarray, ber: np.ndarray,
                  start: int, end: int) -> None:
@@ -58,6 +58,10 @@ class Transmission:
         self.am_type = frame[11]
         self._links: _SenderLinks | None = None
         self._intact: tuple[RadioProfile, bytes | None] | None = None
+        # the links as Python lists while the frame is on the air: the per-receiver loops of Medium.begin and
+        # Medium._settle beat numpy on some 70 receivers, and lists made per frame cost no memory between frames
+        self.receiver_list: list[int] = receivers.tolist()
+        self.ber_list: list[float] = ber.tolist()
 
     def intact_reception(self, profile: RadioProfile) -> bytes | None:
         """What a receiver with ``profile`` makes of this frame arriving without bit errors: the compact frame
@@ -76,19 +80,15 @@ class Transmission:
 
 
 class _SenderLinks:
-    """One sender's audible links as Python lists, for the per-frame loops of :class:`Medium`.
+    """What the medium derives from one sender's audible links, kept while :meth:`ChannelModel.audible` returns the
+    same array objects (a model that changes links returns new arrays): the profile's error rates of every link,
+    and the receivers' mote ids (made only when a trace needs them)."""
 
-    A frame reaches some 70 receivers, and plain loops over them beat numpy calls on such small arrays. Kept while
-    :meth:`ChannelModel.audible` returns the same array objects (a model that changes links returns new arrays).
-    """
-
-    __slots__ = ("receivers", "ber", "receiver_list", "ber_list", "_mote_ids", "_rates")
+    __slots__ = ("receivers", "ber", "_mote_ids", "_rates")
 
     def __init__(self, receivers: np.ndarray, ber: np.ndarray) -> None:
         self.receivers = receivers
         self.ber = ber
-        self.receiver_list: list[int] = receivers.tolist()
-        self.ber_list: list[float] = ber.tolist()
         self._mote_ids: list[int] | None = None
         self._rates: tuple[RadioProfile, np.ndarray] | None = None
 
@@ -103,7 +103,7 @@ class _SenderLinks:
         """The receivers' mote ids (made on first use: only a traced run needs them)."""
         ids = self._mote_ids
         if ids is None:
-            ids = self._mote_ids = [radios[r].mote.id for r in self.receiver_list]
+            ids = self._mote_ids = [radios[r].mote.id for r in self.receivers.tolist()]
         return ids
 
 
@@ -174,8 +174,8 @@ class Medium:
         # the receiver is transmitting) and spoils the frame it was hearing alone; on a quiet channel this frame is
         # the one it hears alone.
         codes = tx.codes
-        ber = links.ber_list
-        for pos, receiver in enumerate(links.receiver_list):
+        ber = tx.ber_list
+        for pos, receiver in enumerate(tx.receiver_list):
             busy = n_active[receiver]
             if ber[pos] >= NOISE_BER:
                 codes[pos] = NOISE
@@ -225,7 +225,8 @@ class Medium:
         assert links is not None
         n_active, sole_tx, quiet_since, radio_on = self.n_active, self.sole_tx, self.quiet_since, self.radio_on
         pending: list[int] = []
-        for pos, receiver in enumerate(links.receiver_list):
+        receivers = tx.receiver_list
+        for pos, receiver in enumerate(receivers):
             active = n_active[receiver] - 1
             n_active[receiver] = active
             if not active:
@@ -243,8 +244,7 @@ class Medium:
             profile = self.profile
             received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile)[:, pending])
             radios = self.radios
-            receivers = links.receiver_list
-            ber = links.ber_list
+            ber = tx.ber_list
             for i, (data, errors) in zip(pending, received):
                 if data is None:
                     codes[i] = SYNC
@@ -264,11 +264,11 @@ class Medium:
         assert links is not None
         codes = tx.codes
         n = len(codes)
-        radios, receivers = self.radios, links.receiver_list
+        radios, receivers = self.radios, tx.receiver_list
         same = {"time": self.kernel.now, "src": radios[tx.sender].mote.id, "am_type": tx.am_type, "seq": tx.seq,
                 "rssi": None}
         each = {"mote": links.mote_ids(radios), "outcome": list(map(OUTCOMES.__getitem__, codes)),
-                "ber": links.ber_list}
+                "ber": tx.ber_list}
         # bit errors and angles of arrival are per-record columns only when some record has one
         bit_errors: list[int] | None = None
         aoa: list[float | None] | None = None

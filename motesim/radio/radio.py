@@ -155,6 +155,7 @@ class Radio:
                 if tx.codes[pos] != OK:
                     return False
                 ber = self.medium.channel.link_ber(receiver, self.index)
+                self._uniform.sync()  # the ack draw comes from the MAC stream after its batched backoff draws
                 return bool(self.rng.random() < (1.0 - ber) ** ACK_FRAME_BITS)
         return False
 

@@ -10,7 +10,6 @@ receivers without touching the air.
 
 from __future__ import annotations
 
-from collections import deque
 from typing import TYPE_CHECKING, Any
 
 from motesim.events import SendDone
@@ -75,7 +74,7 @@ class ActiveMessageC(_PacketCommands, Component):
         super().__init__(mote, label)
         self._receivers: dict[int, list[Any]] = {}
         self._snoopers: dict[int, list[Any]] = {}
-        self._queue: deque[tuple[Any, Message]] = deque()
+        self._queue: list[tuple[Any, Message]] = []  # not a deque: short, and 56 bytes instead of 600 when empty
         self._current: tuple[Any, Message] | None = None
         self._dsn = mote.radio.draw(0, 256)
         self._starting = False
@@ -142,7 +141,7 @@ class ActiveMessageC(_PacketCommands, Component):
 
     def _next(self) -> None:
         while self._queue:
-            sender, msg = self._queue.popleft()
+            sender, msg = self._queue.pop(0)
             self._current = (sender, msg)
             status = self.mote.radio.send(msg.to_frame(), self._radio_done)
             if status == SUCCESS:
