@@ -115,7 +115,7 @@ class Event(list):  # type: ignore[type-arg]
     # Hashed by identity, so events can live in sets. Equality is the list's own: an event equals only itself,
     # since no two entries of a kernel share a ``seq``. (Overriding ``__eq__`` in Python would route every heap
     # comparison, ``<`` included, through a Python-level slot and make push and pop twice as slow.)
-    __hash__ = object.__hash__
+    __hash__ = object.__hash__  # type: ignore[assignment]  # list's __hash__ is None; identity is the point
 
 
 class Kernel:

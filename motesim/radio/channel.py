@@ -33,6 +33,9 @@ NOISE_BER = 0.5
 class ChannelModel(Protocol):
     """What the medium needs from a link model."""
 
+    positions: np.ndarray
+    """Radio positions (N x 2 feet, row = radio index), kept up to date by :meth:`move` (angles of arrival)."""
+
     def attach(self, positions: np.ndarray, rng: np.random.Generator) -> None:
         """Take the initial positions (N x 2 feet, row i = radio index i) and draw every link."""
 
@@ -45,6 +48,9 @@ class ChannelModel(Protocol):
 
     def move(self, index: int, x: float, y: float) -> None:
         """Radio ``index`` is now at (x, y): redraw its links in both directions."""
+
+    def redraw(self) -> None:
+        """Draw every link again from the current positions."""
 
     def link_ber(self, src: int, dst: int) -> float:
         """Bit-error rate of the directed link src -> dst (0.5 when not audible)."""

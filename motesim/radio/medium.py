@@ -14,7 +14,7 @@ and a CCA poll one, sizes at which numpy's per-call overhead costs more than a P
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
@@ -267,8 +267,8 @@ class Medium:
         radios, receivers = self.radios, tx.receiver_list
         same = {"time": self.kernel.now, "src": radios[tx.sender].mote.id, "am_type": tx.am_type, "seq": tx.seq,
                 "rssi": None}
-        each = {"mote": links.mote_ids(radios), "outcome": list(map(OUTCOMES.__getitem__, codes)),
-                "ber": tx.ber_list}
+        each: dict[str, Sequence[Any]] = {"mote": links.mote_ids(radios),
+                                          "outcome": list(map(OUTCOMES.__getitem__, codes)), "ber": tx.ber_list}
         # bit errors and angles of arrival are per-record columns only when some record has one
         bit_errors: list[int] | None = None
         aoa: list[float | None] | None = None

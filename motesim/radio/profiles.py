@@ -111,12 +111,12 @@ class RadioProfile:
         if self.error_model == "raw":
             nbits = length * 8
             flips = rng.binomial(_trials(n, nbits), rates[0]).tolist()
-            rows = [i for i in range(n) if flips[i]]
-            if rows:
-                counts = [flips[i] for i in rows]
+            flipped = [i for i in range(n) if flips[i]]
+            if flipped:
+                counts = [flips[i] for i in flipped]
                 hit = _distinct_places(rng, np.array(counts), nbits)
                 masks = np.packbits(hit, axis=1, bitorder="little")
-                _apply(out, frame, masks, rows, counts)
+                _apply(out, frame, masks, flipped, counts)
             return out
         # secded: start symbol, then one 21:8 codeword per wire byte
         wire = self.wire_bytes(length)
