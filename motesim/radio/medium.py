@@ -253,8 +253,8 @@ class Medium:
                 if publish:
                     deliveries.append((i, data, errors))
         counts = self._counts
-        for code in codes:
-            counts[code] += 1
+        for code in range(len(counts)):  # eight C-level scans beat one Python loop over some 70 codes
+            counts[code] += codes.count(code)
         if publish:
             self._publish_receptions(tx, deliveries)
 

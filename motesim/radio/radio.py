@@ -11,6 +11,7 @@ are not put on the air).
 
 from __future__ import annotations
 
+from heapq import heappush
 from typing import TYPE_CHECKING, Callable
 
 from motesim.kernel.core import Event, Priority
@@ -126,10 +127,15 @@ class Radio:
             if not draws:
                 self._uniform.refill()
             backoff = self._congestion_low + int(draws.pop() * self._congestion_span)
-            self._event = kernel._push(now + backoff * self._backoff_unit, _RADIO, self._cca_callback, ())
+            time, callback = now + backoff * self._backoff_unit, self._cca_callback
         else:
             self._in_backoff = False
-            self._event = kernel._push(now + self._turnaround, _RADIO, self._transmit_callback, ())
+            time, callback = now + self._turnaround, self._transmit_callback
+        # Kernel._push inlined (the time is an int by construction)
+        seq = kernel._seq
+        kernel._seq = seq + 1
+        event = self._event = Event((time, _RADIO, seq, callback, ()))
+        heappush(kernel._heap, event)
 
     def _transmit(self) -> None:
         assert self._frame is not None
