@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from motesim.events import DebugLine, ExternalEvent, LedsChanged, MoteBooted, MotePower, StateChanged
+from motesim.kernel.bus import EventBus, Topic
 from motesim.kernel.clock import format_time
 from motesim.kernel.core import Event, Priority, SimulationError
 from motesim.nesc import FAIL, SUCCESS, Status
@@ -56,13 +57,7 @@ class Mote:
         self.rejected = 0
         """Frames the firmware dropped as malformed (:meth:`reject`): corrupted frames that passed the CRC."""
         self.radio = sim.medium.make_radio(self, index)
-        bus = sim.kernel.bus
-        self._dbg_topic = bus.topic("mote.dbg", DebugLine)
-        self._leds_topic = bus.topic("mote.leds", LedsChanged)
-        self._state_topic = bus.topic("mote.state", StateChanged)
-        self._boot_topic = bus.topic("mote.boot", MoteBooted)
-        self._power_topic = bus.topic("mote.power", MotePower)
-        self._external_topic = bus.topic("mote.external", ExternalEvent)
+        self._topics: MoteTopics = sim.mote_topics
 
     # -- position ------------------------------------------------------------------------------------------
     @property
@@ -140,8 +135,8 @@ class Mote:
         self.leds = 0
         self.state = {}
         self.parents = {}
-        if self._power_topic.active:
-            self._power_topic.publish(MotePower(self.kernel.now, self.id, True))
+        if self._topics.power.active:
+            self._topics.power.publish(MotePower(self.kernel.now, self.id, True))
         if self.firmware is not None:
             self.wiring = Wiring(self)
             self.firmware.wire(self.wiring)
@@ -149,8 +144,8 @@ class Mote:
             for component in self.wiring.components:
                 component.init()
         self.booted = True
-        if self._boot_topic.active:
-            self._boot_topic.publish(MoteBooted(self.kernel.now, self.id))
+        if self._topics.boot.active:
+            self._topics.boot.publish(MoteBooted(self.kernel.now, self.id))
         if self.wiring is not None:
             from motesim.tos.components import MainC
 
@@ -169,8 +164,8 @@ class Mote:
         self._posted.clear()
         self._task_event = None
         self.radio.set_power(False)
-        if self._power_topic.active:
-            self._power_topic.publish(MotePower(self.kernel.now, self.id, False))
+        if self._topics.power.active:
+            self._topics.power.publish(MotePower(self.kernel.now, self.id, False))
 
     def turn_on(self, delay: int = 0) -> None:
         """Power the mote up (a fresh boot) ``delay`` ticks from now."""
@@ -180,8 +175,8 @@ class Mote:
     def set_leds(self, value: int) -> None:
         if value != self.leds:
             self.leds = value
-            if self._leds_topic.active:
-                self._leds_topic.publish(LedsChanged(self.kernel.now, self.id, value))
+            if self._topics.leds.active:
+                self._topics.leds.publish(LedsChanged(self.kernel.now, self.id, value))
 
     def read_sensor(self, name: str) -> float | None:
         source = self.sensors.get(name) or self.sim.sensor_sources.get(name)
@@ -193,8 +188,8 @@ class Mote:
     def deliver_external(self, name: str, value: Any = None) -> bool:
         """Signal an injected event to the firmware's ExternalEventC(name) components; False if none listens."""
         handlers = self._externals.get(name, []) if self.on else []
-        if self._external_topic.active:
-            self._external_topic.publish(ExternalEvent(self.kernel.now, self.id, name, value))
+        if self._topics.external.active:
+            self._topics.external.publish(ExternalEvent(self.kernel.now, self.id, name, value))
         for handler in handlers:
             handler(value)
         return bool(handlers)
@@ -202,13 +197,13 @@ class Mote:
     def dbg(self, channel: str, text: str) -> None:
         """TOSSIM's ``dbg(channel, ...)``: printed when the channel is switched on, always published on the bus."""
         outputs = self.sim.dbg_outputs(channel)
-        if not outputs and not self._dbg_topic.active:
+        if not outputs and not self._topics.dbg.active:
             return
         line = f"{format_time(self.kernel.now)} DEBUG ({self.id}): {text}"
         for stream in outputs:
             stream.write(line + ("" if line.endswith("\n") else "\n"))
-        if self._dbg_topic.active:
-            self._dbg_topic.publish(DebugLine(self.kernel.now, self.id, channel, text.rstrip("\n"), line.rstrip("\n")))
+        if self._topics.dbg.active:
+            self._topics.dbg.publish(DebugLine(self.kernel.now, self.id, channel, text.rstrip("\n"), line.rstrip("\n")))
 
     def reject(self, reason: str) -> None:
         """The firmware drops a received frame whose fields are out of range (a bit-error pattern the CRC-16 did
@@ -224,12 +219,17 @@ class Mote:
             return
         self.state[name] = value
         self.parents[name] = parent
-        if self._state_topic.active:
-            self._state_topic.publish(StateChanged(self.kernel.now, self.id, name, value, parent))
+        if self._topics.state.active:
+            self._topics.state.publish(StateChanged(self.kernel.now, self.id, name, value, parent))
 
     def __repr__(self) -> str:
         shown = "".join(f", {k}={format_value(v)}" for k, v in list(self.state.items())[:4])
         return f"Mote({self.id}{shown}, {self.power_state}{', robot' if 'robot' in self.tags else ''})"
+
+    @property
+    def _dbg_topic(self) -> Topic:
+        """The ``mote.dbg`` topic (hand-written firmware tests ``.active`` before formatting a line)."""
+        return self._topics.dbg
 
     @property
     def power_state(self) -> str:
@@ -242,6 +242,21 @@ class Mote:
 
 
 _MISSING = object()
+
+
+class MoteTopics:
+    """The bus topics every mote publishes on, looked up once per simulation and shared by its motes (six
+    references per mote would push a mote's attributes past what Python's shared-key instance dictionaries hold)."""
+
+    __slots__ = ("dbg", "leds", "state", "boot", "power", "external")
+
+    def __init__(self, bus: EventBus) -> None:
+        self.dbg = bus.topic("mote.dbg", DebugLine)
+        self.leds = bus.topic("mote.leds", LedsChanged)
+        self.state = bus.topic("mote.state", StateChanged)
+        self.boot = bus.topic("mote.boot", MoteBooted)
+        self.power = bus.topic("mote.power", MotePower)
+        self.external = bus.topic("mote.external", ExternalEvent)
 
 
 def format_value(value: Any) -> str:

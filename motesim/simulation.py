@@ -19,7 +19,7 @@ import numpy as np
 from motesim.events import MoteMoved
 from motesim.kernel.clock import TICKS_PER_SECOND, seconds_to_ticks, ticks_to_seconds
 from motesim.kernel.core import Kernel, Priority, SimulationError
-from motesim.mote import Mote, SensorSource
+from motesim.mote import Mote, MoteTopics, SensorSource
 from motesim.nesc.component import Configuration
 from motesim.radio.channel import ChannelModel, EmpiricalChannel
 from motesim.radio.medium import Medium
@@ -40,6 +40,7 @@ class Simulation:
             raise ValueError(f"data_length (TOSH_DATA_LENGTH) must be 1..114, got {data_length}")
         self.kernel = Kernel(seed)
         self.bus = self.kernel.bus
+        self.mote_topics = MoteTopics(self.bus)
         self.profile = profile_named(profile) if isinstance(profile, str) else profile
         self.channel: ChannelModel = channel if channel is not None else EmpiricalChannel()
         # the radio seam (docs/radio.md): a medium makes each mote's radio; default TOSSIM 1.x's bit-error air
