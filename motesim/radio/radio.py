@@ -12,6 +12,7 @@ air).
 
 from __future__ import annotations
 
+from heapq import heappush
 from typing import TYPE_CHECKING, Callable
 
 from motesim.kernel.core import Event, Priority
@@ -127,10 +128,15 @@ class Radio:
             if not draws:
                 self._uniform.refill()
             backoff = self._congestion_low + int(draws.pop() * self._congestion_span)
-            self._event = kernel._push(now + backoff * self._backoff_unit, _RADIO, self._cca_callback, ())
+            time, callback = now + backoff * self._backoff_unit, self._cca_callback
         else:
             self._in_backoff = False
-            self._event = kernel._push(now + self._turnaround, _RADIO, self._transmit_callback, ())
+            time, callback = now + self._turnaround, self._transmit_callback
+        # Kernel._push inlined (the time is an int by construction)
+        seq = kernel._seq
+        kernel._seq = seq + 1
+        event = self._event = Event((time, _RADIO, seq, callback, ()))
+        heappush(kernel._heap, event)
 
     def _transmit(self) -> None:
         assert self._frame is not None
@@ -162,6 +168,7 @@ class Radio:
                 if tx.codes[pos] != OK:
                     return False
                 ber = self.medium.channel.link_ber(receiver, self.index)
+                self._uniform.sync()  # the ack draw comes from the MAC stream after its batched backoff draws
                 return bool(self.rng.random() < (1.0 - ber) ** ACK_FRAME_BITS)
         return False
 
@@ -186,10 +193,14 @@ class Radio:
             self.crc_errors += 1
             return False
         self.received += 1
-        self.last_aoa = None
+        aoa = None
         if self.aoa_device is not None:
-            self.last_aoa = angle_of_arrival(self.medium.channel.positions, tx.sender, self.index, self.aoa_device)
+            aoa = angle_of_arrival(self.medium.channel.positions, tx.sender, self.index, self.aoa_device)
+        self.last_aoa = aoa
         handler = self.on_receive
         if handler is not None:
-            self.mote.schedule(0, handler, compact, tx.sender, ber, self.last_aoa, priority=_RADIO)
+            # Mote.schedule(0, handler, ..., priority=RADIO), inlined: one delivery per good reception
+            mote = self.mote
+            kernel = self._kernel
+            kernel._push(kernel.now, _RADIO, mote._guard, (mote._epoch, handler, (compact, tx.sender, ber, aoa)))
         return True

@@ -11,7 +11,6 @@ instead (TinyOS 1.x's GenericComm; :mod:`motesim.tos.uart`), and frames arriving
 
 from __future__ import annotations
 
-from collections import deque
 from typing import TYPE_CHECKING, Any
 
 from motesim.events import SendDone
@@ -77,7 +76,7 @@ class ActiveMessageC(_PacketCommands, Component):
         super().__init__(mote, label)
         self._receivers: dict[int, list[Any]] = {}
         self._snoopers: dict[int, list[Any]] = {}
-        self._queue: deque[tuple[Any, Message]] = deque()
+        self._queue: list[tuple[Any, Message]] = []  # not a deque: short, and 56 bytes instead of 600 when empty
         self._current: tuple[Any, Message] | None = None
         self._dsn = mote.radio.draw(0, 256)
         self._starting = False
@@ -149,7 +148,7 @@ class ActiveMessageC(_PacketCommands, Component):
 
     def _next(self) -> None:
         while self._queue:
-            sender, msg = self._queue.popleft()
+            sender, msg = self._queue.pop(0)
             self._current = (sender, msg)
             status = self.mote.radio.send(msg.to_frame(), self._radio_done)
             if status == SUCCESS:
@@ -190,22 +189,24 @@ class ActiveMessageC(_PacketCommands, Component):
         self._dispatch(frame, ber, aoa, rssi, lqi)
 
     def _dispatch(self, frame: bytes, ber: float, aoa: float | None, rssi: float = 0.0, lqi: int = 0) -> None:
-        am_type = frame[11]
-        dest = int.from_bytes(frame[6:8], "little")
-        group = int.from_bytes(frame[4:6], "little")
-        if group != self.mote.sim.am_group:
+        mote = self.mote
+        sim = mote.sim
+        if frame[4] | frame[5] << 8 != sim.am_group:
             return
-        for_me = dest == self.mote.id or dest == AM_BROADCAST_ADDR
-        targets = (self._receivers if for_me else self._snoopers).get(am_type)
+        dest = frame[6] | frame[7] << 8
+        for_me = dest == mote.id or dest == AM_BROADCAST_ADDR
+        targets = (self._receivers if for_me else self._snoopers).get(frame[11])
         if not targets:
             return
+        data_length = sim.data_length
+        now = mote.kernel.now
         for receiver in targets:
-            msg = Message.from_frame(frame, self.mote.sim.data_length)
+            msg = Message.from_frame(frame, data_length)
             msg.ber = ber
             msg.aoa = aoa
             msg.rssi = rssi
             msg.lqi = lqi
-            msg.time = self.mote.kernel.now
+            msg.time = now
             receiver.receive(msg)
 
     def serial_receive(self, frame: bytes) -> None:
