@@ -16,7 +16,7 @@ BOUNDED = settings(max_examples=25, deadline=None, derandomize=True,
                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
-@pytest.mark.parametrize("fmt", ["rules", "scenario", "mission", "topology", "trace"])
+@pytest.mark.parametrize("fmt", ["rules", "scenario", "mission", "topology", "noise", "trace"])
 @BOUNDED
 @given(seed=st.integers(min_value=0, max_value=2**32 - 1))
 def test_damaged_inputs_stay_in_the_error_family(fmt: str, seed: int, tmp_path: Path) -> None:
@@ -26,5 +26,5 @@ def test_damaged_inputs_stay_in_the_error_family(fmt: str, seed: int, tmp_path: 
 
 
 def test_every_format_has_a_target() -> None:
-    """The harness covers rule files, scenarios, missions, topology files and traces."""
-    assert set(FORMATS) == {"rules", "scenario", "mission", "topology", "trace"}
+    """The harness covers rule files, scenarios, missions, topology files, noise traces and MCAP traces."""
+    assert set(FORMATS) == {"rules", "scenario", "mission", "topology", "noise", "trace"}

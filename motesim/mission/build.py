@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from motesim.kernel.rng import RandomStreams
 from motesim.mission.firmware import robot_firmware, sensor_firmware
 from motesim.radio.channel import EmpiricalChannel, UnitDiskChannel
 from motesim.robot.robot import Robot
@@ -37,9 +38,14 @@ class Built:
     switched_off: list[int]
 
 
-def build_topology(scn: Scenario, sim: Simulation) -> Topology:
+def build_topology(scn: Scenario, sim: Simulation | None = None, seed: int | None = None) -> Topology:
+    """The scenario's static motes; the random kinds draw from the simulation's ``topology`` stream (or, without a
+    simulation, from that stream of ``seed``: the same positions)."""
     topo = scn.section("topology")
-    rng = sim.kernel.random.for_model("topology")
+    if sim is not None:
+        rng = sim.kernel.random.for_model("topology")
+    else:
+        rng = RandomStreams(int(scn["run.seed"] if seed is None else seed)).for_model("topology")
     kind = topo["kind"]
     if kind == "grid":
         result = grid(topo["columns"], topo["rows"], topo["spacing"])
@@ -123,6 +129,23 @@ def build(scenario: Scenario, seed: int | None = None) -> Built:
         raise _physics_error(scenario, exc) from None
 
 
+def validate(scenario: Scenario, seed: int | None = None) -> None:
+    """Check what :func:`build` would refuse, without building the network: the world, the channel, the topology
+    (read or drawn as the build would), the robot's start and id, and the phenomenon's owner. Raises the
+    :class:`ScenarioError` the build would raise."""
+    try:
+        world = build_world(scenario)
+        build_channel(scenario, world)
+        topology = build_topology(scenario, seed=seed)
+        _check_robot(scenario, world, list(topology.ids))
+        switched_off = world.switched_off(topology)
+        choose_owner(scenario, topology, world, switched_off)
+    except ScenarioError:
+        raise
+    except (TopologyError, WorldError, ValueError) as exc:
+        raise _physics_error(scenario, exc) from None
+
+
 def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation, int]:
     """The scenario's static field alone, no robot (the flood experiments): the simulation and the owner."""
     try:
@@ -149,18 +172,25 @@ def _static_field(scenario: Scenario, seed: int | None
     return seed, sim, world, topology, cache
 
 
-def _build(scenario: Scenario, seed: int | None) -> Built:
-    seed, sim, world, topology, cache = _static_field(scenario, seed)
-    static_ids = list(topology.ids)
+def _check_robot(scenario: Scenario, world: World, static_ids: list[int]) -> int:
+    """The robot's id, once its start and id are known to be usable."""
     r = scenario.section("robot")
     if world.is_impassable(r["x"], r["y"]):
         raise ScenarioError(f"robot.x, robot.y = ({r['x']:g}, {r['y']:g}) is in impassable space (inside a fire "
                             "or a solid obstacle): the robot must start where it may stand")
     if not static_ids:
         raise ScenarioError("the topology has no static sensor left (all excluded?)")
-    robot_id = r["id"] if r["id"] >= 0 else max(static_ids) + 1
-    if robot_id in sim.motes:
+    robot_id = int(r["id"]) if r["id"] >= 0 else max(static_ids) + 1
+    if robot_id in static_ids:
         raise ScenarioError(f"robot.id {robot_id} is already a static sensor's id")
+    return robot_id
+
+
+def _build(scenario: Scenario, seed: int | None) -> Built:
+    seed, sim, world, topology, cache = _static_field(scenario, seed)
+    static_ids = list(topology.ids)
+    r = scenario.section("robot")
+    robot_id = _check_robot(scenario, world, static_ids)
     robot = Robot(sim, world, robot_id, r["x"], r["y"], robot_firmware(scenario, cache),
                   heading=math.radians(r["heading"]), speed=r["speed"], increment=r["increment"],
                   link_step=r["link_step"], aoa_error=r["aoa_error"], detector_error=r["detector_error"],

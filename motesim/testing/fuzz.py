@@ -1,21 +1,34 @@
-"""Mutation fuzzing of motesim's input formats: rule files, scenarios (TOML and ``--set``), topology files and
-MCAP traces.
+"""Mutation fuzzing of motesim's input formats: rule files, scenarios (TOML and ``--set``), topology files, TinyOS 2
+noise traces and MCAP traces.
 
 Each format has a *mutator* (``mutate_rules(rng) -> str`` ...) that damages a valid input the way a careless user
 or an attacker would (cut, duplicate, splice, huge and non-finite numbers, odd paths, NUL bytes, deep nesting),
 and a *target* that feeds one input to motesim. A target returns normally or raises a
 :class:`motesim.MotesimError`; any other exception is a bug. The same mutators drive the hypothesis property tests
-(``strategies``, seeded from ``st.randoms()``) and ``benchmarks/fuzz.py`` (a plain ``random.Random`` loop, for
+(seeded from ``st.integers()``) and ``benchmarks/fuzz.py`` (a plain ``random.Random`` per chunk of inputs, for
 hundreds of thousands of inputs).
+
+The targets stop at the depth where each format is checked, and no deeper: a scenario is loaded and its world,
+topology and robot placement validated without building a network (the ``mission`` target builds the whole
+mission, as a smaller extra); a trace is read, every event decoded, summarised and its run spec turned into the
+command line ``replay --verify`` would run, without running it. :func:`memo_parsing` lets a long fuzz skip the
+LALR parse of rule-file definitions it has parsed before (a pure function of the definition's text); everything
+after it (the AST, the checker, the compiler) runs on every input.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+import json
+import os
 import random
+import shutil
 import tempfile
+from collections import OrderedDict
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 from motesim.errors import MotesimError
 
@@ -23,6 +36,7 @@ ODD_NUMBERS = ["0", "-1", "1e999", "-1e999", "nan", "inf", "1e-300", "1e300", "7
                "4294967296", "9" * 400, "0x7FFF", "0xFFFFFFFFFFFFFFFFFFFF", "1.5", "-0.0", "00", "1_000"]
 ODD_TEXT = ["\x00", "../../../../etc/passwd", "/proc/self/environ", "x" * 300, "\u00b7", "\u2264", '"', "#",
             "\n", ".", ":=", "=>", ";", "(", ")", "[", "]", "{", "}", "INFINITY", "TRUE", "\t", "\r"]
+DATA = Path(__file__).resolve().parent / "data"
 
 
 def _splice(rng: random.Random, text: str, pieces: list[str]) -> str:
@@ -48,6 +62,16 @@ def _mutate(rng: random.Random, text: str, pieces: list[str], edits: int = 4) ->
     for _ in range(rng.randint(1, edits)):
         text = _splice(rng, text, pieces)
     return text
+
+
+def _write(path: Path, data: str | bytes) -> Path:
+    """Write one input (a fresh file: truncating a file in place costs milliseconds on some file systems)."""
+    path.unlink(missing_ok=True)
+    if isinstance(data, bytes):
+        path.write_bytes(data)
+    else:
+        path.write_text(data, errors="surrogatepass")
+    return path
 
 
 # ---- rule files ------------------------------------------------------------------------------------------
@@ -85,10 +109,71 @@ def check_rules(text: str, folder: Path) -> None:
     """Target: write the text as a rule file and check it (and, when clean, compile it)."""
     from motesim.lang import check_file, compile_program, load_program
 
-    path = folder / "fuzz.rules"
-    path.write_text(text, errors="surrogatepass")
+    path = _write(folder / "fuzz.rules", text)
     if not check_file(path):
         compile_program(load_program(path))
+
+
+class _MemoParser:
+    """A lark parser whose ``parse`` remembers its last few thousand results (trees, or the syntax error)."""
+
+    def __init__(self, parser: Any, size: int = 4096) -> None:
+        self._parser = parser
+        self._size = size
+        self._memo: OrderedDict[str, tuple[bool, Any]] = OrderedDict()
+
+    def parse(self, text: str) -> Any:
+        hit = self._memo.get(text)
+        if hit is None:
+            try:
+                hit = (True, self._parser.parse(text))
+            except Exception as exc:  # lark's UnexpectedInput, re-raised on every later parse of the same text
+                hit = (False, exc)
+            self._memo[text] = hit
+            if len(self._memo) > self._size:
+                self._memo.popitem(last=False)
+        else:
+            self._memo.move_to_end(text)
+        ok, value = hit
+        if not ok:
+            raise value
+        return value
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._parser, name)
+
+
+@contextlib.contextmanager
+def memo_parsing() -> Iterator[None]:
+    """Within the block, rule-file parsing remembers what it has parsed (see the module docstring): the LALR parse
+    of each definition's text, and the whole parse of a file's text when it had no syntax error (the unchanged
+    shipped files a mutated file imports). Most of a mutated file is unchanged, and parsing it again finds
+    nothing new; the checker and the compiler still run on every input."""
+    from motesim.lang import loader, parser as rule_parser
+
+    real_parser, real_partial = rule_parser.get_parser, loader.parse_partial
+    memo = _MemoParser(real_parser())
+    clean: OrderedDict[tuple[str, str], Any] = OrderedDict()
+
+    def parse_partial(text: str, filename: str = "<string>") -> Any:
+        key = (text, filename)
+        tree = clean.get(key)
+        if tree is not None:
+            return tree, []
+        tree, errors = real_partial(text, filename)
+        if not errors:  # a clean parse is a frozen tree; error objects are mutable, so never shared
+            clean[key] = tree
+            if len(clean) > 256:
+                clean.popitem(last=False)
+        return tree, errors
+
+    rule_parser.get_parser = lambda: memo  # type: ignore[assignment]
+    loader.parse_partial = parse_partial  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        rule_parser.get_parser = real_parser  # type: ignore[assignment]
+        loader.parse_partial = real_partial  # type: ignore[assignment]
 
 
 # ---- scenarios -------------------------------------------------------------------------------------------
@@ -111,10 +196,15 @@ def _keys() -> tuple[str, ...]:
 
 SET_VALUES = ODD_NUMBERS + ["true", "'x'", "[]", "[1.5]", "[[1]]", "[-1, 70000]", "{a = 1}", "[" * 50 + "]" * 50,
                             "'../escaped'", "'a/b'", "'.'", "[[0, 0], [1]]", "[[0, 0], [1, 1], [nan, 2]]", "rules",
-                            "reference", "-273.2", "1e-300", "x" * 200]
+                            "reference", "-273.2", "1e-300", "x" * 200, "'file'", "'topo.txt'", "'/dev/zero'",
+                            "'../../etc/passwd'", "[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10]", "99", "100", "50"]
 TOML_PIECES = ODD_NUMBERS + ODD_TEXT + ["[robot]\n", "[[world.obstacles]]\nshape = 'polygon'\npoints = [[0, 0]]\n",
                                         "[[world.fires]]\n", "exclude = [1.5]\n", "x = " + "[" * 40 + "]" * 40 + "\n",
-                                        "name = '../escaped'\n", " = ", "'''", '"""']
+                                        "name = '../escaped'\n", " = ", "'''", '"""',
+                                        "[topology]\nkind = 'file'\nfile = 'topo.txt'\n",
+                                        "[[world.obstacles]]\nx0 = 0\ny0 = 0\nx1 = 50\ny1 = 50\n",
+                                        "[[world.fires]]\nx = 1\ny = 1\n"]
+TOPOLOGY_FILE = "".join(f"{i} {i % 5 * 10 + 5} {i // 5 * 10 + 5}\n" for i in range(25))
 
 
 def mutate_scenario(rng: random.Random) -> tuple[str, list[str]]:
@@ -129,17 +219,22 @@ def mutate_scenario(rng: random.Random) -> tuple[str, list[str]]:
 
 
 def check_scenario(case: tuple[str, list[str]], folder: Path, build: bool = False) -> None:
-    """Target: load the scenario with its overrides; with ``build``, also build the mission (no run)."""
+    """Target: load the scenario with its overrides and validate what the mission would be built from (world,
+    topology, robot and owner placement: :func:`motesim.mission.build.validate`); with ``build``, build the
+    whole mission instead (the network and its firmware; nothing is run)."""
+    from motesim.mission.build import validate
     from motesim.scenarios import load
 
     text, overrides = case
-    path = folder / "fuzz.toml"
-    path.write_text(text, errors="surrogatepass")
+    (folder / "topo.txt").exists() or _write(folder / "topo.txt", TOPOLOGY_FILE)
+    path = _write(folder / "fuzz.toml", text)
     scenario = load(path, overrides)
     if build:
         from motesim.mission import Mission
 
         Mission(scenario)
+    else:
+        validate(scenario)
 
 
 # ---- topology files --------------------------------------------------------------------------------------
@@ -158,22 +253,209 @@ def check_topology(text: str, folder: Path) -> None:
     """Target: read the file as a topology."""
     from motesim.topology import load as load_topology
 
-    path = folder / "fuzz.txt"
-    path.write_text(text, errors="surrogatepass")
-    load_topology(path)
+    load_topology(_write(folder / "fuzz.txt", text))
+
+
+# ---- noise traces ----------------------------------------------------------------------------------------
+@lru_cache(maxsize=1)
+def _noise_lines() -> tuple[tuple[str, ...], ...]:
+    return tuple(tuple(p.read_text().splitlines()) for p in sorted(DATA.glob("noise-*.txt")))
+
+
+NOISE_VALUES = ["-115", "-116", "-5", "-4", "0", "127", "128", "-128", "-129", "-96.0", "-96.5", "-96.0e0", "nan",
+                "inf", "-inf", "1e999", "9" * 400, "-" + "9" * 30, "0x10", "1_0", "", "   ", "-96 -97", "-96,",
+                "\x00", "\u221296", "\ufeff-96", "+96", "-0", "-96\r", "#", "- 96", "1e-300", "-1e2", "-9.6e1"]
+
+
+def mutate_noise(rng: random.Random) -> str | bytes:
+    """A damaged noise trace (one dBm reading per line, TinyOS 2's format): a slice of a shipped trace, cut short
+    (around TOSSIM's 20-reading key), with odd readings, repeated runs or text edits; now and then not UTF-8."""
+    lines = list(rng.choice(_noise_lines()))
+    size = rng.choice([0, 1, 19, 20, 21, 22, 40, 100, 300, len(lines)])
+    start = rng.randrange(max(1, len(lines) - size + 1))
+    lines = lines[start:start + size]
+    for _ in range(rng.choice([0, 1, 1, 2, 3, 8])):
+        kind = rng.randrange(4)
+        at = rng.randrange(len(lines) + 1)
+        if kind == 0:
+            lines[at:at + 1] = [rng.choice(NOISE_VALUES)]
+        elif kind == 1 and lines:
+            lines[at:at] = [rng.choice(lines)] * rng.choice([1, 20, 200])
+        elif kind == 2:
+            del lines[at:at + rng.choice([1, 5, 50])]
+        else:
+            lines[at:at] = [str(rng.randint(-140, 140))]
+    text = "\n".join(lines) + rng.choice(["\n", "", "\n\n", "\r\n"])
+    if rng.random() < 0.2:
+        text = _mutate(rng, text, NOISE_VALUES + ["\n", "."], edits=2)
+    if rng.random() < 0.03:
+        return text.encode() + b"\xff\xfe-96\n"
+    return text
+
+
+def check_noise(data: str | bytes, folder: Path) -> None:
+    """Target: read the file as a noise trace (``read_trace``), build its CPM model (``model_for``) and draw noise
+    from it before, at and after the 20-reading key, as TOSSIM's radio would."""
+    import numpy as np
+
+    from motesim.radio.tossim2.noise import NoiseBank, model_for, read_trace
+
+    readings = read_trace(str(_write(folder / "noise.txt", data)))
+    model = model_for(readings)
+    bank = NoiseBank([model, None, model], np.random.default_rng(len(readings)), block_ms=64)
+    for ms in (0, 19, 20, 21, 100, 1000):
+        bank.noise(np.arange(3), ms)
 
 
 # ---- MCAP traces -----------------------------------------------------------------------------------------
 @lru_cache(maxsize=1)
 def _trace_bytes() -> tuple[bytes, ...]:
+    """The seed traces: the small ones shipped beside this module first, then the repository's sample traces."""
     root = Path(__file__).resolve().parents[2] / "traces"
-    return tuple(p.read_bytes() for p in sorted(root.glob("*.mcap")))
+    return tuple(p.read_bytes() for p in sorted(DATA.glob("seed-*.mcap")) + sorted(root.glob("*.mcap")))
+
+
+@lru_cache(maxsize=1)
+def _small_seeds() -> int:
+    return len(list(DATA.glob("seed-*.mcap")))
+
+
+def _seed_index(rng: random.Random) -> int:
+    """Which seed trace to damage: a small one (``data/seed-*.mcap``) 97 % of the time."""
+    small = _small_seeds()
+    count = len(_trace_bytes())
+    if small and (small == count or rng.random() < 0.97):
+        return rng.randrange(small)
+    return rng.randrange(count)
+
+
+@lru_cache(maxsize=1)
+def _trace_records() -> tuple[tuple[Any, ...], ...]:
+    """Each seed trace as its sequence of MCAP records, chunks opened (for the structure-aware mutator)."""
+    from mcap.records import Chunk, DataEnd, Footer, MessageIndex
+    from mcap.stream_reader import StreamReader, breakup_chunk
+
+    out = []
+    for data in _trace_bytes():
+        records: list[Any] = []
+        for record in StreamReader(io.BytesIO(data), emit_chunks=True).records:
+            if isinstance(record, Chunk):
+                records.extend(breakup_chunk(record))
+            elif isinstance(record, (DataEnd, Footer)):
+                break
+            elif not isinstance(record, MessageIndex):
+                records.append(record)
+        out.append(tuple(records))
+    return tuple(out)
+
+
+ODD_JSON: list[Any] = [None, True, -1, 0, 2**64, -2**63 - 1, 1e308, -1e308, 0.5, "", "x", "nan", "\x00", [], {},
+                       [None], {"n": -1}, [[]], "../../etc/passwd", "/tmp/x", "x" * 2000, 65535, 32767]
+
+
+def _mutate_json(rng: random.Random, value: Any) -> Any:
+    """``value`` (decoded JSON) with one random node replaced, removed, or its list cut or repeated."""
+    if isinstance(value, dict) and value and rng.random() < 0.8:
+        key = rng.choice(list(value))
+        value = dict(value)
+        if rng.random() < 0.15:
+            del value[key]
+        else:
+            value[key] = _mutate_json(rng, value[key])
+        return value
+    if isinstance(value, list) and value and rng.random() < 0.7:
+        value = list(value)
+        roll = rng.random()
+        if roll < 0.1:
+            return value[:rng.randrange(len(value))]
+        if roll < 0.15:
+            return value * 2
+        at = rng.randrange(len(value))
+        value[at] = _mutate_json(rng, value[at])
+        return value
+    return rng.choice(ODD_JSON)
+
+
+def _mutate_text_json(rng: random.Random, text: str | bytes) -> str:
+    try:
+        value = json.loads(text)
+    except ValueError:
+        return _mutate(rng, text.decode(errors="replace") if isinstance(text, bytes) else text, ODD_TEXT)
+    return json.dumps(_mutate_json(rng, value))
+
+
+def _mutate_record(rng: random.Random, record: Any) -> Any:
+    """One field of an MCAP record changed: a message's JSON payload, ids and times; a metadata value; a
+    channel's topic or metadata; a schema's JSON; an attachment's name or bytes."""
+    from dataclasses import replace
+
+    from mcap.records import Attachment, Channel, Message, Metadata, Schema
+
+    if isinstance(record, Message):
+        roll = rng.random()
+        if roll < 0.7:
+            return replace(record, data=_mutate_text_json(rng, record.data).encode())
+        if roll < 0.8:
+            return replace(record, channel_id=rng.choice([0, 1, 99, 65535]))
+        field = rng.choice(["log_time", "publish_time"])
+        return replace(record, **{field: rng.choice([0, 1, 2**63, 2**64 - 1, getattr(record, field) // 2])})
+    if isinstance(record, Metadata) and record.metadata:
+        key = rng.choice(list(record.metadata))
+        values = dict(record.metadata)
+        values[key] = _mutate_text_json(rng, values[key]) if rng.random() < 0.8 else rng.choice(ODD_TEXT)
+        return replace(record, metadata=values)
+    if isinstance(record, Channel):
+        if rng.random() < 0.5 and record.metadata:
+            key = rng.choice(list(record.metadata))
+            return replace(record, metadata={**record.metadata, key: rng.choice(["", "columns", "x", "\x00"])})
+        return replace(record, topic=rng.choice(["radio.rx", "radio.tx", "/field", "motesim.field", "", "x"]),
+                       schema_id=rng.choice([record.schema_id, 0, 99]))
+    if isinstance(record, Schema):
+        return replace(record, data=_mutate_text_json(rng, record.data).encode())
+    if isinstance(record, Attachment):
+        if rng.random() < 0.5:
+            return replace(record, name=rng.choice(["input/../x", "/etc/passwd", "input/a\x00b", "input/", "x" * 2000,
+                                                    "input/ok.rules"]))
+        return replace(record, data=_mutate(rng, record.data.decode(errors="replace"), ODD_TEXT).encode())
+    return record
+
+
+def _encode(records: list[Any]) -> bytes:
+    """An unchunked, uncompressed MCAP file of ``records`` without CRCs (so every damage reaches the decoder)."""
+    from mcap.data_stream import RecordBuilder
+    from mcap.records import DataEnd, Footer
+
+    from motesim.trace.reader import MAGIC
+
+    builder = RecordBuilder()
+    for record in records:
+        record.write(builder)
+    DataEnd(0).write(builder)
+    Footer(0, 0, 0).write(builder)
+    return MAGIC + builder.end() + MAGIC
 
 
 def mutate_trace(rng: random.Random) -> bytes:
-    """A damaged trace: bit flips, a cut, appended or overwritten bytes."""
+    """A damaged trace: half the time the bytes of a seed trace with bit flips, a cut, appended or overwritten
+    bytes (framing, CRCs, compression); else a seed's records with one to three fields, records or their order
+    changed, re-encoded without CRCs (the decoding of every field)."""
+    if rng.random() < 0.5:
+        records = list(_trace_records()[_seed_index(rng)])
+        for _ in range(rng.randint(1, 3)):
+            at = rng.randrange(len(records))
+            roll = rng.random()
+            if roll < 0.75:
+                records[at] = _mutate_record(rng, records[at])
+            elif roll < 0.85:
+                del records[at]
+            elif roll < 0.95:
+                records.insert(rng.randrange(len(records) + 1), records[at])
+            else:
+                other = rng.randrange(len(records))
+                records[at], records[other] = records[other], records[at]
+        return _encode(records)
     samples = _trace_bytes()
-    data = bytearray(rng.choice(samples)) if samples else bytearray(b"\x89MCAP0\r\n")
+    data = bytearray(samples[_seed_index(rng)]) if samples else bytearray(b"\x89MCAP0\r\n")
     for _ in range(rng.randint(1, 3)):
         kind = rng.randrange(5)
         at = rng.randrange(len(data) + 1)
@@ -190,23 +472,40 @@ def mutate_trace(rng: random.Random) -> bytes:
     return bytes(data)
 
 
+@lru_cache(maxsize=1)
+def _cli_parser() -> Any:
+    from motesim.cli.main import build_parser
+
+    return build_parser()
+
+
 def check_trace(data: bytes, folder: Path) -> None:
-    """Target: read the bytes as a trace and decode every event, the summary and the field."""
+    """Target: read the bytes as a trace, decode every event, summarise it, and turn its run spec into the command
+    line ``replay --verify`` would run (inputs re-created in a scratch folder; the command is parsed, not run)."""
     from motesim.trace.reader import parse_trace
     from motesim.trace.replay import summarize
+    from motesim.trace.verify import rerun_argv
 
     trace = parse_trace(data, folder / "fuzz.mcap")
     for _ in trace.events():
         pass
     summarize(trace)
+    if trace.spec is not None:
+        work = folder / "verify"
+        try:
+            argv = rerun_argv(trace, work, work / "rerun.mcap")
+            _cli_parser().parse_args(argv)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
 
 
 FORMATS: dict[str, tuple[Callable[[random.Random], Any], Callable[[Any, Path], None]]] = {
     "rules": (mutate_rules, check_rules),
     "scenario": (mutate_scenario, check_scenario),
-    "mission": (mutate_scenario, lambda case, folder: check_scenario(case, folder, build=True)),
     "topology": (mutate_topology, check_topology),
+    "noise": (mutate_noise, check_noise),
     "trace": (mutate_trace, check_trace),
+    "mission": (mutate_scenario, lambda case, folder: check_scenario(case, folder, build=True)),
 }
 
 
@@ -226,5 +525,7 @@ def run_one(fmt: str, rng: random.Random, folder: Path) -> BaseException | None:
 
 
 def scratch() -> Path:
-    """A private temporary folder for the targets' files."""
-    return Path(tempfile.mkdtemp(prefix="motesim-fuzz-"))
+    """A private temporary folder for the targets' files (in memory, ``/dev/shm``, where the system has one)."""
+    shm = Path("/dev/shm")
+    base = str(shm) if shm.is_dir() and os.access(shm, os.W_OK) else None
+    return Path(tempfile.mkdtemp(prefix="motesim-fuzz-", dir=base))

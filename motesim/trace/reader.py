@@ -155,10 +155,27 @@ class Trace:
     def run(self) -> dict[str, str]:
         return self.meta("motesim.run")
 
+    def _meta_json(self, record: str, key: str, check: Any, what: str) -> Any:
+        """The JSON value ``key`` of metadata ``record`` (None when absent), or :class:`CorruptTrace` when it is
+        not JSON or ``check(value)`` is false (metadata read from a file is untrusted)."""
+        text = self.meta(record).get(key)
+        if not text:
+            return None
+        try:
+            value = json.loads(text)
+        except ValueError:
+            value = _NOT_JSON
+        if value is _NOT_JSON or not check(value):
+            raise CorruptTrace(f"{self.path}: the {key!r} of the trace's {record!r} metadata is not {what}: "
+                               f"{text[:60]!r}")
+        return value
+
     @property
     def argv(self) -> list[str]:
-        text = self.run.get("argv")
-        return [str(a) for a in json.loads(text)] if text else []
+        """The command line the run was started with (shown by ``replay``, never run)."""
+        value = self._meta_json("motesim.run", "argv", lambda v: isinstance(v, list) and all(
+            isinstance(a, str) for a in v), "a JSON list of strings")
+        return value or []
 
     @property
     def seed(self) -> str | None:
@@ -193,8 +210,17 @@ class Trace:
 
     @property
     def inputs(self) -> list[dict[str, Any]]:
-        text = self.meta("motesim.inputs").get("files")
-        return json.loads(text) if text else []
+        """The input files the trace attaches: one object per file, with at least its attachment ``name``."""
+        value = self._meta_json("motesim.inputs", "files", lambda v: isinstance(v, list) and all(
+            isinstance(f, dict) and isinstance(f.get("name"), str) for f in v), "a JSON list of file objects")
+        return value or []
+
+    @property
+    def omitted(self) -> dict[str, int]:
+        """Records left out of the trace by topic (``--trace-omit-noise``)."""
+        value = self._meta_json("motesim.end", "omitted", lambda v: isinstance(v, dict) and all(
+            isinstance(n, int) and not isinstance(n, bool) for n in v.values()), "a JSON object of counts")
+        return value or {}
 
     def attachment(self, name: str) -> TraceAttachment | None:
         for item in self.attachments:
@@ -334,6 +360,9 @@ class Trace:
     def __repr__(self) -> str:
         state = "complete" if self.complete else "incomplete"
         return f"Trace({str(self.path)!r}, {len(self.raw)} messages, {len(self.channels)} channels, {state})"
+
+
+_NOT_JSON = object()
 
 
 def _loads(text: str) -> Any:
@@ -528,5 +557,8 @@ def _channel(record: Channel, schemas: dict[int, Schema], path: Path) -> TraceCh
         try:
             parsed = json.loads(schema.data)
         except ValueError:
-            raise CorruptTrace(f"{path}: the schema {schema.name!r} of channel {record.topic!r} is not valid JSON") from None
+            parsed = None
+        if not isinstance(parsed, dict):
+            raise CorruptTrace(f"{path}: the schema {schema.name!r} of channel {record.topic!r} is not a JSON "
+                               "object") from None
     return TraceChannel(record.id, record.topic, schema.name if schema else "", parsed, dict(record.metadata))

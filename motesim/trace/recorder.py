@@ -44,14 +44,13 @@ from motesim import __version__
 from motesim.events import TOPICS
 from motesim.kernel.bus import Columns
 from motesim.trace import foxglove as fx
-from motesim.trace.schema import BatchCodec, batch_schema, dumps, schema_name
+from motesim.trace.schema import MAX_BATCH, BatchCodec, batch_schema, dumps, schema_name
 from motesim.trace.writer import COMPRESSION, FIELD_TOPIC, BackgroundLink, InlineLink, TraceWriteError
 
 __all__ = ["FIELD_TOPIC", "Recorder", "TraceWriteError", "compression_available", "describe_world"]
 
 PROFILE = "motesim"
 FORMAT = "motesim-trace/2"
-MAX_BATCH = 32768
 DEFAULT_CHUNK_SIZE = 256 * 1024
 
 FIELD_SCHEMA: dict[str, Any] = {

@@ -56,8 +56,7 @@ def summarize(trace: Trace, topics: Iterable[str] | None = None, start: float | 
     for topic in trace.topics:
         if topics is None:
             per_topic.setdefault(topic, 0)
-    end_meta = trace.meta("motesim.end")
-    omitted = json.loads(end_meta["omitted"]) if end_meta.get("omitted") else {}
+    omitted = trace.omitted
     field_motes = _field(trace).get("ids") or []
     return {
         "file": str(trace.path), "complete": trace.complete, "warning": trace.warning,
@@ -66,7 +65,7 @@ def summarize(trace: Trace, topics: Iterable[str] | None = None, start: float | 
         "topics": dict(sorted(per_topic.items(), key=lambda kv: (is_visual(kv[0]), kv[0]))),
         "motes": len(set(field_motes) | motes), "outcomes": dict(outcomes.most_common()),
         "argv": trace.argv, "seed": trace.seed, "version": trace.version, "metrics": trace.metrics,
-        "inputs": [f.get("name") for f in trace.inputs], "omitted": omitted, "library": trace.library,
+        "inputs": [f["name"] for f in trace.inputs], "omitted": omitted, "library": trace.library,
     }
 
 

@@ -44,6 +44,7 @@ SCHEMA_ENCODING = "jsonschema"
 MESSAGE_ENCODING = "json"
 LAYOUT_COLUMNS = "columns"
 NONFINITE = ("NaN", "Infinity", "-Infinity")
+MAX_BATCH = 32768  # records in one batch message: the recorder never writes more, the reader refuses more
 MAX_MEMO = 1 << 17  # scalar texts kept per type
 _NOTHING = object()
 _ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
@@ -443,6 +444,8 @@ def batch_rows(batch: Any, order: Sequence[str] = (), bytes_fields: Iterable[str
     if not isinstance(n, int) or isinstance(n, bool) or n < 1 or not isinstance(same, dict) or not isinstance(each, dict) \
             or not isinstance(runs, dict):
         raise ValueError("a batch needs 'n' (a positive integer), 'same', 'runs' and 'each' (objects)")
+    if n > MAX_BATCH:
+        raise ValueError(f"a batch holds at most {MAX_BATCH} records, this one claims n = {n}")
     if not all(isinstance(c, list) and len(c) == n for c in each.values()):
         raise ValueError(f"every array of 'each' must hold n = {n} values")
     expanded = {name: _expand(pairs, n, f"'runs' of {name!r}") for name, pairs in runs.items()}
@@ -470,7 +473,7 @@ def batch_positions(batch: dict[str, Any]) -> list[int] | None:
     if pairs is None:
         return None
     n = batch.get("n")
-    if not isinstance(n, int) or not isinstance(pairs, list) or not all(
+    if not isinstance(n, int) or not 1 <= n <= MAX_BATCH or not isinstance(pairs, list) or not all(
             isinstance(p, list) and len(p) == 2 and all(isinstance(v, int) and not isinstance(v, bool) for v in p)
             and p[0] >= 0 and p[1] >= 1 for p in pairs):
         raise ValueError("'at' must be a list of [first, count] pairs of integers (first >= 0, count >= 1)")
@@ -496,8 +499,9 @@ def _expand(pairs: Any, n: int, what: str) -> list[Any]:
 
 
 def schema_field_kinds(schema: dict[str, Any]) -> tuple[tuple[str, ...], frozenset[str], frozenset[str]]:
-    """(field order, bytes fields, float fields) of a batch schema, read from the schema itself."""
-    props = (schema.get("properties") or {}).get("each", {}).get("properties") or {}  # every field, in order
+    """(field order, bytes fields, float fields) of a batch schema, read from the schema itself (a schema read from a
+    trace is untrusted JSON: parts of the wrong type count as absent)."""
+    props = _object(_object(_object(_object(schema).get("properties")).get("each")).get("properties"))  # in order
     bytes_fields: set[str] = set()
     float_fields: set[str] = set()
     for name, column in props.items():
@@ -509,18 +513,27 @@ def schema_field_kinds(schema: dict[str, Any]) -> tuple[tuple[str, ...], frozens
     return tuple(props), frozenset(bytes_fields), frozenset(float_fields)
 
 
+def _object(value: Any) -> dict[str, Any]:
+    return value if isinstance(value, dict) else {}
+
+
+def _options(schema: dict[str, Any]) -> list[Any]:
+    options = schema.get("anyOf", [])
+    return options if isinstance(options, list) else []
+
+
 def _schema_is_bytes(schema: Any) -> bool:
     if not isinstance(schema, dict):
         return False
     if schema.get("contentEncoding") == "base16":
         return True
-    return any(_schema_is_bytes(s) for s in schema.get("anyOf", ()))
+    return any(_schema_is_bytes(s) for s in _options(schema))
 
 
 def _schema_is_float(schema: Any) -> bool:
     if not isinstance(schema, dict):
         return False
-    options = schema.get("anyOf", ())
+    options = _options(schema)
     return any(isinstance(o, dict) and o.get("type") == "number" for o in options) or any(
         _schema_is_float(o) for o in options if isinstance(o, dict) and "anyOf" in o)
 

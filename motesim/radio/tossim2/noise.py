@@ -23,11 +23,14 @@ chain step per elapsed millisecond from the key of the trace's last 20 readings)
 from __future__ import annotations
 
 import hashlib
+import math
 from bisect import bisect_left
 from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
+
+from motesim.errors import MotesimError
 
 NOISE_MIN = -115
 NOISE_MAX = -5
@@ -38,7 +41,7 @@ NO_MODEL_NOISE = 127
 _PYTHON_STEP_MOTES = 32  # up to this many motes, chain steps run as a Python loop (numpy's call cost dominates)  # what sim_noise_generate returns for a mote whose model was never created
 
 
-class NoiseTraceError(ValueError):
+class NoiseTraceError(MotesimError, ValueError):
     """A noise trace that cannot make a CPM model (too short, values out of range, unparsable lines)."""
 
 
@@ -168,23 +171,36 @@ def model_for(readings: Sequence[int] | np.ndarray) -> NoiseModel:
 
 def read_trace(path: str) -> np.ndarray:
     """Read a noise trace file: one integer dBm reading per line (blank lines skipped; ``-96.0`` style floats with
-    a zero fraction accepted). Errors name the file and line."""
+    a zero fraction accepted), each within TOSSIM's [-115, -5]. Errors name the file and line."""
     values: list[int] = []
-    with open(path, encoding="utf-8") as handle:
-        for lineno, line in enumerate(handle, 1):
-            text = line.strip()
-            if not text:
-                continue
-            try:
-                number = float(text)
-            except ValueError:
-                raise NoiseTraceError(f"{path}, line {lineno}: {text[:40]!r} is not a noise reading (dBm)") from None
-            if number != int(number) if number == number and abs(number) != float("inf") else True:
-                raise NoiseTraceError(f"{path}, line {lineno}: noise reading {text!r} is not a whole number of dBm")
-            values.append(int(number))
+    try:
+        with open(path, encoding="utf-8") as handle:
+            for lineno, line in enumerate(handle, 1):
+                text = line.strip()
+                if text:
+                    values.append(_reading(text, path, lineno))
+    except OSError as exc:
+        raise NoiseTraceError(f"{path}: cannot read the noise trace: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise NoiseTraceError(f"{path}: not a text file (byte {exc.start}: expected one dBm reading per line)") \
+            from None
     if not values:
         raise NoiseTraceError(f"{path}: no noise readings")
     return np.array(values, dtype=np.int64)
+
+
+def _reading(text: str, path: str, lineno: int) -> int:
+    """One line's reading, or a :class:`NoiseTraceError` naming the file and line."""
+    try:
+        number = float(text)
+    except ValueError:
+        raise NoiseTraceError(f"{path}, line {lineno}: {text[:40]!r} is not a noise reading (dBm)") from None
+    if not math.isfinite(number) or number != int(number):
+        raise NoiseTraceError(f"{path}, line {lineno}: noise reading {text[:40]!r} is not a whole number of dBm")
+    if not NOISE_MIN <= number <= NOISE_MAX:
+        raise NoiseTraceError(f"{path}, line {lineno}: noise reading {text[:40]} dBm is outside TOSSIM's range "
+                              f"[{NOISE_MIN}, {NOISE_MAX}] (its distribution has no slot for it)")
+    return int(number)
 
 
 class NoiseBank:
