@@ -70,6 +70,8 @@ def main() -> int:
     parser.add_argument("--formats", nargs="+", default=list(FORMATS), choices=list(FORMATS))
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--chunk", type=int, default=500, help="inputs per chunk (default 500)")
+    parser.add_argument("--progress", type=float, default=0, metavar="SECONDS",
+                        help="print the count so far every SECONDS (default: only per format)")
     args = parser.parse_args()
     context = multiprocessing.get_context("spawn")
     print(f"{'format':<10} {'inputs':>8} {'wall s':>8} {'inputs/s':>9} {'CPU s':>8} {'outside family':>15}",
@@ -90,13 +92,17 @@ def _run(args: argparse.Namespace, context: Any, base: Path) -> int:
             kinds: collections.Counter[str] = collections.Counter()
             examples: dict[str, Any] = {}
             done, cpu = 0, 0.0
-            start = time.perf_counter()
+            start = shown = time.perf_counter()
             for size, found, first, seconds in pool.imap(_chunk, _jobs(fmt, args.seed, count, args.chunk)):
                 done += size
                 cpu += seconds
                 kinds.update(found)
                 for kind, example in first.items():
                     examples.setdefault(kind, example)
+                if args.progress and time.perf_counter() - shown > args.progress:
+                    shown = time.perf_counter()
+                    print(f"  ({fmt}: {done} of {count} after {shown - start:.0f} s, {sum(kinds.values())} outside "
+                          "the family so far)", flush=True)
             wall = time.perf_counter() - start
             escaped = sum(kinds.values())
             total += escaped

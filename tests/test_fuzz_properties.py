@@ -1,16 +1,19 @@
-"""Property tests over damaged inputs (motesim.testing.fuzz): every rule file, scenario, topology file and trace
-is either accepted or refused with a MotesimError, never another exception. Bounded: a few dozen inputs each."""
+"""Property tests over damaged inputs (motesim.testing.fuzz): every rule file, scenario, topology file, noise trace
+and MCAP trace is either accepted or refused with a MotesimError, never another exception; a noise trace is read
+exactly or refused at its first bad line. Bounded: a few dozen inputs each."""
 
 from __future__ import annotations
 
 import random
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from motesim.testing.fuzz import FORMATS, run_one
+from motesim.radio.tossim2.noise import NoiseBank, NoiseTraceError, model_for, read_trace
+from motesim.testing.fuzz import FORMATS, NOISE_VALUES, run_one
 
 BOUNDED = settings(max_examples=25, deadline=None, derandomize=True,
                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
@@ -28,3 +31,44 @@ def test_damaged_inputs_stay_in_the_error_family(fmt: str, seed: int, tmp_path: 
 def test_every_format_has_a_target() -> None:
     """The harness covers rule files, scenarios, missions, topology files, noise traces and MCAP traces."""
     assert set(FORMATS) == {"rules", "scenario", "mission", "topology", "noise", "trace"}
+
+
+NOISE_LINES = st.one_of(st.integers(min_value=-130, max_value=10).map(str), st.sampled_from(NOISE_VALUES),
+                        st.text(alphabet="-0123456789.e \t", max_size=6))
+
+
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(lines=st.lists(NOISE_LINES, max_size=60))
+def test_a_noise_trace_is_read_exactly_or_refused_at_its_line(lines: list[str], tmp_path: Path) -> None:
+    """Any file of lines is either read as exactly its whole dBm readings in TOSSIM's range (blank lines skipped),
+    with noise drawn only from those readings, or refused with a NoiseTraceError naming the file and the first
+    bad line (or saying the trace is empty or too short)."""
+    path = tmp_path / "noise.txt"
+    path.write_text("\n".join(lines) + "\n")
+    expected: list[int] = []
+    bad_line = None
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            value = float(line)
+        except ValueError:
+            value = float("nan")
+        if value != value or value != int(value) or not -115 <= value <= -5:
+            bad_line = number
+            break
+        expected.append(int(value))
+    try:
+        readings = read_trace(str(path))
+        model = model_for(readings)
+    except NoiseTraceError as exc:
+        if bad_line is not None:
+            assert f"{path}, line {bad_line}:" in str(exc)
+        else:
+            assert len(expected) <= 20 and ("no noise readings" in str(exc) or "more than 20" in str(exc))
+        return
+    assert bad_line is None and readings.tolist() == expected
+    bank = NoiseBank([model], np.random.default_rng(1), block_ms=32)
+    drawn = {int(bank.noise_one(0, ms)) for ms in range(0, 200, 7)}
+    assert drawn <= set(expected)

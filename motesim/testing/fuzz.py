@@ -330,7 +330,7 @@ def _seed_index(rng: random.Random) -> int:
 
 
 @lru_cache(maxsize=1)
-def _trace_records() -> tuple[tuple[Any, ...], ...]:
+def seed_records() -> tuple[tuple[Any, ...], ...]:
     """Each seed trace as its sequence of MCAP records, chunks opened (for the structure-aware mutator)."""
     from mcap.records import Chunk, DataEnd, Footer, MessageIndex
     from mcap.stream_reader import StreamReader, breakup_chunk
@@ -420,7 +420,7 @@ def _mutate_record(rng: random.Random, record: Any) -> Any:
     return record
 
 
-def _encode(records: list[Any]) -> bytes:
+def encode_records(records: list[Any]) -> bytes:
     """An unchunked, uncompressed MCAP file of ``records`` without CRCs (so every damage reaches the decoder)."""
     from mcap.data_stream import RecordBuilder
     from mcap.records import DataEnd, Footer
@@ -440,7 +440,7 @@ def mutate_trace(rng: random.Random) -> bytes:
     bytes (framing, CRCs, compression); else a seed's records with one to three fields, records or their order
     changed, re-encoded without CRCs (the decoding of every field)."""
     if rng.random() < 0.5:
-        records = list(_trace_records()[_seed_index(rng)])
+        records = list(seed_records()[_seed_index(rng)])
         for _ in range(rng.randint(1, 3)):
             at = rng.randrange(len(records))
             roll = rng.random()
@@ -453,7 +453,7 @@ def mutate_trace(rng: random.Random) -> bytes:
             else:
                 other = rng.randrange(len(records))
                 records[at], records[other] = records[other], records[at]
-        return _encode(records)
+        return encode_records(records)
     samples = _trace_bytes()
     data = bytearray(samples[_seed_index(rng)]) if samples else bytearray(b"\x89MCAP0\r\n")
     for _ in range(rng.randint(1, 3)):
