@@ -321,10 +321,11 @@ def _small_seeds() -> int:
 
 
 def _seed_index(rng: random.Random) -> int:
-    """Which seed trace to damage: a small one (``data/seed-*.mcap``) 97 % of the time."""
+    """Which seed trace to damage: a small one (``data/seed-*.mcap``, 60 to 600 events) 99.5 % of the time, one of
+    the repository's sample traces (13 000 events each: reading one costs as much as 40 small ones) otherwise."""
     small = _small_seeds()
     count = len(_trace_bytes())
-    if small and (small == count or rng.random() < 0.97):
+    if small and (small == count or rng.random() < 0.995):
         return rng.randrange(small)
     return rng.randrange(count)
 
