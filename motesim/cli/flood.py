@@ -116,24 +116,43 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path]]:
                 raise UsageError(f"motesim flood: rule file {path} does not exist")
     else:
         rule_files = paper_rules("wavefront", "pull") if args.pull else paper_rules("wavefront")
+    try:
+        program = load_program(rule_files)
+    except RuleErrors as exc:
+        raise UsageError(f"motesim flood: the rule files have problems:\n{exc}") from None
     # the shipped files' window is set to --window's default; a file of one's own keeps its window unless given
-    overrides: dict[str, Any] = {}
     if args.window is not None or not args.rules:
-        overrides["window"] = f"{128 if args.window is None else args.window} ms"
+        program = _override(program, {"window": f"{128 if args.window is None else args.window} ms"}, "--window")
+    params: dict[str, Any] = {}
     for item in args.param:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise UsageError(f"motesim flood: --param expects NAME=VALUE, got {item!r}")
-        overrides[name.strip()] = value.strip()
-    try:
-        program = load_program(rule_files, overrides)
-    except RuleErrors as exc:
-        raise UsageError(f"motesim flood: the rule files have problems:\n{exc}") from None
+        params[name.strip()] = value.strip()
+    program = _override(program, params, "--param")
+    window = program.params.get("window")
+    if window is not None and (isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 65535):
+        given = next((f"--param {item}" for item in reversed(args.param) if item.partition("=")[0].strip()
+                      == "window"), "the rule files' parameter window")
+        raise UsageError(f"motesim flood: {given}: Propagate's backoff window must be from 1 to 65535 ms, got "
+                         f"{window!r}")
     robot_only = _robot_actions(program)
     if robot_only:
         raise UsageError(f"motesim flood: the rule files are robot firmware (rule {robot_only} moves or senses like "
                          "the robot); the flood runs static sensors: use motesim run for robots")
     return (lambda: RuleSensorAppC(program)), rule_files
+
+
+def _override(program: Any, overrides: dict[str, Any], option: str) -> Any:
+    """``program`` with parameter ``overrides`` given by ``option`` (named in the error when they do not fit)."""
+    from motesim.lang import RuleErrors
+
+    if not overrides:
+        return program
+    try:
+        return program.with_overrides(overrides)
+    except RuleErrors as exc:
+        raise UsageError(f"motesim flood: {option} does not fit the rule files:\n{exc}") from None
 
 
 def _robot_actions(program: Any) -> str | None:

@@ -495,7 +495,8 @@ def check_trace(data: bytes, folder: Path) -> None:
         work = folder / "verify"
         try:
             argv = rerun_argv(trace, work, work / "rerun.mcap")
-            _cli_parser().parse_args(argv)
+            with contextlib.redirect_stderr(io.StringIO()):  # argparse prints the usage before it raises
+                _cli_parser().parse_args(argv)
         finally:
             shutil.rmtree(work, ignore_errors=True)
 

@@ -15,7 +15,7 @@ from collections import Counter
 from typing import Any, Callable, Iterable, Iterator
 
 from motesim.plot import FieldFigure, routing_path
-from motesim.trace.reader import Trace, TraceEvent
+from motesim.trace.reader import CorruptTrace, Trace, TraceEvent
 from motesim.trace.writer import FIELD_TOPIC, HOPCOUNT_NAMES
 
 INFINITY = 0x7FFF
@@ -203,9 +203,21 @@ def _quote(arg: str) -> str:
 
 # -- field -------------------------------------------------------------------------------------------------
 def _field(trace: Trace) -> dict[str, Any]:
+    """The last field description of the trace (start positions, tags, world), checked: it is read from a file."""
     last: dict[str, Any] = {}
     for event in trace.events([FIELD_TOPIC]):
         last = event.data
+    ids, xs, ys, tags, world = (last.get(k) for k in ("ids", "x", "y", "tags", "world"))
+    numbers = (int, float)
+    if last and not (
+            isinstance(ids, list) and all(isinstance(i, int) and not isinstance(i, bool) for i in ids)
+            and all(isinstance(v, list) and len(v) == len(ids) and all(
+                isinstance(c, numbers) and not isinstance(c, bool) for c in v) for v in (xs, ys))
+            and (tags is None or isinstance(tags, list) and len(tags) == len(ids)
+                 and all(isinstance(t, dict) for t in tags))
+            and (world is None or isinstance(world, dict))):
+        raise CorruptTrace(f"{trace.path}: the field description ({FIELD_TOPIC}) is not lists of mote ids, x and y "
+                           "of one length (with tags and a world object)")
     return last
 
 

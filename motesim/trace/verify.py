@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from typing import Any, Callable, Sequence
 
+from motesim.errors import EX_USAGE_OR_INPUT
 from motesim.trace.reader import CorruptTrace, Trace, TraceChannel, TraceError, open_trace
 
 Runner = Callable[[Sequence[str]], int]
@@ -100,6 +101,10 @@ def verify(path: str | os.PathLike[str], runner: Runner | None = None) -> Verify
                     status = exc.code if isinstance(exc.code, int) else 1
         finally:
             os.chdir(cwd)
+        if status == EX_USAGE_OR_INPUT:  # the spec held values the command refuses: bad input, not a difference
+            said = (stderr.getvalue() or stdout.getvalue()).strip().splitlines()
+            raise TraceError(f"{original.path}: the re-run of the trace's run spec was refused"
+                             + (f": {said[-1][:300]}" if said else "") + "; nothing was compared")
         if status != 0:
             tail = "\n".join((stderr.getvalue() or stdout.getvalue()).strip().splitlines()[-8:])
             return VerifyResult(False, f"the re-run failed with exit status {status}" + (f":\n{tail}" if tail else ""),
