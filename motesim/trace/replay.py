@@ -15,7 +15,7 @@ from collections import Counter
 from typing import Any, Callable, Iterable, Iterator
 
 from motesim.plot import FieldFigure, routing_path
-from motesim.trace.reader import Trace, TraceEvent
+from motesim.trace.reader import CorruptTrace, Trace, TraceEvent
 from motesim.trace.writer import FIELD_TOPIC, HOPCOUNT_NAMES
 
 INFINITY = 0x7FFF
@@ -56,8 +56,7 @@ def summarize(trace: Trace, topics: Iterable[str] | None = None, start: float | 
     for topic in trace.topics:
         if topics is None:
             per_topic.setdefault(topic, 0)
-    end_meta = trace.meta("motesim.end")
-    omitted = json.loads(end_meta["omitted"]) if end_meta.get("omitted") else {}
+    omitted = trace.omitted
     field_motes = _field(trace).get("ids") or []
     return {
         "file": str(trace.path), "complete": trace.complete, "warning": trace.warning,
@@ -66,7 +65,7 @@ def summarize(trace: Trace, topics: Iterable[str] | None = None, start: float | 
         "topics": dict(sorted(per_topic.items(), key=lambda kv: (is_visual(kv[0]), kv[0]))),
         "motes": len(set(field_motes) | motes), "outcomes": dict(outcomes.most_common()),
         "argv": trace.argv, "seed": trace.seed, "version": trace.version, "metrics": trace.metrics,
-        "inputs": [f.get("name") for f in trace.inputs], "omitted": omitted, "library": trace.library,
+        "inputs": [f["name"] for f in trace.inputs], "omitted": omitted, "library": trace.library,
     }
 
 
@@ -204,9 +203,21 @@ def _quote(arg: str) -> str:
 
 # -- field -------------------------------------------------------------------------------------------------
 def _field(trace: Trace) -> dict[str, Any]:
+    """The last field description of the trace (start positions, tags, world), checked: it is read from a file."""
     last: dict[str, Any] = {}
     for event in trace.events([FIELD_TOPIC]):
         last = event.data
+    ids, xs, ys, tags, world = (last.get(k) for k in ("ids", "x", "y", "tags", "world"))
+    numbers = (int, float)
+    if last and not (
+            isinstance(ids, list) and all(isinstance(i, int) and not isinstance(i, bool) for i in ids)
+            and all(isinstance(v, list) and len(v) == len(ids) and all(
+                isinstance(c, numbers) and not isinstance(c, bool) for c in v) for v in (xs, ys))
+            and (tags is None or isinstance(tags, list) and len(tags) == len(ids)
+                 and all(isinstance(t, dict) for t in tags))
+            and (world is None or isinstance(world, dict))):
+        raise CorruptTrace(f"{trace.path}: the field description ({FIELD_TOPIC}) is not lists of mote ids, x and y "
+                           "of one length (with tags and a world object)")
     return last
 
 
