@@ -79,7 +79,8 @@ def _write(path: Path, data: str | bytes) -> Path:
 def _rule_texts() -> tuple[str, ...]:
     from motesim.lang import rules_dir
 
-    return tuple(p.read_text() for p in sorted(rules_dir().glob("*.rules")))
+    shipped = sorted(rules_dir().glob("*.rules")) + sorted(rules_dir().glob("protocols/*.rules"))
+    return tuple(p.read_text() for p in shipped)
 
 
 RULE_PIECES = ODD_NUMBERS + ODD_TEXT + [
