@@ -17,10 +17,10 @@ from __future__ import annotations
 from collections import deque
 from typing import TYPE_CHECKING, Any, Callable, NamedTuple
 
-from motesim.events import RuleFired
+from motesim.events import RuleFired, StateChanged
 from motesim.kernel.core import Priority
 from motesim.lang.model import CONVERT, MAX_PERIOD, constant, to_int, zero
-from motesim.lang.values import public, status_name, vec
+from motesim.lang.values import TableView, public, status_name, vec
 from motesim.nesc import EBUSY, ECANCEL, ENOACK, SUCCESS, Component, Status
 from motesim.radio.message import Message
 
@@ -87,6 +87,7 @@ class RuleEngineC(Component):
         self._radio_ready = False  # RadioControl.startDone(SUCCESS) seen: sends before it wait in the queue
         self._rng = mote.rng("app")
         self._fired = mote.kernel.bus.topic("rule.fired", RuleFired)
+        self._state_topic = mote.kernel.bus.topic("mote.state", StateChanged)
         self._guard_truth: dict[int, bool] = {}
         self._motor_waiter: tuple[_Instance, int] | None = None
         self._cancels = 0
@@ -115,7 +116,11 @@ class RuleEngineC(Component):
             else:
                 value = CONVERT[kind](constant(var.init, params) if var.init is not None else 0)
             self.vars[name] = value
-            self.mote.set_state(name, public(list(value.values())) if kind == "table" else public(value))
+            if kind == "table":
+                self.mote.state[name] = TableView(value)
+                self._table_changed(name, {})
+            else:
+                self.mote.set_state(name, public(value))
         if self.program.messages:
             self.RadioControl.start()
         for s, spec in self.program.sensors.items():
@@ -400,7 +405,13 @@ class RuleEngineC(Component):
         return {f.name: zero(f.type) for f in self.program.states[name].type.fields}
 
     def _table_changed(self, name: str, loc: dict) -> None:
-        self.mote.set_state(name, public(list(self.vars[name].values())), loc.get("@src"))
+        """Publish a table that changed, as ``Mote.set_state`` publishes a variable; its ``mote.state`` value is a
+        :class:`TableView` of the live table, so the entries are copied only for a ``mote.state`` subscriber."""
+        src = loc.get("@src")
+        self.mote.parents[name] = src
+        if self._state_topic.active:
+            entries = public(list(self.vars[name].values()))
+            self._state_topic.publish(StateChanged(self.mote.kernel.now, self.mote.id, name, entries, src))
 
     # ---- timers ----------------------------------------------------------------------------------------
     def start_timer(self, name: str, period: Any, periodic: bool) -> None:

@@ -1,10 +1,12 @@
 """Run-time values of the rule language: vector arithmetic (a vector is a pair or a two-field struct), integer
-division rounding towards zero, and the conversions for addresses, status names and published copies."""
+division rounding towards zero, the conversions for addresses, status names and published copies, and the lazy
+view of a table that ``mote.state`` holds."""
 
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from collections.abc import Iterator, Sequence
+from typing import Any, Callable, overload
 
 
 def vec(v: Any) -> tuple[float, float]:
@@ -94,6 +96,40 @@ def address(value: Any) -> int:
 
 def status_name(status: Any) -> str:
     return getattr(status, "name", str(status))
+
+
+class TableView(Sequence[Any]):
+    """What ``mote.state`` holds for a rule table: its entries in table order, as the table is now. Read lazily —
+    each read copies the entries it returns (JSON-serialisable dicts) — so a ``store`` costs no copy unless
+    someone subscribes to ``mote.state``; compares equal to the list of those entries."""
+
+    __slots__ = ("_table",)
+
+    def __init__(self, table: dict[Any, Any]) -> None:
+        self._table = table
+
+    def __len__(self) -> int:
+        return len(self._table)
+
+    @overload
+    def __getitem__(self, index: int) -> Any: ...
+    @overload
+    def __getitem__(self, index: slice) -> list[Any]: ...
+    def __getitem__(self, index: int | slice) -> Any:
+        return public(list(self._table.values())[index])
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter(public(list(self._table.values())))
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, TableView):
+            return list(self._table.values()) == list(other._table.values())
+        return isinstance(other, list) and public(list(self._table.values())) == other
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return repr(public(list(self._table.values())))
 
 
 def public(value: Any) -> Any:
