@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any, Callable, NamedTuple
 from motesim.events import RuleFired, StateChanged
 from motesim.kernel.core import Priority
 from motesim.lang.model import CONVERT, MAX_PERIOD, constant, to_int, zero
-from motesim.lang.values import TableView, public, status_name, vec
+from motesim.lang.values import TableView, entry_copies, public, status_name, vec
 from motesim.nesc import EBUSY, ECANCEL, ENOACK, SUCCESS, Component, Status
 from motesim.radio.message import Message
 
@@ -410,8 +410,8 @@ class RuleEngineC(Component):
         src = loc.get("@src")
         self.mote.parents[name] = src
         if self._state_topic.active:
-            entries = public(list(self.vars[name].values()))
-            self._state_topic.publish(StateChanged(self.mote.kernel.now, self.mote.id, name, entries, src))
+            copy = entry_copies(self.vars[name])
+            self._state_topic.publish(StateChanged(self.mote.kernel.now, self.mote.id, name, copy, src))
 
     # ---- timers ----------------------------------------------------------------------------------------
     def start_timer(self, name: str, period: Any, periodic: bool) -> None:

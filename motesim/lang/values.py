@@ -98,6 +98,12 @@ def status_name(status: Any) -> str:
     return getattr(status, "name", str(status))
 
 
+def entry_copies(table: dict[Any, Any]) -> list[dict[str, Any]]:
+    """Copies of a table's entries in table order, as ``public`` makes them (a field is never a struct or list, so
+    a shallow copy of each entry is a full one)."""
+    return [dict(entry) for entry in table.values()]
+
+
 class TableView(Sequence[Any]):
     """What ``mote.state`` holds for a rule table: its entries in table order, as the table is now. Read lazily —
     each read copies the entries it returns (JSON-serialisable dicts) — so a ``store`` costs no copy unless
@@ -116,20 +122,20 @@ class TableView(Sequence[Any]):
     @overload
     def __getitem__(self, index: slice) -> list[Any]: ...
     def __getitem__(self, index: int | slice) -> Any:
-        return public(list(self._table.values())[index])
+        return entry_copies(self._table)[index]
 
     def __iter__(self) -> Iterator[Any]:
-        return iter(public(list(self._table.values())))
+        return iter(entry_copies(self._table))
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, TableView):
             return list(self._table.values()) == list(other._table.values())
-        return isinstance(other, list) and public(list(self._table.values())) == other
+        return isinstance(other, list) and entry_copies(self._table) == other
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
-        return repr(public(list(self._table.values())))
+        return repr(entry_copies(self._table))
 
 
 def public(value: Any) -> Any:
