@@ -3,6 +3,8 @@ k = 1): the sink learns the exact count, sum, maximum and minimum of the motes' 
 
 from __future__ import annotations
 
+import pytest
+
 from motesim.lang import protocol_rules
 from motesim.radio.channel import EmpiricalChannel
 from motesim.topology import grid
@@ -14,15 +16,17 @@ def _reading(mote_id: int) -> float:
     return float((mote_id * 7) % 23 + 1)
 
 
-def test_the_sink_learns_count_sum_max_and_min(rule_network) -> None:
-    """With the sink at mote 45 and readings 1..23 spread over the grid, after 100 s (seed 3) the sink's partial
-    covers all 100 motes once: count 100, sum 1193, max 23, min 1 — through lossy, asymmetric links, since a
-    parent is only taken once it has answered. (benchmarks/bench_protocols.py runs five seeds: see
-    docs/protocols.md for how often the sum is exact at the end.)"""
-    net = rule_network(*protocol_rules("aggregation"), topology=grid(10, 10), channel=EmpiricalChannel(k=1.0), seed=3)
+@pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
+def test_the_sink_learns_count_sum_max_and_min(rule_network, seed: int) -> None:
+    """With the sink at mote 45 and readings 1..23 spread over the grid, at 150 s the sink's partial covers all
+    100 motes once — count 100, sum 1193, max 23, min 1 — on each of seeds 1-5 (measured: exact from 73-145 s;
+    before the acknowledged 'leave', seed 2 ended with a subtree counted twice), through lossy, asymmetric links,
+    since a parent is only taken once it has answered."""
+    net = rule_network(*protocol_rules("aggregation"), topology=grid(10, 10), channel=EmpiricalChannel(k=1.0),
+                       seed=seed)
     for mote in net.sim:
         mote.sensors["sample"] = lambda m, v=_reading(mote.id): v
-    net.owner(SINK, at=0.5).run(100.0)
+    net.owner(SINK, at=0.5).run(150.0)
     sink = net.sim.mote(SINK).state
     assert (sink["count"], sink["total"], sink["high"], sink["low"]) == (100, sum(map(_reading, range(100))), 23.0, 1.0)
     assert all(m.state["hops"] < 255 for m in net.sim)  # every mote joined the tree
