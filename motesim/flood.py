@@ -112,34 +112,63 @@ def link_graph(sim: Any, min_prr: float = 0.5) -> dict[int, list[int]]:
     return out
 
 
-def _links(sim: Any, min_prr: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sender and receiver radio indices of the links with PRR >= ``min_prr`` (``min_prr=0``: above 0)."""
-    src, dst, prr, _ = sim.channel.links()
-    keep = prr >= min_prr if min_prr > 0 else prr > 0
-    return np.asarray(src[keep], dtype=np.int64), np.asarray(dst[keep], dtype=np.int64)
+Links = tuple[np.ndarray, np.ndarray]
+"""Sender and receiver radio indices (int32) of some links, grouped by sender in index order."""
 
 
-def bfs_hops(sim: Any, owner: int, min_prr: float = 0.5, exclude: set[int] | None = None) -> dict[int, int]:
-    """True hop distance from ``owner`` to every reachable mote (``exclude``: motes that do not relay).
+def _links(sim: Any, min_prr: float) -> Links:
+    """The links with PRR >= ``min_prr`` (``min_prr=0``: above 0)."""
+    return _link_sets(sim, (min_prr,))[0]
 
-    One breadth-first search over a sparse matrix of the links (scipy's csgraph): at 65 000 motes and two million
-    links a Python dictionary of neighbour lists cost gigabytes and seconds.
-    """
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import shortest_path
 
+def _link_sets(sim: Any, thresholds: tuple[float, ...]) -> list[Links]:
+    """The links with PRR >= each of ``thresholds`` (0: above 0), from one read of the channel's link arrays."""
+    channel = sim.channel
+    if hasattr(channel, "prr_links"):
+        src, dst, prr = channel.prr_links()
+    else:
+        src, dst, prr, _ = channel.links()
+    out = []
+    for min_prr in thresholds:
+        keep = prr >= min_prr if min_prr > 0 else prr > 0
+        out.append((np.asarray(src[keep], dtype=np.int32), np.asarray(dst[keep], dtype=np.int32)))
+    return out
+
+
+def bfs_hops(sim: Any, owner: int, min_prr: float = 0.5, exclude: set[int] | None = None,
+             links: Links | None = None) -> dict[int, int]:
+    """True hop distance from ``owner`` to every reachable mote (``exclude``: motes that do not relay; ``links``:
+    the links to walk, already read with :func:`_links`, instead of those with PRR >= ``min_prr``)."""
     ids = [m.id for m in sim]
     index = {mote_id: i for i, mote_id in enumerate(ids)}
-    src, dst = _links(sim, min_prr)
+    src, dst = links if links is not None else _links(sim, min_prr)
     if exclude:
         barred = np.zeros(len(ids), dtype=bool)
         barred[[index[i] for i in exclude if i in index and i != owner]] = True
         keep = ~barred[dst]
         src, dst = src[keep], dst[keep]
-    graph = csr_matrix((np.ones(len(src)), (src, dst)), shape=(len(ids), len(ids)))
-    hops = shortest_path(graph, directed=True, unweighted=True, indices=index[owner])
-    reached = np.flatnonzero(np.isfinite(hops))
+    hops = _hops(src, dst, len(ids), index[owner])
+    reached = np.flatnonzero(hops >= 0)
     return {ids[i]: int(h) for i, h in zip(reached.tolist(), hops[reached].tolist())}
+
+
+def _hops(src: np.ndarray, dst: np.ndarray, count: int, start: int) -> np.ndarray:
+    """Hop distance from radio ``start`` along the links (-1: unreachable), by one breadth-first search over a
+    compressed sparse row matrix built straight from the sender-grouped arrays (scipy's csgraph): at 65 000 motes
+    and millions of links a Python dictionary of neighbour lists cost gigabytes and seconds."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import shortest_path
+
+    indptr = np.zeros(count + 1, dtype=np.int32)
+    np.cumsum(np.bincount(src, minlength=count), out=indptr[1:])
+    graph = csr_matrix((np.ones(len(dst)), dst, indptr), shape=(count, count))
+    hops = shortest_path(graph, directed=True, unweighted=True, indices=start)
+    return np.where(np.isfinite(hops), hops, -1).astype(np.int32)
+
+
+def _radio_index(sim: Any, mote_id: int) -> int:
+    """The radio index of mote ``mote_id`` (its place in the simulation's order)."""
+    return [m.id for m in sim].index(mote_id)
 
 
 def _counts(sim: Any, name: str) -> np.ndarray:
@@ -148,24 +177,28 @@ def _counts(sim: Any, name: str) -> np.ndarray:
     return np.array([INFINITY if v is None else v for v in values], dtype=float)
 
 
-def hopcount_report(sim: Any, owner: int, min_prr: float = 0.5, name: str = "hopcount") -> dict[str, Any]:
+def hopcount_report(sim: Any, owner: int, min_prr: float = 0.5, name: str = "hopcount",
+                    links: Links | None = None) -> dict[str, Any]:
     """Coverage and BFS agreement: ``connected`` (motes reachable in the link graph), ``covered`` (of those, with a
-    finite hop count), ``exact`` (of those, equal to the BFS distance), and the fractions."""
-    truth = bfs_hops(sim, owner, min_prr)
-    counts = {m.id: m.state.get(name, INFINITY) for m in sim}
-    covered = [i for i in truth if counts.get(i, INFINITY) != INFINITY]
-    exact = [i for i in truth if counts.get(i) == truth[i]]
-    shorter = [i for i in covered if counts[i] < truth[i]]
-    n = len(truth)
-    return {"connected": n, "covered": len(covered), "exact": len(exact), "shorter": len(shorter),
-            "longer": len(covered) - len(exact) - len(shorter),
-            "coverage": len(covered) / n if n else 0.0, "bfs_match": len(exact) / n if n else 0.0}
+    finite hop count), ``exact`` (of those, equal to the BFS distance), and the fractions (``links``: as for
+    :func:`bfs_hops`)."""
+    src, dst = links if links is not None else _links(sim, min_prr)
+    truth = _hops(src, dst, len(sim), _radio_index(sim, owner))
+    counts = _counts(sim, name)
+    connected = truth >= 0
+    covered = connected & (counts != INFINITY)
+    exact = connected & (counts == truth)
+    shorter = covered & (counts < truth)
+    n = int(np.count_nonzero(connected))
+    c, e, s = (int(np.count_nonzero(a)) for a in (covered, exact, shorter))
+    return {"connected": n, "covered": c, "exact": e, "shorter": s, "longer": c - e - s,
+            "coverage": c / n if n else 0.0, "bfs_match": e / n if n else 0.0}
 
 
-def backward_links(sim: Any, min_prr: float = 0.5, name: str = "hopcount") -> list[int]:
+def backward_links(sim: Any, min_prr: float = 0.5, name: str = "hopcount", links: Links | None = None) -> list[int]:
     """Motes whose final hop count is more than one above the smallest count among the neighbours they hear
-    (PRR >= ``min_prr``): their parent arrow points the wrong way."""
-    src, dst = _links(sim, min_prr)
+    (PRR >= ``min_prr``; ``links``: as for :func:`bfs_hops`): their parent arrow points the wrong way."""
+    src, dst = links if links is not None else _links(sim, min_prr)
     counts = _counts(sim, name)
     finite = counts != INFINITY
     best = np.full(len(counts), np.inf)
@@ -212,18 +245,20 @@ def run_flood(sim: Simulation, owner: int, *, start: float = 0.5, limit: float =
     hopcounts = {m.id: int(m.state.get("hopcount", INFINITY)) for m in sim.motes.values()}
     parents = {m.id: m.parents.get("hopcount") for m in sim.motes.values()}
     stats = sim.stats()
-    reach = bfs_hops(sim, owner, min_prr=0.0)
+    heard, strong = _link_sets(sim, (0.0, 0.5))  # read once: at 65 000 motes each read is millions of links
+    reach = int(np.count_nonzero(_hops(*heard, len(sim), _radio_index(sim, owner)) >= 0))
+    del heard
     got = sum(1 for h in hopcounts.values() if h != INFINITY)
-    degree = sim.channel.degree(0.5) if hasattr(sim.channel, "degree") else np.zeros(1)
+    degree = np.bincount(strong[0], minlength=len(sim)) if hasattr(sim.channel, "degree") else np.zeros(1)
     converge = None if last_change[0] is None else max(0.0, ticks_to_seconds(last_change[0]) - start)
-    report = hopcount_report(sim, owner, min_prr=0.5)
+    report = hopcount_report(sim, owner, min_prr=0.5, links=strong)
     return FloodResult(
-        motes=len(sim), owner=owner, coverage=got / max(1, len(sim)), reachable=len(reach),
+        motes=len(sim), owner=owner, coverage=got / max(1, len(sim)), reachable=reach,
         mean_degree=float(np.mean(degree)) if len(degree) else 0.0, messages_sent=stats["transmissions"],
         receptions=stats["ok"], crc_losses=stats["crc"] + stats["sync"], collisions=stats["collision"],
         noise=stats["noise"], convergence_time=converge, events=stats["events"],
         sim_time=ticks_to_seconds(sim.kernel.last_event_time),
-        hopcounts=hopcounts, parents=parents, backward_links=len(backward_links(sim)),
+        hopcounts=hopcounts, parents=parents, backward_links=len(backward_links(sim, links=strong)),
         bfs_match=report["bfs_match"],
     )
 

@@ -56,6 +56,31 @@ class SendOutcome(NamedTuple):
     attempts: int
 
 
+LOG_LIMIT = 10000  # records kept (at least) in each of an engine's send logs
+
+
+class _Log:
+    """The last :data:`LOG_LIMIT` records of one kind, ``width`` fields each, stored flat in one list: in a large
+    flood every mote logs a few sends, and a ``deque(maxlen=...)`` of tuples per mote and log cost about a kilobyte
+    per mote before the first record."""
+
+    __slots__ = ("width", "items")
+
+    def __init__(self, width: int) -> None:
+        self.width = width
+        self.items: list[Any] = []
+
+    def add(self, *fields: Any) -> None:
+        items = self.items
+        items.extend(fields)
+        if len(items) >= 2 * LOG_LIMIT * self.width:
+            del items[: LOG_LIMIT * self.width]
+
+    def records(self) -> list[tuple[Any, ...]]:
+        items, width = self.items[-LOG_LIMIT * self.width :], self.width
+        return [tuple(items[i : i + width]) for i in range(0, len(items), width)]
+
+
 class _Instance:
     __slots__ = ("rule", "gen", "pc", "locals", "running", "waiting", "quiet")
 
@@ -92,14 +117,37 @@ class RuleEngineC(Component):
         self._cancels = 0
         self._heat_waiter: tuple[_Instance, int] | None = None
         self._converging: list[_Instance] = []
-        self.sent: deque[tuple[float, str, int, tuple[Any, ...]]] = deque(maxlen=10000)  # for tests and scripts
-        self.refused: deque[tuple[float, str, int, tuple[Any, ...], str]] = deque(maxlen=10000)  # (..., status)
-        self.outcomes: deque[SendOutcome] = deque(maxlen=10000)  # every send's final outcome
+        self._sent_log: _Log | None = None  # the send logs, made on their first record (see the properties)
+        self._refused_log: _Log | None = None
+        self._outcome_log: _Log | None = None
         self.table_refused: dict[str, int] = {}  # entries a full table did not take, per table
         for name in self.program.messages:
             self._msgs[name] = Message(mote.sim.data_length)
             self._inflight[name] = None
             self._outbox[name] = deque()
+
+    # ---- the send logs, for tests and scripts (the last LOG_LIMIT records each) -------------------------------
+    @property
+    def sent(self) -> list[tuple[float, str, int, tuple[Any, ...]]]:
+        """Each accepted send's first attempt: (time in s, message, destination, values)."""
+        return self._sent_log.records() if self._sent_log is not None else []
+
+    @property
+    def refused(self) -> list[tuple[float, str, int, tuple[Any, ...], str]]:
+        """Each send the queue or the radio refused: (time in s, message, destination, values, status)."""
+        return self._refused_log.records() if self._refused_log is not None else []
+
+    @property
+    def outcomes(self) -> list[SendOutcome]:
+        """Every send's final outcome."""
+        return [SendOutcome(*r) for r in self._outcome_log.records()] if self._outcome_log is not None else []
+
+    def _log(self, name: str, width: int, *fields: Any) -> None:
+        log = getattr(self, name)
+        if log is None:
+            log = _Log(width)
+            setattr(self, name, log)
+        log.add(*fields)
 
     # ---- boot ------------------------------------------------------------------------------------------
     def Boot_booted(self) -> None:
@@ -439,7 +487,7 @@ class RuleEngineC(Component):
         action got is ``loc["@sent"]`` (``the send status``; for a waiting send, set when it is handed over)."""
         pending = _Pending(name, dest, self.program.messages[name].encode(values), tuple(values), ack, retries)
         if self._held >= self.compiled.send_queue:
-            self.refused.append((self.mote.sim.now, name, dest, pending.values, "EBUSY"))
+            self._log("_refused_log", 5, self.mote.sim.now, name, dest, pending.values, "EBUSY")
             self._finish(pending, EBUSY, held=False)
             loc["@sent"] = int(EBUSY)
             return None
@@ -469,9 +517,9 @@ class RuleEngineC(Component):
         if status == SUCCESS:
             self._inflight[name] = pending
             if pending.attempts == 1:
-                self.sent.append((self.mote.sim.now, name, pending.dest, pending.values))
+                self._log("_sent_log", 4, self.mote.sim.now, name, pending.dest, pending.values)
             return SUCCESS
-        self.refused.append((self.mote.sim.now, name, pending.dest, pending.values, status_name(status)))
+        self._log("_refused_log", 5, self.mote.sim.now, name, pending.dest, pending.values, status_name(status))
         self._finish(pending, status)
         return status
 
@@ -516,8 +564,8 @@ class RuleEngineC(Component):
         """A send's final outcome: logged in ``outcomes``, and offered to the rules when one waits for it."""
         if held:
             self._held -= 1
-        self.outcomes.append(SendOutcome(self.mote.sim.now, pending.name, pending.dest, pending.values,
-                                         status_name(status), pending.attempts))
+        self._log("_outcome_log", 6, self.mote.sim.now, pending.name, pending.dest, pending.values, status_name(status),
+                  pending.attempts)
         key = ("sent", pending.name, "ok" if status == SUCCESS else "fails")
         if key in self.compiled.outcome_keys:
             self.mote.schedule(0, self._outcome, key, pending, status, priority=Priority.TASK)

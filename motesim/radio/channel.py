@@ -264,6 +264,18 @@ class EmpiricalChannel:
         """Out-degree of every radio counting links with a drawn PRR of at least ``min_prr``."""
         return np.array([int(np.count_nonzero(self._links_of(i)[1] >= min_prr)) for i in range(len(self._receivers))])
 
+    def prr_links(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """All directed links as arrays (src, dst as int32, prr), grouped by sender in index order: the link graph
+        without the bit-error rates, a third less memory than :meth:`links` for the measures of a large run."""
+        count = len(self._receivers)
+        parts = [self._links_of(i) for i in range(count)]
+        sizes = np.fromiter((len(r) for r, _, _ in parts), dtype=np.int64, count=count)
+        src = np.repeat(np.arange(count, dtype=np.int32), sizes)
+        if not parts:
+            return src, np.zeros(0, dtype=np.int32), np.zeros(0)
+        return (src, np.concatenate([r for r, _, _ in parts], dtype=np.int32),
+                np.concatenate([p for _, p, _ in parts]))
+
     def links(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """All directed links as arrays (src, dst, prr, ber)."""
         parts = [self._links_of(i) for i in range(len(self._receivers))]
