@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-from collections import deque
 from typing import TYPE_CHECKING, Any, Callable, NamedTuple
 
 from motesim.events import RuleFired
@@ -107,7 +106,8 @@ class RuleEngineC(Component):
         self._executing: set[int] = set()
         self._msgs: dict[str, Message] = {}
         self._inflight: dict[str, _Pending | None] = {}  # per message type: the send its AMSenderC holds
-        self._outbox: dict[str, deque[_Pending]] = {}  # per message type: sends waiting for that sender
+        self._outbox: dict[str, list[_Pending]] = {}  # per message type: sends waiting for that sender (a list:
+        # short, bounded by the send queue, 56 bytes empty against a deque's 760)
         self._held = 0  # sends held by the mote (waiting or on the radio), at most compiled.send_queue
         self._radio_ready = False  # RadioControl.startDone(SUCCESS) seen: sends before it wait in the queue
         self._rng = mote.rng("app")
@@ -124,7 +124,7 @@ class RuleEngineC(Component):
         for name in self.program.messages:
             self._msgs[name] = Message(mote.sim.data_length)
             self._inflight[name] = None
-            self._outbox[name] = deque()
+            self._outbox[name] = []
 
     # ---- the send logs, for tests and scripts (the last LOG_LIMIT records each) -------------------------------
     @property
@@ -543,7 +543,7 @@ class RuleEngineC(Component):
         """Hand the sends waiting for message type ``name`` to its sender until one is accepted."""
         outbox = self._outbox[name]
         while outbox and self._inflight[name] is None:
-            waiting = outbox.popleft()
+            waiting = outbox.pop(0)
             status = self._hand_over(waiting)
             waiter, waiting.waiter = waiting.waiter, None
             if waiter is not None and waiter[0].gen == waiter[1] and waiter[0].waiting == "send":
