@@ -5,6 +5,7 @@ the run time is :mod:`motesim.lang.runtime`, the wiring :mod:`motesim.lang.wirin
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from typing import Any, Callable, assert_never, cast
 
@@ -19,6 +20,11 @@ from motesim.nesc import Status
 from motesim.tos import AMSend, Boot, Leds, Notify, PacketAcknowledgements, Read, Receive, SplitControl, Timer
 
 Fn = Callable[[RuleEngineC, dict[str, Any]], Any]
+
+
+_COMPARE: dict[str, Callable[[Any, Any], Any]] = {"=": operator.eq, "!=": operator.ne, "<": operator.lt,
+                                                   "<=": operator.le, ">": operator.gt, ">=": operator.ge}
+_SCALAR_ARITHMETIC: dict[str, Callable[[Any, Any], Any]] = {"+": operator.add, "-": operator.sub, "*": operator.mul}
 
 
 class _Compiler:
@@ -65,6 +71,8 @@ class _Compiler:
                 return lambda eng, loc: eng.sensor_values.get(sensor, 0)
             case A.Norm(operand=operand):
                 inner = self.expr(operand, rule)
+                if self._scalar(operand, rule):  # norm of a number is its absolute value
+                    return lambda eng, loc: abs(inner(eng, loc))
                 return lambda eng, loc: norm(inner(eng, loc))
             case A.Tuple(items=items):
                 parts = [self.expr(x, rule) for x in items]
@@ -86,11 +94,19 @@ class _Compiler:
                     return lambda eng, loc: bool(left(eng, loc)) and bool(right(eng, loc))
                 if op == "or":
                     return lambda eng, loc: bool(left(eng, loc)) or bool(right(eng, loc))
+                binary = self._operator(op, l_expr, r_expr, rule)
+                known = self._constant(r_expr, rule)
+                if known:  # the common ``X <= 1``, ``mine - 2``: the constant captured, one closure call less
+                    c = known[0]
+                    if op == "<=":
+                        return lambda eng, loc: left(eng, loc) <= c
+                    if op == ">=":
+                        return lambda eng, loc: left(eng, loc) >= c
+                    return lambda eng, loc: binary(left(eng, loc), c)
                 if op == "<=":
                     return lambda eng, loc: left(eng, loc) <= right(eng, loc)
                 if op == ">=":
                     return lambda eng, loc: left(eng, loc) >= right(eng, loc)
-                binary = BINARY[op]
                 return lambda eng, loc: binary(left(eng, loc), right(eng, loc))
             case A.TableEntry() | A.Field() | A.TableSize() | A.Member() | A.TableIs():
                 return self._table_expr(e, rule)
@@ -98,6 +114,49 @@ class _Compiler:
                 port = f"NamedTimer_{timer}"
                 return lambda eng, loc: bool(getattr(eng, port).isRunning())
         assert_never(e)
+
+    # ---- specialisation: what the compiler knows of an expression before it runs ------------------------------
+    def _constant(self, e: A.Expr, rule: CompiledRule) -> tuple[Any] | None:
+        """``(value,)`` when ``e`` is the same on every evaluation (a number, INFINITY, TRUE/FALSE, a parameter)."""
+        match e:
+            case A.Num(value=number, unit=unit):
+                return (number * UNIT_SCALE[unit],)
+            case A.Infinity():
+                return (INFINITY,)
+            case A.Bool(value=truth):
+                return (truth,)
+            case A.Name(name=n) if n not in rule.local_names and n not in self.program.states:
+                return (self.program.params[n],)
+        return None
+
+    def _scalar(self, e: A.Expr, rule: CompiledRule) -> bool:
+        """Whether ``e`` is always a number (never a vector: a pair or a struct), so that the arithmetic of
+        :mod:`motesim.lang.values` reduces to Python's operators."""
+        match e:
+            case A.Num() | A.Infinity() | A.Norm():
+                return True
+            case A.Received(field=received) if rule.message in self.program.messages:
+                name = rule.field_of(received)
+                fields = self.program.messages[rule.message].fields  # type: ignore[index]
+                return any(f.name == name and f.type in CONVERT for f in fields)
+            case A.Mine() if rule.message in self.program.states:
+                return self.program.states[rule.message].type.kind in CONVERT  # type: ignore[index]
+            case A.Name(name=n) if n not in rule.local_names:
+                if n in self.program.states:
+                    return self.program.states[n].type.kind in CONVERT
+                return not isinstance(self.program.params.get(n), (tuple, dict))
+            case A.Binary(op="+" | "-" | "*", left=l_expr, right=r_expr):
+                return self._scalar(l_expr, rule) and self._scalar(r_expr, rule)
+        return False
+
+    def _operator(self, op: str, l_expr: A.Expr, r_expr: A.Expr, rule: CompiledRule) -> Callable[[Any, Any], Any]:
+        """The function of a binary operator: Python's own for +, - and * of two numbers and for comparisons
+        (the same results as :data:`~motesim.lang.values.BINARY`, without its vector checks), else BINARY's."""
+        if op in _COMPARE:
+            return _COMPARE[op]
+        if op in _SCALAR_ARITHMETIC and self._scalar(l_expr, rule) and self._scalar(r_expr, rule):
+            return _SCALAR_ARITHMETIC[op]
+        return BINARY[op]
 
     # ---- tables -------------------------------------------------------------------------------------------
     def _key(self, table: str, key: A.Expr, rule: CompiledRule) -> Fn:
@@ -188,6 +247,8 @@ class _Compiler:
                         self._emit((otherwise,), rule, out)
                         out[skip_at] = _jump(len(out))
                     out[test_at] = _jump_unless(cond, skip_at + 1 if otherwise is not None else len(out))
+                case A.Nothing():  # no step at all: ``do nothing`` (Ignore, Impassable) fires and ends at once
+                    pass
                 case _:
                     out.append(self.action(a, rule))
 

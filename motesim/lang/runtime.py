@@ -231,7 +231,7 @@ class RuleEngineC(Component):
                 loc = base
             cond = rule.condition
             if cond is None or cond(self, loc):
-                self._fire(rule, loc if loc is not base else dict(base), "receive")
+                self._fire(rule, loc, "receive")  # base is this reception's own: the rule may keep it
                 break
         return msg
 
@@ -279,6 +279,9 @@ class RuleEngineC(Component):
 
     def _run(self, inst: _Instance) -> None:
         actions = inst.rule.actions
+        if not actions:  # ``do nothing``: the most common firing of a flood (Ignore)
+            inst.running = False
+            return
         index = inst.rule.index
         self._executing.add(index)
         gen = inst.gen
