@@ -12,7 +12,7 @@ from typing import Any, Callable, assert_never, cast
 from motesim.lang import ast as A
 from motesim.lang.builtins import reversed_gradient
 from motesim.lang.model import CONVERT, INFINITY, LOCAL_WRAP, SEND_QUEUE_DEFAULT, UNIT_SCALE, WRAP, Program, send_queue_size, zero
-from motesim.lang.runtime import RuleEngineC
+from motesim.lang.runtime import ReceivePlan, RuleEngineC
 from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.lang.values import BINARY, address, div, mul, norm, show, vec
 from motesim.robot.interfaces import HeatSourceDetector, Motor
@@ -483,9 +483,11 @@ def compile_program(program: Program) -> CompiledProgram:
     sends = [a for spec in program.rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Send)]
     acked = frozenset(a.message for a in sends if a.ack)
     snooped = frozenset(r.key[1] for r in rules if r.trigger == "snoop")
+    field_keys = {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()}
+    plans = {(kind, name): ReceivePlan(name, m, m.length, field_keys[name], candidates[(kind, name)])
+             for name, m in program.messages.items() for kind in ("receive", "snoop") if (kind, name) in candidates}
     compiled = CompiledProgram(program, rules, {r.name: r for r in rules}, candidates, guards, updated_watch,
-                               _engine_class(program, rules, acked, snooped),
-                               {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()},
+                               _engine_class(program, rules, acked, snooped, plans), field_keys,
                                frozenset(r.key for r in rules if r.trigger == "sent"), acked, snooped,
                                send_queue_size(program.params))
     program._compiled = compiled
@@ -565,8 +567,8 @@ def _updated_to(to: Fn) -> Fn:
     return lambda eng, loc: loc["@value"] == to(eng, loc)
 
 
-def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[str],
-                  snooped: frozenset[str]) -> type[RuleEngineC]:
+def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[str], snooped: frozenset[str],
+                  plans: dict[tuple[str, str], ReceivePlan]) -> type[RuleEngineC]:
     uses: dict[str, type] = {"Boot": Boot, "Leds": Leds}
     if program.messages:
         uses["RadioControl"] = SplitControl
@@ -597,12 +599,12 @@ def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[
     # event handlers are methods of the generated class (no per-mote closures): <port>_<event>
     ns: dict[str, Any] = {"uses": uses}
     for name in program.messages:
-        ns[f"Receive_{name}_receive"] = lambda self, msg, payload, length, _n=name: self._receive(_n, msg, payload,
-                                                                                                   length)
+        ns[f"Receive_{name}_receive"] = lambda self, msg, payload, length, _p=plans[("receive", name)]: \
+            self._receive(_p, msg, payload, length)
         ns[f"Send_{name}_sendDone"] = lambda self, msg, error, _n=name: self._sent(_n, msg, error)
         if name in snooped:
-            ns[f"Snoop_{name}_receive"] = lambda self, msg, payload, length, _n=name: self._receive(
-                _n, msg, payload, length, ("snoop", _n))
+            ns[f"Snoop_{name}_receive"] = lambda self, msg, payload, length, _p=plans[("snoop", name)]: \
+                self._receive(_p, msg, payload, length)
     for r in rules:
         if r.needs_timer:
             ns[f"Timer_{r.name}_fired"] = lambda self, _i=r.index: self._timer(self._instances[_i])

@@ -80,6 +80,17 @@ class _Log:
         return [tuple(items[i : i + width]) for i in range(0, len(items), width)]
 
 
+class ReceivePlan(NamedTuple):
+    """What a reception of one message type needs, fixed by the compiled program: the type (``name``, its
+    declaration and payload length), the locals its fields bind (``@field``) and the rules offered it, in order."""
+
+    name: str
+    message: Any
+    length: int
+    keys: tuple[str, ...]
+    rules: list[CompiledRule]
+
+
 class _Instance:
     __slots__ = ("rule", "gen", "pc", "locals", "running", "waiting", "quiet")
 
@@ -198,27 +209,28 @@ class RuleEngineC(Component):
                 return rule
         return None
 
-    def _receive(self, name: str, msg: Message, payload: memoryview, length: int,
-                 key: tuple[str, str] | None = None) -> Message:
-        """Receive.receive for message type ``name`` (or Snoop.receive, ``key`` ``("snoop", name)``): decode, then
-        offer it to the rules in file order."""
-        message = self.program.messages[name]
-        if length < message.length:
+    def _receive(self, plan: ReceivePlan, msg: Message, payload: memoryview, length: int) -> Message:
+        """Receive.receive (or Snoop.receive) for the message type of ``plan``: decode, then offer it to the rules
+        in file order."""
+        message = plan.message
+        if length < plan.length:
             return msg
         values = message.decode(payload)
         src = msg.src
-        if src != self.mote.id and message.ranged:  # a frame from the air; the loop-back to myself is not one
+        me = self.mote.id
+        if src != me and message.ranged:  # a frame from the air; the loop-back to myself is not one
             bad = message.out_of_range(values)
             if bad is not None:
-                self.mote.reject(f"{name} from {src}: {bad} outside its declared range")
+                self.mote.reject(f"{plan.name} from {src}: {bad} outside its declared range")
                 return msg
-        for inst in self._converging:
-            if inst.waiting == "converge":
-                getattr(self, f"Timer_{inst.rule.name}").startOneShot(inst.quiet)
-        base = dict(zip(self.compiled.field_keys[name], values))
-        if src != self.mote.id:
+        if self._converging:
+            for inst in self._converging:
+                if inst.waiting == "converge":
+                    getattr(self, f"Timer_{inst.rule.name}").startOneShot(inst.quiet)
+        base = dict(zip(plan.keys, values))
+        if src != me:
             base["@src"] = src
-        for rule in self.compiled.candidates[key or ("receive", name)]:
+        for rule in plan.rules:
             if rule.binds:
                 loc = dict(base)
                 for b, v in zip(rule.binders, values):
