@@ -128,11 +128,10 @@ def _link_sets(sim: Any, thresholds: tuple[float, ...]) -> list[Links]:
         src, dst, prr = channel.prr_links()
     else:
         src, dst, prr, _ = channel.links()
-    out = []
-    for min_prr in thresholds:
-        keep = prr >= min_prr if min_prr > 0 else prr > 0
-        out.append((np.asarray(src[keep], dtype=np.int32), np.asarray(dst[keep], dtype=np.int32)))
-    return out
+    src, dst = np.asarray(src, dtype=np.int32), np.asarray(dst, dtype=np.int32)
+    masks = [prr >= min_prr if min_prr > 0 else prr > 0 for min_prr in thresholds]
+    del prr  # before the copies: at 65 000 motes the PRRs alone are 35 MB
+    return [(src, dst) if keep.all() else (src[keep], dst[keep]) for keep in masks]
 
 
 def bfs_hops(sim: Any, owner: int, min_prr: float = 0.5, exclude: set[int] | None = None,
@@ -153,17 +152,24 @@ def bfs_hops(sim: Any, owner: int, min_prr: float = 0.5, exclude: set[int] | Non
 
 
 def _hops(src: np.ndarray, dst: np.ndarray, count: int, start: int) -> np.ndarray:
-    """Hop distance from radio ``start`` along the links (-1: unreachable), by one breadth-first search over a
-    compressed sparse row matrix built straight from the sender-grouped arrays (scipy's csgraph): at 65 000 motes
-    and millions of links a Python dictionary of neighbour lists cost gigabytes and seconds."""
+    """Hop distance from radio ``start`` along the links (-1: unreachable): the depth in the tree of one
+    breadth-first search (scipy's csgraph) over a compressed sparse row matrix built straight from the
+    sender-grouped arrays. At 65 000 motes and millions of links a Python dictionary of neighbour lists cost
+    gigabytes; csgraph's ``shortest_path`` needs some 29 bytes per link, this 9 (the matrix's unit weights)."""
     from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import shortest_path
+    from scipy.sparse.csgraph import breadth_first_order
 
     indptr = np.zeros(count + 1, dtype=np.int32)
     np.cumsum(np.bincount(src, minlength=count), out=indptr[1:])
     graph = csr_matrix((np.ones(len(dst)), dst, indptr), shape=(count, count))
-    hops = shortest_path(graph, directed=True, unweighted=True, indices=start)
-    return np.where(np.isfinite(hops), hops, -1).astype(np.int32)
+    order, parent = breadth_first_order(graph, start, directed=True, return_predecessors=True)
+    del graph
+    hops = [-1] * count
+    hops[start] = 0
+    tree = parent.tolist()
+    for node in order[1:].tolist():  # breadth-first: a parent's depth is known before its children's
+        hops[node] = hops[tree[node]] + 1
+    return np.array(hops, dtype=np.int32)
 
 
 def _radio_index(sim: Any, mote_id: int) -> int:
