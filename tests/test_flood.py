@@ -64,3 +64,28 @@ def test_a_run_in_progress_slices_has_the_same_events_and_result_as_one_piece() 
     assert one.metrics() == two.metrics() and one.hopcounts == two.hopcounts and one.parents == two.parents
     assert len(seen) > 10 and [s[0] for s in seen] == sorted(s[0] for s in seen)
     assert seen[-1][1] == two.events and seen[-1][2] == round(two.coverage * 64)
+
+
+def test_flood_measures_agree_with_a_plain_breadth_first_search_of_the_link_graph() -> None:
+    """run_flood's link-graph measures (read once as arrays) equal a dictionary BFS over link_graph on a lossy grid."""
+    from collections import deque
+
+    from motesim.flood import link_graph
+
+    sim = build_flood(make_topology("disturbed-grid", 144, seed=2), FloodAppC, k=1.0, seed=2)
+    result = run_flood(sim, owner=143)
+    for min_prr in (0.0, 0.5):
+        graph, hops, todo = link_graph(sim, min_prr), {143: 0}, deque([143])
+        while todo:
+            node = todo.popleft()
+            for nxt in graph[node]:
+                if nxt not in hops:
+                    hops[nxt] = hops[node] + 1
+                    todo.append(nxt)
+        assert bfs_hops(sim, 143, min_prr) == hops
+    strong, heard = link_graph(sim, 0.5), link_graph(sim, 0.0)
+    assert result.reachable == len(bfs_hops(sim, 143, 0.0)) and result.reachable > 100
+    assert result.mean_degree == sum(len(v) for v in strong.values()) / 144
+    exact = sum(1 for m, h in bfs_hops(sim, 143).items() if result.hopcounts[m] == h)
+    assert result.bfs_match == exact / len(bfs_hops(sim, 143))
+    assert sum(len(v) for v in heard.values()) > sum(len(v) for v in strong.values())
