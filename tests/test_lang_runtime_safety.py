@@ -60,3 +60,20 @@ def test_a_send_before_the_radio_started_waits_for_it(rule_mote) -> None:
     [(time, name, _, values)] = mote.engine.sent
     assert (name, values) == ("m", (1,)) and time >= mote.sim.radio_startup / 1e10  # ticks: 1e10 per second
     assert not mote.engine.refused and [o.status for o in mote.engine.outcomes] == ["SUCCESS"]
+
+
+def test_send_logs_keep_the_last_records_in_order(rule_mote, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The engine's send logs are bounded: with the limit at 3, a mote that sends seven messages lists its last
+    three sends and outcomes, oldest first, as tuples and SendOutcomes."""
+    from motesim.lang import runtime
+
+    monkeypatch.setattr(runtime, "LOG_LIMIT", 3)
+    source = ("message m <integer a> as AM type 0x31.\ninteger n := 0.\ntimer tick.\n"
+              "defrule Go : boot => start timer tick every 100 ms.\n"
+              "defrule Tick : timer tick fires => update my n as n + 1; send n m to vicinity.\n")
+    mote = rule_mote(source)
+    mote.run(0.75)
+    assert [s[3] for s in mote.engine.sent] == [(5,), (6,), (7,)]
+    assert [(o.values, o.status) for o in mote.engine.outcomes] == [((5,), "SUCCESS"), ((6,), "SUCCESS"),
+                                                                    ((7,), "SUCCESS")]
+    assert isinstance(mote.engine.outcomes[0], runtime.SendOutcome) and mote.engine.refused == []
