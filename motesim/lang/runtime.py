@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-from collections import deque
 from typing import TYPE_CHECKING, Any, Callable, NamedTuple
 
 from motesim.events import RuleFired, StateChanged
@@ -56,6 +55,42 @@ class SendOutcome(NamedTuple):
     attempts: int
 
 
+LOG_LIMIT = 10000  # records kept (at least) in each of an engine's send logs
+
+
+class _Log:
+    """The last :data:`LOG_LIMIT` records of one kind, ``width`` fields each, stored flat in one list: in a large
+    flood every mote logs a few sends, and a ``deque(maxlen=...)`` of tuples per mote and log cost about a kilobyte
+    per mote before the first record."""
+
+    __slots__ = ("width", "items")
+
+    def __init__(self, width: int) -> None:
+        self.width = width
+        self.items: list[Any] = []
+
+    def add(self, *fields: Any) -> None:
+        items = self.items
+        items.extend(fields)
+        if len(items) >= 2 * LOG_LIMIT * self.width:
+            del items[: LOG_LIMIT * self.width]
+
+    def records(self) -> list[tuple[Any, ...]]:
+        items, width = self.items[-LOG_LIMIT * self.width :], self.width
+        return [tuple(items[i : i + width]) for i in range(0, len(items), width)]
+
+
+class ReceivePlan(NamedTuple):
+    """What a reception of one message type needs, fixed by the compiled program: the type (``name``, its
+    declaration and payload length), the locals its fields bind (``@field``) and the rules offered it, in order."""
+
+    name: str
+    message: Any
+    length: int
+    keys: tuple[str, ...]
+    rules: list[CompiledRule]
+
+
 class _Instance:
     __slots__ = ("rule", "gen", "pc", "locals", "running", "waiting", "quiet")
 
@@ -82,7 +117,8 @@ class RuleEngineC(Component):
         self._executing: set[int] = set()
         self._msgs: dict[str, Message] = {}
         self._inflight: dict[str, _Pending | None] = {}  # per message type: the send its AMSenderC holds
-        self._outbox: dict[str, deque[_Pending]] = {}  # per message type: sends waiting for that sender
+        self._outbox: dict[str, list[_Pending]] = {}  # per message type: sends waiting for that sender (a list:
+        # short, bounded by the send queue, 56 bytes empty against a deque's 760)
         self._held = 0  # sends held by the mote (waiting or on the radio), at most compiled.send_queue
         self._radio_ready = False  # RadioControl.startDone(SUCCESS) seen: sends before it wait in the queue
         self._rng = mote.rng("app")
@@ -93,14 +129,37 @@ class RuleEngineC(Component):
         self._cancels = 0
         self._heat_waiter: tuple[_Instance, int] | None = None
         self._converging: list[_Instance] = []
-        self.sent: deque[tuple[float, str, int, tuple[Any, ...]]] = deque(maxlen=10000)  # for tests and scripts
-        self.refused: deque[tuple[float, str, int, tuple[Any, ...], str]] = deque(maxlen=10000)  # (..., status)
-        self.outcomes: deque[SendOutcome] = deque(maxlen=10000)  # every send's final outcome
+        self._sent_log: _Log | None = None  # the send logs, made on their first record (see the properties)
+        self._refused_log: _Log | None = None
+        self._outcome_log: _Log | None = None
         self.table_refused: dict[str, int] = {}  # entries a full table did not take, per table
         for name in self.program.messages:
             self._msgs[name] = Message(mote.sim.data_length)
             self._inflight[name] = None
-            self._outbox[name] = deque()
+            self._outbox[name] = []
+
+    # ---- the send logs, for tests and scripts (the last LOG_LIMIT records each) -------------------------------
+    @property
+    def sent(self) -> list[tuple[float, str, int, tuple[Any, ...]]]:
+        """Each accepted send's first attempt: (time in s, message, destination, values)."""
+        return self._sent_log.records() if self._sent_log is not None else []
+
+    @property
+    def refused(self) -> list[tuple[float, str, int, tuple[Any, ...], str]]:
+        """Each send the queue or the radio refused: (time in s, message, destination, values, status)."""
+        return self._refused_log.records() if self._refused_log is not None else []
+
+    @property
+    def outcomes(self) -> list[SendOutcome]:
+        """Every send's final outcome."""
+        return [SendOutcome(*r) for r in self._outcome_log.records()] if self._outcome_log is not None else []
+
+    def _log(self, name: str, width: int, *fields: Any) -> None:
+        log = getattr(self, name)
+        if log is None:
+            log = _Log(width)
+            setattr(self, name, log)
+        log.add(*fields)
 
     # ---- boot ------------------------------------------------------------------------------------------
     def Boot_booted(self) -> None:
@@ -155,27 +214,28 @@ class RuleEngineC(Component):
                 return rule
         return None
 
-    def _receive(self, name: str, msg: Message, payload: memoryview, length: int,
-                 key: tuple[str, str] | None = None) -> Message:
-        """Receive.receive for message type ``name`` (or Snoop.receive, ``key`` ``("snoop", name)``): decode, then
-        offer it to the rules in file order."""
-        message = self.program.messages[name]
-        if length < message.length:
+    def _receive(self, plan: ReceivePlan, msg: Message, payload: memoryview, length: int) -> Message:
+        """Receive.receive (or Snoop.receive) for the message type of ``plan``: decode, then offer it to the rules
+        in file order."""
+        message = plan.message
+        if length < plan.length:
             return msg
         values = message.decode(payload)
         src = msg.src
-        if src != self.mote.id and message.ranged:  # a frame from the air; the loop-back to myself is not one
+        me = self.mote.id
+        if src != me and message.ranged:  # a frame from the air; the loop-back to myself is not one
             bad = message.out_of_range(values)
             if bad is not None:
-                self.mote.reject(f"{name} from {src}: {bad} outside its declared range")
+                self.mote.reject(f"{plan.name} from {src}: {bad} outside its declared range")
                 return msg
-        for inst in self._converging:
-            if inst.waiting == "converge":
-                getattr(self, f"Timer_{inst.rule.name}").startOneShot(inst.quiet)
-        base = dict(zip(self.compiled.field_keys[name], values))
-        if src != self.mote.id:
+        if self._converging:
+            for inst in self._converging:
+                if inst.waiting == "converge":
+                    getattr(self, f"Timer_{inst.rule.name}").startOneShot(inst.quiet)
+        base = dict(zip(plan.keys, values))
+        if src != me:
             base["@src"] = src
-        for rule in self.compiled.candidates[key or ("receive", name)]:
+        for rule in plan.rules:
             if rule.binds:
                 loc = dict(base)
                 for b, v in zip(rule.binders, values):
@@ -188,7 +248,7 @@ class RuleEngineC(Component):
                 loc = base
             cond = rule.condition
             if cond is None or cond(self, loc):
-                self._fire(rule, loc if loc is not base else dict(base), "receive")
+                self._fire(rule, loc, "receive")  # base is this reception's own: the rule may keep it
                 break
         return msg
 
@@ -236,6 +296,9 @@ class RuleEngineC(Component):
 
     def _run(self, inst: _Instance) -> None:
         actions = inst.rule.actions
+        if not actions:  # ``do nothing``: the most common firing of a flood (Ignore)
+            inst.running = False
+            return
         index = inst.rule.index
         self._executing.add(index)
         gen = inst.gen
@@ -450,7 +513,7 @@ class RuleEngineC(Component):
         action got is ``loc["@sent"]`` (``the send status``; for a waiting send, set when it is handed over)."""
         pending = _Pending(name, dest, self.program.messages[name].encode(values), tuple(values), ack, retries)
         if self._held >= self.compiled.send_queue:
-            self.refused.append((self.mote.sim.now, name, dest, pending.values, "EBUSY"))
+            self._log("_refused_log", 5, self.mote.sim.now, name, dest, pending.values, "EBUSY")
             self._finish(pending, EBUSY, held=False)
             loc["@sent"] = int(EBUSY)
             return None
@@ -480,9 +543,9 @@ class RuleEngineC(Component):
         if status == SUCCESS:
             self._inflight[name] = pending
             if pending.attempts == 1:
-                self.sent.append((self.mote.sim.now, name, pending.dest, pending.values))
+                self._log("_sent_log", 4, self.mote.sim.now, name, pending.dest, pending.values)
             return SUCCESS
-        self.refused.append((self.mote.sim.now, name, pending.dest, pending.values, status_name(status)))
+        self._log("_refused_log", 5, self.mote.sim.now, name, pending.dest, pending.values, status_name(status))
         self._finish(pending, status)
         return status
 
@@ -506,7 +569,7 @@ class RuleEngineC(Component):
         """Hand the sends waiting for message type ``name`` to its sender until one is accepted."""
         outbox = self._outbox[name]
         while outbox and self._inflight[name] is None:
-            waiting = outbox.popleft()
+            waiting = outbox.pop(0)
             status = self._hand_over(waiting)
             waiter, waiting.waiter = waiting.waiter, None
             if waiter is not None and waiter[0].gen == waiter[1] and waiter[0].waiting == "send":
@@ -527,8 +590,8 @@ class RuleEngineC(Component):
         """A send's final outcome: logged in ``outcomes``, and offered to the rules when one waits for it."""
         if held:
             self._held -= 1
-        self.outcomes.append(SendOutcome(self.mote.sim.now, pending.name, pending.dest, pending.values,
-                                         status_name(status), pending.attempts))
+        self._log("_outcome_log", 6, self.mote.sim.now, pending.name, pending.dest, pending.values, status_name(status),
+                  pending.attempts)
         key = ("sent", pending.name, "ok" if status == SUCCESS else "fails")
         if key in self.compiled.outcome_keys:
             self.mote.schedule(0, self._outcome, key, pending, status, priority=Priority.TASK)
