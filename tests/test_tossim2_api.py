@@ -180,3 +180,17 @@ def test_bad_arguments_are_named() -> None:
         t.getNode(0).bootAtTime(-5)
     with pytest.raises(ValueError, match=r"bootAtTime\('soon'\): the time must be a number of ticks"):
         t.getNode(0).bootAtTime("soon")
+
+
+def test_noise_reading_too_big_for_a_c_long_is_a_clean_noise_error() -> None:
+    """A reading no C integer holds is refused at createNoiseModel as a NoiseTraceError (in the error family and
+    still a ValueError), naming node and value."""
+    from motesim.errors import MotesimError
+
+    t = Tossim([], app="Blink")
+    m = t.getNode(3)
+    for v in [-90] * 30 + [10**30]:
+        m.addNoiseTraceReading(v)
+    with pytest.raises(MotesimError, match=r"node 3: noise readings are whole dBm, got 10{30}") as caught:
+        m.createNoiseModel()
+    assert isinstance(caught.value, ValueError)

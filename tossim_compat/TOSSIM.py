@@ -28,7 +28,7 @@ from motesim.kernel.clock import TICKS_PER_SECOND, format_time
 from motesim.kernel.core import Priority
 from motesim.radio.message import AM_BROADCAST_ADDR, FCF_DEFAULT, TINYOS_NETWORK, TOSH_DATA_LENGTH
 from motesim.radio.tossim2.gain import CsmaParams, GainLinks, GainMedium
-from motesim.radio.tossim2.noise import NoiseModel, model_for
+from motesim.radio.tossim2.noise import NoiseModel, NoiseTraceError, model_for
 from motesim.simulation import Simulation
 
 __all__ = ["MAC", "Mote", "Packet", "Radio", "Throttle", "Tossim", "Variable"]
@@ -225,9 +225,15 @@ class Mote:
             raise TossimError(f"createNoiseModel on node {self._id} after the simulation started: motesim builds "
                               "every mote's noise before the first event; create all models before runNextEvent")
         try:
-            self._model = model_for(np.array(self._readings, dtype=np.int64))
-        except (ValueError, OverflowError) as err:
-            raise ValueError(f"node {self._id}: {err}") from None
+            readings = np.array(self._readings, dtype=np.int64)
+        except (ValueError, OverflowError, TypeError):
+            bad = next((v for v in self._readings if not isinstance(v, int) or not -2**63 <= v < 2**63), None)
+            raise NoiseTraceError(f"createNoiseModel on node {self._id}: noise readings are whole dBm, "
+                                  f"got {bad!r}") from None
+        try:
+            self._model = model_for(readings)
+        except (ValueError, OverflowError) as err:  # NoiseTraceError is also a ValueError, as TOSSIM users catch
+            raise NoiseTraceError(f"createNoiseModel on node {self._id}: {err}") from None
         self._readings = []
 
     def generateNoise(self, when: int) -> int:
