@@ -222,6 +222,13 @@ class Mote:
         if self._topics.state.active:
             self._topics.state.publish(StateChanged(self.kernel.now, self.id, name, value, parent))
 
+    def state_changed_in_place(self, name: str, parent: int | None, snapshot: Callable[[], Any]) -> None:
+        """Record that a state value held live in ``state`` (a rule table's view) changed in place: published on
+        ``mote.state`` like :meth:`set_state`, with the copy ``snapshot()`` made only when someone listens."""
+        self.parents[name] = parent
+        if self._topics.state.active:
+            self._topics.state.publish(StateChanged(self.kernel.now, self.id, name, snapshot(), parent))
+
     def __repr__(self) -> str:
         shown = "".join(f", {k}={format_value(v)}" for k, v in list(self.state.items())[:4])
         return f"Mote({self.id}{shown}, {self.power_state}{', robot' if 'robot' in self.tags else ''})"

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Callable, NamedTuple
 
-from motesim.events import RuleFired, StateChanged
+from motesim.events import RuleFired
 from motesim.kernel.core import Priority
 from motesim.lang.model import CONVERT, MAX_PERIOD, constant, to_int, zero
 from motesim.lang.values import TableView, entry_copies, public, status_name, vec
@@ -123,7 +123,6 @@ class RuleEngineC(Component):
         self._radio_ready = False  # RadioControl.startDone(SUCCESS) seen: sends before it wait in the queue
         self._rng = mote.rng("app")
         self._fired = mote.kernel.bus.topic("rule.fired", RuleFired)
-        self._state_topic = mote.kernel.bus.topic("mote.state", StateChanged)
         self._guard_truth: dict[int, bool] = {}
         self._motor_waiter: tuple[_Instance, int] | None = None
         self._cancels = 0
@@ -468,13 +467,10 @@ class RuleEngineC(Component):
         return {f.name: zero(f.type) for f in self.program.states[name].type.fields}
 
     def _table_changed(self, name: str, loc: dict) -> None:
-        """Publish a table that changed, as ``Mote.set_state`` publishes a variable; its ``mote.state`` value is a
-        :class:`TableView` of the live table, so the entries are copied only for a ``mote.state`` subscriber."""
-        src = loc.get("@src")
-        self.mote.parents[name] = src
-        if self._state_topic.active:
-            copy = entry_copies(self.vars[name])
-            self._state_topic.publish(StateChanged(self.mote.kernel.now, self.mote.id, name, copy, src))
+        """Publish a table that changed: its ``mote.state`` value is a :class:`TableView` of the live table, so the
+        entries are copied only for a ``mote.state`` subscriber."""
+        table = self.vars[name]
+        self.mote.state_changed_in_place(name, loc.get("@src"), lambda: entry_copies(table))
 
     # ---- timers ----------------------------------------------------------------------------------------
     def start_timer(self, name: str, period: Any, periodic: bool) -> None:
