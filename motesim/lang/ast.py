@@ -213,8 +213,16 @@ class SendStatus:
     span: Span = _span()
 
 
+@dataclass(frozen=True, slots=True)
+class StoreStatus:
+    """``the store status``: what this firing's latest ``store`` got (SUCCESS: stored; ENOMEM: the table was full,
+    the key new and no eviction asked for, so nothing was stored); SUCCESS before any."""
+
+    span: Span = _span()
+
+
 Expr = Union[Num, Bool, Infinity, Name, Dotted, Mine, Received, MyId, Reading, Unary, Binary, Norm, Sensed, Tuple,
-             StatusCode, SendStatus, TableEntry, Field, TableSize, Member, TableIs, TimerRunning]
+             StatusCode, SendStatus, StoreStatus, TableEntry, Field, TableSize, Member, TableIs, TimerRunning]
 
 
 # -- triggers ----------------------------------------------------------------------------------------------
@@ -289,11 +297,14 @@ class Assign:
 
 @dataclass(frozen=True, slots=True)
 class Let:
-    """``let t := E``: a local variable of the rule, from here to the end of its body (one per firing)."""
+    """``let t := E``: a local variable of the rule, from here to the end of its body (one per firing);
+    ``let uint8 t := E`` states its type (``type``), so every store into it converts (integers wrap) as a state
+    variable's does."""
 
     name: str
     value: Expr
     span: Span = _span()
+    type: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -312,6 +323,12 @@ class Send:
     """``with acknowledgement``: request a link-layer ack (PacketAcknowledgements); no ack is a failed attempt."""
     retries: "int | str" = 0
     """``retrying up to N times``: further attempts after a failed one (a number, or a parameter's name)."""
+    delay: "Expr | None" = None
+    """``retrying up to N times after D``: each retry waits D ms after the failed attempt (evaluated then, so
+    ``32 ms + jitter up to 32 ms`` draws anew); None: at once."""
+    late: bool = False
+    """``to the neighbor named by E``: ``dest`` is evaluated each time the message is handed to the radio (when
+    it reaches the head of its queue, and before each retry), not when the send is made."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -569,3 +586,13 @@ def walk_actions(actions: Iterable[Action]) -> Iterable[Action]:
                 yield from walk_actions(inner)
             case ForEach(body=body):
                 yield from walk_actions([body])
+
+
+def walk_expr(e: "Expr | TableEntry") -> Iterable["Expr | TableEntry"]:
+    """An expression and every expression inside it, outermost first."""
+    yield e
+    for name in e.__dataclass_fields__:
+        value = getattr(e, name)
+        for v in value if isinstance(value, tuple) else (value,):
+            if hasattr(v, "__dataclass_fields__") and not isinstance(v, Span):
+                yield from walk_expr(v)

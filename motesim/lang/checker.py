@@ -9,7 +9,8 @@ from typing import Any, assert_never
 
 from motesim.lang import ast as A
 from motesim.lang.errors import RuleError, RuleNameError, RuleStructureError, RuleTypeError, did_you_mean
-from motesim.lang.model import FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, MAX_PERIOD, RuleSpec, constant, param_value
+from motesim.lang.model import (FIELD_FORMATS, INT_RANGES, MAX_PAYLOAD, MAX_PERIOD, MAX_RETRY_DELAY, RuleSpec, constant,
+                                param_value)
 from motesim.lang.scope import Scope, SourceFile
 
 NUMERIC = ("integer", "double")
@@ -25,6 +26,8 @@ class Checker:
         self.scope = scope
         self.errors = errors
         self.used_states: set[str] = set()
+        self.local_kinds: dict[str, str] = {}
+        """The stated type of each typed local (``let uint8 x := E``), as the text binds it so far."""
 
     def err(self, cls: type[RuleError], message: str, span: A.Span, hint: str | None = None,
             about: str | None = None) -> None:
@@ -119,7 +122,7 @@ class Checker:
                              did_you_mean(e.field, [x.name for x in receive.fields]))
                     return "any"
                 return _VALUE_TYPE.get(fdef.type, fdef.type)
-            case A.MyId() | A.StatusCode() | A.SendStatus():
+            case A.MyId() | A.StatusCode() | A.SendStatus() | A.StoreStatus():
                 return "integer"
             case A.Reading():
                 if e.sensor not in self.scope.sensors:
@@ -415,12 +418,21 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
             if clash is not None:
                 c.err(RuleNameError, clash, a.span, "choose another name")
                 return
+            if a.type is not None:
+                c.assignable(_VALUE_TYPE.get(a.type, a.type), value, a.value.span, f"local {a.name}")
+                c.fits(a.type, a.value, f"local {a.name}")
+                c.local_kinds[a.name] = a.type
+                locals_[a.name] = _VALUE_TYPE.get(a.type, a.type)
+                return
+            c.local_kinds.pop(a.name, None)
             locals_[a.name] = value  # 'any' after an error in E: no follow-on errors
         case A.Assign():
             value = c.expr(a.value, locals_, receive)
             base = a.target[0]
             if len(a.target) == 1 and base in locals_:
                 c.assignable(locals_[base], value, a.value.span, f"local {base}")
+                if base in c.local_kinds:
+                    c.fits(c.local_kinds[base], a.value, f"local {base}")
                 return
             if len(a.target) == 2 and locals_.get(base, "").startswith("entry of "):
                 table = locals_[base][9:]
@@ -482,7 +494,7 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
                     t = c.expr(item, locals_, receive)
                     c.assignable(_VALUE_TYPE.get(f.type, f.type), t, item.span, f"field {f.name} of message {a.message}")
                     c.fits(f.type, item, f"field {f.name} of message {a.message}")
-            _check_send_options(c, a)
+            _check_send_options(c, a, locals_, receive)
             if not isinstance(a.dest, str):
                 if c.expr(a.dest, locals_, receive) not in ("integer", "any"):
                     c.err(RuleTypeError, "a destination is a mote id (an integer)", a.span)
@@ -579,8 +591,21 @@ def _check_action(c: Checker, a: A.Action, locals_: dict[str, str], receive: A.M
 MAX_RETRIES = 255
 
 
-def _check_send_options(c: Checker, a: A.Send) -> None:
-    """``with acknowledgement`` needs a unicast; ``retrying up to N times`` a whole number 0..255 (or a parameter)."""
+def _check_send_options(c: Checker, a: A.Send, locals_: dict[str, str], receive: A.MessageDef | None) -> None:
+    """``with acknowledgement`` needs a unicast; ``retrying up to N times`` a whole number 0..255 (or a parameter);
+    ``after D`` a number of ms (0..65535 when constant); D and a destination ``named by E`` read nothing of the
+    firing (they are evaluated when the message leaves the queue)."""
+    if a.late and not isinstance(a.dest, str):
+        _check_queue_time(c, a.dest, "a destination 'named by'", a.message, locals_)
+    if a.delay is not None:
+        _check_queue_time(c, a.delay, "a retry delay", a.message, locals_)
+        if c.expr(a.delay, locals_, receive) not in NUMERIC + ("any",):
+            c.err(RuleTypeError, f"the delay before a retry of {a.message} is a number of milliseconds",
+                  a.delay.span)
+        value = c.constant_value(a.delay)
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and not 0 <= value <= MAX_RETRY_DELAY:
+            c.err(RuleTypeError, f"a retry of {a.message} after {value:g} ms: the delay before a retry is from 0 to "
+                  f"{MAX_RETRY_DELAY} ms", a.delay.span, "CTP waits 32 to 64 ms: after 32 ms + jitter up to 32 ms")
     if a.ack and a.dest == "vicinity":
         c.err(RuleTypeError, f"a broadcast of {a.message} is never acknowledged", a.span,
               "send it to neighbor N with acknowledgement, or drop 'with acknowledgement'")
@@ -594,6 +619,25 @@ def _check_send_options(c: Checker, a: A.Send) -> None:
     if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= MAX_RETRIES:
         c.err(RuleTypeError, f"a send retries a whole number of times from 0 to {MAX_RETRIES}, not {retries!r}",
               a.span)
+
+
+def _check_queue_time(c: Checker, e: A.Expr, what: str, message: str, locals_: dict[str, str]) -> None:
+    """An expression evaluated when a message leaves the send queue, after the firing that queued it is over: it
+    may read state, parameters, tables, ``my id`` and ``jitter``, but no local, received field or status of the
+    firing (each such use is one error)."""
+    for x in A.walk_expr(e):
+        match x:
+            case A.Name(name=n) | A.Dotted(base=n) if n in locals_:
+                use = f"local {n}"
+            case A.Received(field=f):
+                use = f"the received {f}"
+            case A.SendStatus() | A.StoreStatus():
+                use = "the send status" if isinstance(x, A.SendStatus) else "the store status"
+            case _:
+                continue
+        c.err(RuleNameError, f"{what} of {message} is evaluated when the message leaves the send queue, after this "
+              f"firing: {use} is not known then", x.span,
+              "use state variables, parameters, tables and my id there (e.g. named by parent)")
 
 
 def _check_row(c: Checker, holder: str, fields: tuple[A.FieldDef, ...], row: A.Tuple, types: list[str]) -> None:

@@ -11,7 +11,8 @@ from typing import Any, Callable, assert_never, cast
 
 from motesim.lang import ast as A
 from motesim.lang.builtins import reversed_gradient
-from motesim.lang.model import CONVERT, INFINITY, LOCAL_WRAP, SEND_QUEUE_DEFAULT, UNIT_SCALE, WRAP, Program, send_queue_size, zero
+from motesim.lang.model import (CONVERT, INFINITY, LOCAL_WRAP, NO_ROUTE_RETRY_DEFAULT, SEND_QUEUE_DEFAULT, UNIT_SCALE,
+                                WRAP, Program, no_route_retry, send_queue_size, zero)
 from motesim.lang.runtime import ReceivePlan, RuleEngineC
 from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.lang.values import BINARY, address, div, mul, norm, show, vec
@@ -67,6 +68,8 @@ class _Compiler:
                 return lambda eng, loc: status
             case A.SendStatus():
                 return lambda eng, loc: loc.get("@sent", 0)
+            case A.StoreStatus():
+                return lambda eng, loc: loc.get("@stored", 0)
             case A.Reading(sensor=sensor):
                 return lambda eng, loc: eng.sensor_values.get(sensor, 0)
             case A.Norm(operand=operand):
@@ -204,6 +207,7 @@ class _Compiler:
         entry = self.expr(a.item, rule)
         return lambda eng, loc: eng.store(table, dict(entry(eng, loc)), evict, loc)
 
+
     def _sensed(self, e: A.Sensed, rule: CompiledRule) -> Fn:
         s = e.sensor
         if e.op == "nonzero" or e.value is None:
@@ -259,20 +263,24 @@ class _Compiler:
             case A.Assign(target=target, value=v_expr):
                 value = self.expr(v_expr, rule)
                 if len(target) == 1 and target[0] in rule.local_names:
-                    return _set_local(target[0], value)
+                    return _set_local(target[0], value, rule.local_kinds.get(target[0]))
                 if target[0] in rule.local_names:  # a field of a local entry
                     ref = self.program.states[rule.entry_tables[target[0]]].type
                     conv = CONVERT[next(f.type for f in ref.fields if f.name == target[1])]
                     return _set_local_field(target[0], target[1], conv, value)
                 return lambda eng, loc: eng.assign(target, value(eng, loc), loc)
-            case A.Let(name=local, value=v_expr):
+            case A.Let(name=local, value=v_expr, type=kind):
                 # which table a local entry belongs to, as the checker scoped it: emission follows the text, so a
                 # name bound again in another branch is resolved there
                 if isinstance(v_expr, A.TableEntry):
                     rule.entry_tables[local] = v_expr.table
                 elif isinstance(v_expr, A.Name) and v_expr.name in rule.entry_tables:
                     rule.entry_tables[local] = rule.entry_tables[v_expr.name]
-                return _set_local(local, self.expr(v_expr, rule))
+                if kind is None:
+                    rule.local_kinds.pop(local, None)
+                else:
+                    rule.local_kinds[local] = kind
+                return _set_local(local, self.expr(v_expr, rule), kind)
             case A.Send():
                 return self._send(a, rule)
             case A.Activate(rule=activated):
@@ -344,11 +352,15 @@ class _Compiler:
         else:
             dest = self.expr(a.dest, rule)
         name = a.message
-        if not (a.ack or a.retries or a.queued):  # the paper's sends
+        if not (a.ack or a.retries or a.queued or a.late or a.delay is not None):  # the paper's sends
             return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc), loc)
         ack, queued = a.ack, a.queued
         retries = int(self.program.params[a.retries]) if isinstance(a.retries, str) else a.retries
-        return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc), loc, ack, retries, queued)
+        delay = self.expr(a.delay, rule) if a.delay is not None else None
+        if a.late:  # resolved by the send queue, each time the message is handed to the radio
+            return lambda eng, loc: eng.send(name, -1, values(eng, loc), loc, ack, retries, queued, dest, delay)
+        return lambda eng, loc: eng.send(name, address(dest(eng, loc)), values(eng, loc), loc, ack, retries, queued,
+                                         None, delay)
 
     def _gradient(self, a: A.Gradient) -> Fn:
         guides, target = a.guides, a.target
@@ -376,6 +388,7 @@ class CompiledRule:
     angle: str | None = None
     local_names: set[str] = field(default_factory=set)
     entry_tables: dict[str, str] = field(default_factory=dict)  # local entry -> its table (filled while compiling)
+    local_kinds: dict[str, str] = field(default_factory=dict)  # typed local -> its type (filled while compiling)
     condition: Callable[["RuleEngineC", dict], bool] | None = None
     actions: list[Fn] = field(default_factory=list)
     sensors: tuple[str, ...] = ()
@@ -409,20 +422,12 @@ class CompiledProgram:
     snooped: frozenset[str] = frozenset()
     """Message types some rule snoops (their engine ports include ``Snoop_<type>``)."""
     send_queue: int = SEND_QUEUE_DEFAULT
+    no_route_retry: int = NO_ROUTE_RETRY_DEFAULT
+    """ms a message whose destination ``named by E`` is no address waits at the head before E is evaluated again."""
 
 
 def _sensors_in(e: Any) -> list[str]:
-    found: list[str] = []
-    if isinstance(e, (A.Sensed, A.Reading)):
-        found.append(e.sensor)
-    for name in getattr(e, "__dataclass_fields__", {}):
-        value = getattr(e, name)
-        if isinstance(value, tuple):
-            for v in value:
-                found.extend(_sensors_in(v))
-        elif hasattr(value, "__dataclass_fields__") and not isinstance(value, A.Span):
-            found.extend(_sensors_in(value))
-    return found
+    return [x.sensor for x in A.walk_expr(e) if isinstance(x, (A.Sensed, A.Reading))]
 
 
 def compile_program(program: Program) -> CompiledProgram:
@@ -482,14 +487,15 @@ def compile_program(program: Program) -> CompiledProgram:
         candidates.setdefault(("receive", name), list(guards))
     sends = [a for spec in program.rules for a in A.walk_actions(spec.rule.actions) if isinstance(a, A.Send)]
     acked = frozenset(a.message for a in sends if a.ack)
+    timed = frozenset(a.message for a in sends if a.late or a.delay is not None)
     snooped = frozenset(r.key[1] for r in rules if r.trigger == "snoop")
     field_keys = {name: tuple("@" + f.name for f in m.fields) for name, m in program.messages.items()}
     plans = {(kind, name): ReceivePlan(name, m, m.length, field_keys[name], candidates[(kind, name)])
              for name, m in program.messages.items() for kind in ("receive", "snoop") if (kind, name) in candidates}
     compiled = CompiledProgram(program, rules, {r.name: r for r in rules}, candidates, guards, updated_watch,
-                               _engine_class(program, rules, acked, snooped, plans), field_keys,
+                               _engine_class(program, rules, acked, snooped, timed, plans), field_keys,
                                frozenset(r.key for r in rules if r.trigger == "sent"), acked, snooped,
-                               send_queue_size(program.params))
+                               send_queue_size(program.params), no_route_retry(program.params))
     program._compiled = compiled
     return compiled
 
@@ -501,8 +507,16 @@ def _same(value: Any) -> Any:
     return value
 
 
-def _set_local(name: str, value: Fn) -> Fn:
-    """A local takes its value; a local integer is 64-bit (it wraps there, so no loop grows it without bound)."""
+def _set_local(name: str, value: Fn, kind: str | None = None) -> Fn:
+    """A local takes its value: converted to its stated type (integers wrap) when it has one; else a local
+    integer is 64-bit (it wraps there, so no loop grows it without bound)."""
+    if kind is not None:
+        conv = CONVERT[kind]
+
+        def set_typed(eng: RuleEngineC, loc: dict[str, Any]) -> None:
+            loc[name] = conv(value(eng, loc))
+        return set_typed
+
     def set_local(eng: RuleEngineC, loc: dict[str, Any]) -> None:
         v = value(eng, loc)
         loc[name] = LOCAL_WRAP(v) if v.__class__ is int else v
@@ -568,7 +582,7 @@ def _updated_to(to: Fn) -> Fn:
 
 
 def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[str], snooped: frozenset[str],
-                  plans: dict[tuple[str, str], ReceivePlan]) -> type[RuleEngineC]:
+                  timed: frozenset[str], plans: dict[tuple[str, str], ReceivePlan]) -> type[RuleEngineC]:
     uses: dict[str, type] = {"Boot": Boot, "Leds": Leds}
     if program.messages:
         uses["RadioControl"] = SplitControl
@@ -579,6 +593,8 @@ def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[
             uses[f"Acks_{name}"] = PacketAcknowledgements
         if name in snooped:
             uses[f"Snoop_{name}"] = Receive
+        if name in timed:  # a retry delay or a destination named by E: the queue head may wait for this timer
+            uses[f"RetryTimer_{name}"] = Timer
     for r in rules:
         if r.needs_timer:
             uses[f"Timer_{r.name}"] = Timer
@@ -602,6 +618,8 @@ def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[
         ns[f"Receive_{name}_receive"] = lambda self, msg, payload, length, _p=plans[("receive", name)]: \
             self._receive(_p, msg, payload, length)
         ns[f"Send_{name}_sendDone"] = lambda self, msg, error, _n=name: self._sent(_n, msg, error)
+        if name in timed:
+            ns[f"RetryTimer_{name}_fired"] = lambda self, _n=name: self._retry(_n)
         if name in snooped:
             ns[f"Snoop_{name}_receive"] = lambda self, msg, payload, length, _p=plans[("snoop", name)]: \
                 self._receive(_p, msg, payload, length)

@@ -22,6 +22,7 @@ from motesim.lang.checker import check_definitions, check_reachability, check_ru
 from motesim.lang.errors import RuleError, RuleErrors, RuleImportError, RuleNameError, attach_sources
 from motesim.lang.model import (
     FIELD_FORMATS,
+    NO_ROUTE_RETRY,
     SEND_QUEUE,
     MessageType,
     Program,
@@ -29,6 +30,7 @@ from motesim.lang.model import (
     SensorSpec,
     StateVar,
     param_value,
+    no_route_retry,
     send_queue_size,
     sensor_period,
 )
@@ -250,11 +252,12 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
     message_types = {name: MessageType(name, d.am_type, d.fields,
                                        struct.Struct("<" + "".join(FIELD_FORMATS[f.type] for f in d.fields)))
                      for name, (d, _) in messages.items()}
-    if SEND_QUEUE in params:
-        try:
-            send_queue_size(param_values, params[SEND_QUEUE][0].span)
-        except RuleError as exc:
-            errors.append(exc)
+    for name, check in ((SEND_QUEUE, send_queue_size), (NO_ROUTE_RETRY, no_route_retry)):
+        if name in params:
+            try:
+                check(param_values, params[name][0].span)
+            except RuleError as exc:
+                errors.append(exc)
     sensor_specs = {}
     for name, (d, _) in sensors.items():
         try:

@@ -193,10 +193,11 @@ class Program:
                 if isinstance(a, A.Gradient) and isinstance(a.equation, str) and params.get(a.equation) not in (1, 2):
                     errors.append(RuleTypeError(f"parameter {a.equation} must be 1 or 2 (the paper's equations), "
                                                 f"got {params.get(a.equation)!r}", a.span))
-        try:
-            send_queue_size(params)
-        except RuleTypeError as exc:
-            errors.append(exc)
+        for check in (send_queue_size, no_route_retry):
+            try:
+                check(params)
+            except RuleTypeError as exc:
+                errors.append(exc)
         sensors = {}
         for name, s in self.sensors.items():
             try:
@@ -296,6 +297,21 @@ def send_queue_size(params: Mapping[str, Any], span: A.Span | None = None) -> in
 
 
 MAX_PERIOD = 2**32 - 1  # TinyOS timers count 32-bit binary milliseconds
+MAX_RETRY_DELAY = 0xFFFF
+"""The longest wait before a retry, in ms: CTP computes its retransmit delay in a uint16 (startRetxmitTimer)."""
+NO_ROUTE_RETRY = "no_route_retry"
+NO_ROUTE_RETRY_DEFAULT = 10000  # CTP's NO_ROUTE_RETRY (tos/lib/net/ctp/CtpForwardingEngine.h), in ms
+
+
+def no_route_retry(params: Mapping[str, Any], span: A.Span | None = None) -> int:
+    """How long a message whose destination ``named by E`` is no mote address waits at the head of its queue
+    before E is evaluated again: ``parameter no_route_retry := D.``, default 10 000 ms (CTP's NO_ROUTE_RETRY)."""
+    value = params.get(NO_ROUTE_RETRY, NO_ROUTE_RETRY_DEFAULT)
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_RETRY_DELAY:
+        raise RuleTypeError(f"parameter {NO_ROUTE_RETRY} is how long a message without a route waits before its "
+                            f"destination is evaluated again, a whole number of ms from 1 to {MAX_RETRY_DELAY}; "
+                            f"got {value!r}", span)
+    return value
 
 
 def sensor_period(expr: A.Expr | None, params: Mapping[str, Any]) -> int | None:

@@ -317,7 +317,8 @@ class _ToAst(Transformer[Token, Any]):
 
     def retry_option(self, c: list[Any]) -> tuple[str, Any]:
         bound = c[0]
-        return ("retries", str(bound) if isinstance(bound, Token) and bound.type == "NAME" else bound)
+        return ("retries", (str(bound) if isinstance(bound, Token) and bound.type == "NAME" else bound,
+                            c[2] if len(c) > 2 else None))
 
     def retry_unit(self, c: list[Any]) -> str:
         return str(c[0])
@@ -348,6 +349,10 @@ class _ToAst(Transformer[Token, Any]):
     def send_status(self, meta: Any, c: list[Any]) -> A.SendStatus:
         return A.SendStatus(self._span(meta))
 
+    @v_args(meta=True)
+    def store_status(self, meta: Any, c: list[Any]) -> A.StoreStatus:
+        return A.StoreStatus(self._span(meta))
+
     def dest_vicinity(self, c: list[Any]) -> str:
         return "vicinity"
 
@@ -356,6 +361,9 @@ class _ToAst(Transformer[Token, Any]):
 
     def dest_neighbor(self, c: list[Any]) -> Any:
         return c[0]
+
+    def dest_named(self, c: list[Any]) -> Any:
+        return ("late", c[-1])
 
     @v_args(meta=True)
     def activate(self, meta: Any, c: list[Any]) -> A.Activate:
@@ -405,7 +413,7 @@ class _ToAst(Transformer[Token, Any]):
 
     @v_args(meta=True)
     def let(self, meta: Any, c: list[Any]) -> A.Let:
-        return A.Let(str(c[0]), c[1], self._span(meta))
+        return A.Let(str(c[-2]), c[-1], self._span(meta), c[0] if len(c) == 3 else None)
 
     @v_args(meta=True)
     def if_then(self, meta: Any, c: list[Any]) -> A.If:
@@ -652,11 +660,15 @@ class _ToAst(Transformer[Token, Any]):
 
 
 def _with_options(send: A.Send, rest: list[Any]) -> A.Send:
-    """A send with its ``with acknowledgement`` / ``retrying up to N times`` options (if any were written)."""
+    """A send with its destination resolved (``named by E``: late) and its ``with acknowledgement`` / ``retrying up
+    to N times [after D]`` options (if any were written)."""
+    if isinstance(send.dest, tuple):
+        send = replace(send, dest=send.dest[1], late=True)
     if not rest:
         return send
     options = rest[0]
-    return replace(send, ack=bool(options.get("ack", False)), retries=options.get("retries", 0))
+    retries, delay = options.get("retries", (0, None))
+    return replace(send, ack=bool(options.get("ack", False)), retries=retries, delay=delay)
 
 
 def _order(children: list[Any]) -> str:

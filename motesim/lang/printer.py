@@ -40,6 +40,8 @@ def print_expr(e: A.Expr, parent: int = 0) -> str:
         return e.name
     if isinstance(e, A.SendStatus):
         return "the send status"
+    if isinstance(e, A.StoreStatus):
+        return "the store status"
     if isinstance(e, A.Reading):
         return f"the {e.sensor} reading"
     if isinstance(e, A.Binary) and e.op in ("min", "max"):
@@ -131,11 +133,16 @@ def _binders(binders: tuple[str, ...]) -> str:
 
 def _send_options(a: A.Send) -> str:
     text = " with acknowledgement" if a.ack else ""
-    return text + (f" retrying up to {a.retries} times" if a.retries != 0 else "")
+    if a.retries != 0 or a.delay is not None:
+        text += f" retrying up to {a.retries} times"
+    return text + (f" after {print_expr(a.delay, 5)}" if a.delay is not None else "")
 
 
-def _dest(d: "str | A.Expr") -> str:
-    return d if isinstance(d, str) else f"neighbor {print_expr(d, 8)}"
+def _dest(a: A.Send) -> str:
+    d = a.dest
+    if isinstance(d, str):
+        return d
+    return f"the neighbor named by {print_expr(d, 5)}" if a.late else f"neighbor {print_expr(d, 8)}"
 
 
 def _dangles(a: A.Action) -> bool:
@@ -149,12 +156,12 @@ def print_action(a: A.Action) -> str:
     if isinstance(a, A.Assign):
         return f"{'.'.join(a.target)} := {print_expr(a.value)}"
     if isinstance(a, A.Let):
-        return f"let {a.name} := {print_expr(a.value)}"
+        return f"let {a.type + ' ' if a.type else ''}{a.name} := {print_expr(a.value)}"
     if isinstance(a, A.Send):
         verb = "queue" if a.queued else "resend" if a.resend else "send"
         if a.value is None:
-            return f"{verb} my {a.message} to {_dest(a.dest)}" + _send_options(a)
-        return f"{verb} {print_expr(a.value, 5)} {a.message} to {_dest(a.dest)}" + _send_options(a)
+            return f"{verb} my {a.message} to {_dest(a)}" + _send_options(a)
+        return f"{verb} {print_expr(a.value, 5)} {a.message} to {_dest(a)}" + _send_options(a)
     if isinstance(a, A.Activate):
         return f"activate rule {a.rule}"
     if isinstance(a, A.Wait):

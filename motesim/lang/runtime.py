@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING, Any, Callable, NamedTuple
 
 from motesim.events import RuleFired
 from motesim.kernel.core import Priority
-from motesim.lang.model import CONVERT, MAX_PERIOD, constant, to_int, zero
-from motesim.lang.values import TableView, entry_copies, public, status_name, vec
+from motesim.lang.model import CONVERT, MAX_PERIOD, MAX_RETRY_DELAY, constant, to_int, zero
+from motesim.lang.values import TableView, address, entry_copies, public, status_name, vec
 from motesim.nesc import EBUSY, ECANCEL, ENOACK, SUCCESS, Component, Status
 from motesim.radio.message import Message
 
@@ -28,11 +28,15 @@ if TYPE_CHECKING:
 
 
 class _Pending:
-    """A send held by the mote: waiting in its type's outbox, or on the radio (attempts so far)."""
+    """A send held by the mote: waiting in its type's outbox, on the radio, or at the head of its queue for its
+    retry delay or for a route (attempts so far). ``route`` (a destination ``named by E``) gives ``dest`` anew
+    each time the send is handed to the radio; ``delay`` the wait before each retry."""
 
-    __slots__ = ("name", "dest", "payload", "values", "ack", "retries", "attempts", "waiter")
+    __slots__ = ("name", "dest", "payload", "values", "ack", "retries", "attempts", "waiter", "route", "delay")
 
-    def __init__(self, name: str, dest: int, payload: bytes, values: tuple[Any, ...], ack: bool, retries: int) -> None:
+    def __init__(self, name: str, dest: int, payload: bytes, values: tuple[Any, ...], ack: bool, retries: int,
+                 route: Callable[[Any, dict], Any] | None = None, delay: Callable[[Any, dict], Any] | None = None
+                 ) -> None:
         self.name = name
         self.dest = dest
         self.payload = payload
@@ -41,6 +45,8 @@ class _Pending:
         self.retries = retries
         self.attempts = 0
         self.waiter: tuple[_Instance, int] | None = None  # the rule suspended until this send is handed over
+        self.route = route
+        self.delay = delay
 
 
 class SendOutcome(NamedTuple):
@@ -119,6 +125,8 @@ class RuleEngineC(Component):
         self._inflight: dict[str, _Pending | None] = {}  # per message type: the send its AMSenderC holds
         self._outbox: dict[str, list[_Pending]] = {}  # per message type: sends waiting for that sender (a list:
         # short, bounded by the send queue, 56 bytes empty against a deque's 760)
+        self._holding: dict[str, str] = {}  # per message type whose head send waits for its RetryTimer: why ("retry"
+        # delay, or "no route"); that send keeps its type's sender (``_inflight``) until the timer fires
         self._held = 0  # sends held by the mote (waiting or on the radio), at most compiled.send_queue
         self._radio_ready = False  # RadioControl.startDone(SUCCESS) seen: sends before it wait in the queue
         self._rng = mote.rng("app")
@@ -147,6 +155,20 @@ class RuleEngineC(Component):
     def refused(self) -> list[tuple[float, str, int, tuple[Any, ...], str]]:
         """Each send the queue or the radio refused: (time in s, message, destination, values, status)."""
         return self._refused_log.records() if self._refused_log is not None else []
+
+    @property
+    def pending(self) -> list[tuple[str, int, tuple[Any, ...], str]]:
+        """The sends the mote holds now, in queue order per message type: (message, destination, values, where),
+        ``where`` one of ``radio`` (on the air or waiting for its sendDone), ``retry`` (waiting for its retry
+        delay), ``no route`` (its destination ``named by`` is no mote address) or ``queued`` (behind others; the
+        destination of a send ``named by`` is -1 until it is resolved)."""
+        held = []
+        for name in self._outbox:
+            head = self._inflight[name]
+            if head is not None:
+                held.append((name, head.dest, head.values, self._holding.get(name, "radio")))
+            held.extend((name, p.dest, p.values, "queued") for p in self._outbox[name])
+        return held
 
     @property
     def outcomes(self) -> list[SendOutcome]:
@@ -426,12 +448,15 @@ class RuleEngineC(Component):
     def store(self, name: str, entry: dict[str, Any], evict: tuple[str, str] | None, loc: dict) -> None:
         """Insert or replace the entry with ``entry``'s key. A full table with no entry of that key evicts the
         entry with the least/greatest field named by ``evict``, or (without ``evict``) keeps what it holds: the
-        entry is not stored, counted in ``table_refused`` and told on dbg channel ``rules``."""
+        entry is not stored, counted in ``table_refused`` and told on dbg channel ``rules``. The status (``the
+        store status``, ``loc["@stored"]``) is SUCCESS when the entry is in the table afterwards, else ENOMEM."""
         table = self.vars[name]
         ref = self.program.states[name].type
         key = entry[ref.key]  # type: ignore[index]
+        loc["@stored"] = 0
         if key not in table and len(table) >= ref.capacity:
             if evict is None:
+                loc["@stored"] = int(Status.ENOMEM)
                 self.table_refused[name] = self.table_refused.get(name, 0) + 1
                 self.mote.dbg("rules", f"table {name} is full ({ref.capacity} entries): entry {key} not stored\n")
                 return
@@ -502,14 +527,19 @@ class RuleEngineC(Component):
 
     # ---- sends: the mote's send queue, acknowledgements, retries, outcomes --------------------------------
     def send(self, name: str, dest: int, values: list[Any], loc: dict, ack: bool = False, retries: int = 0,
-             queued: bool = False) -> tuple[Any, ...] | None:
+             queued: bool = False, route: Callable[[Any, dict], Any] | None = None,
+             delay: Callable[[Any, dict], Any] | None = None) -> tuple[Any, ...] | None:
         """Hand a message to the mote's send queue. It goes to its AMSenderC at once when that is free and the
         radio has started; else it waits in the queue, and a ``send`` (not ``queue``) suspends the rule until it has
         been handed over. A full queue refuses the send with EBUSY (a failed outcome, never silent). The status the
-        action got is ``loc["@sent"]`` (``the send status``; for a waiting send, set when it is handed over)."""
-        pending = _Pending(name, dest, self.program.messages[name].encode(values), tuple(values), ack, retries)
+        action got is ``loc["@sent"]`` (``the send status``; for a waiting send, set when it is handed over).
+        ``route`` (a destination ``named by E``) replaces ``dest``: it is evaluated at each hand-over."""
+        pending = _Pending(name, dest, self.program.messages[name].encode(values), tuple(values), ack, retries,
+                           route, delay)
         if self._held >= self.compiled.send_queue:
-            self._log("_refused_log", 5, self.mote.sim.now, name, dest, pending.values, "EBUSY")
+            if route is not None:
+                pending.dest = address(route(self, {}))  # where it would have gone, for the record
+            self._log("_refused_log", 5, self.mote.sim.now, name, pending.dest, pending.values, "EBUSY")
             self._finish(pending, EBUSY, held=False)
             loc["@sent"] = int(EBUSY)
             return None
@@ -524,8 +554,17 @@ class RuleEngineC(Component):
     def _hand_over(self, pending: _Pending) -> Status:
         """AMSend.send (after PacketAcknowledgements.requestAck/noAck where the type uses acks); only an accepted
         send is recorded as sent. A refusal (a radio still off answers EOFF, an address outside 16 bits EINVAL) is
-        the send's final outcome."""
+        the send's final outcome. A destination ``named by E`` is evaluated now; when it is no mote address (a
+        parent of -1: no route) the send stays at the head of its queue, holding its type's sender, and E is
+        evaluated again after ``no_route_retry`` ms (SUCCESS: the send is not refused)."""
         name = pending.name
+        if pending.route is not None:
+            pending.dest = address(pending.route(self, {}))
+            if not 0 <= pending.dest <= 0xFFFF:
+                self.mote.dbg("rules", f"{name} to {pending.dest}: no route, evaluated again in "
+                              f"{self.compiled.no_route_retry} ms\n")
+                self._hold(pending, "no route", self.compiled.no_route_retry)
+                return SUCCESS
         msg = self._msgs[name]
         sender = getattr(self, f"Send_{name}")
         payload = pending.payload
@@ -545,9 +584,27 @@ class RuleEngineC(Component):
         self._finish(pending, status)
         return status
 
+    def _hold(self, pending: _Pending, why: str, delay: Any) -> None:
+        """Keep ``pending`` at the head of its type's queue (its sender stays taken) until RetryTimer fires after
+        ``delay`` ms (0..65535, truncated; NaN is 0)."""
+        self._inflight[pending.name] = pending
+        self._holding[pending.name] = why
+        getattr(self, f"RetryTimer_{pending.name}").startOneShot(min(MAX_RETRY_DELAY, max(0, to_int(delay))))
+
+    def _retry(self, name: str) -> None:
+        """RetryTimer.fired: the held head send is handed to the radio again (its destination evaluated anew);
+        when that ends it, the next waiting send of its type goes."""
+        pending = self._inflight[name]
+        if self._holding.pop(name, None) is None or pending is None:
+            return
+        self._inflight[name] = None
+        if self._hand_over(pending) != SUCCESS:
+            self._drain(name)
+
     def _sent(self, name: str, msg: Message, error: Status) -> None:
         """AMSend.sendDone: retry a failed attempt while retries are left (no ack when one was asked for is a
-        failure), else settle the outcome; then the next waiting send of this type goes to the sender."""
+        failure) — at once, or after the send's retry delay — else settle the outcome; then the next waiting send
+        of this type goes to the sender."""
         pending, self._inflight[name] = self._inflight[name], None
         if pending is not None:
             acked = pending.ack and getattr(self, f"Acks_{name}").wasAcked(msg)
@@ -555,6 +612,9 @@ class RuleEngineC(Component):
             if ok:
                 self._finish(pending, SUCCESS)
             elif pending.attempts <= pending.retries:
+                if pending.delay is not None:
+                    self._hold(pending, "retry", pending.delay(self, {}))
+                    return
                 if self._hand_over(pending) == SUCCESS:
                     return
             else:
