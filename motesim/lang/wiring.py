@@ -1,6 +1,6 @@
 """Wiring a compiled program into a mote's configuration: the rule engine's ports to Boot, Leds, the radio,
 AMSenderC/AMReceiverC per message type (with the sender's PacketAcknowledgements and an AMSnooperC where the
-program uses them), TimerMilliC, SensorC, the owner event and the robot's devices."""
+program uses them), TimerMilliC (the rules' waits, named timers, retry delays), SensorC, the owner event and the robot's devices."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def wire_program(w: Wiring, program: Program, motor: type | None = None, heat_de
         if name in compiled.snooped:
             w.connect(getattr(engine, f"Snoop_{name}"), w.new(AMSnooperC, message.am_type).Receive)
     for port in uses:
-        if port.startswith(("Timer_", "SensorTimer_", "NamedTimer_")):
+        if port.startswith(("Timer_", "SensorTimer_", "NamedTimer_", "RetryTimer_")):
             w.connect(getattr(engine, port), w.new(TimerMilliC).Timer)
     for s in program.sensors:
         w.connect(getattr(engine, f"Sensor_{s}"), w.new(SensorC, s).Read)
