@@ -90,3 +90,27 @@ def test_without_retransmissions_most_reports_are_lost():
     the retransmissions are what carries the reports (the issue's naive convergecast got 21 of 99)."""
     net, expected = _run(2, retries=0)
     assert len(set(_delivered(net))) < 0.30 * expected
+
+
+def test_retries_wait_the_retransmit_delay(collected):
+    """A report that needed k attempts ended at least (k - 1) x CTP's 32 ms retransmit delay after its first
+    transmission was accepted (retries are not back to back)."""
+    net, _ = collected
+    reports = [o for o in net.outcomes() if o.message == "report"]
+    sends = [s for s in net.sends() if s.message == "report"]
+    slow = [(o, max(s.time for s in sends if (s.mote, s.values) == (o.mote, o.values) and s.time < o.time))
+            for o in reports if o.attempts > 1]
+    assert len(slow) >= 20 and all(o.time - t >= (o.attempts - 1) * 32 / 1024 for o, t in slow)
+
+
+def test_a_report_made_without_a_route_waits_instead_of_being_given_up():
+    """A mote out of everyone's range makes its reports; with no parent they wait at the head of its queue (listed
+    as 'no route', none given up, no outcome), while a mote next to the sink delivers both of its reports."""
+    program = program_from([COLLECTION], {"warmup": 1024, "report_period": 5 * 1024})
+    net = RuleNetwork(program, [(0, 0.0, 0.0), (1, 10.0, 0.0), (2, 1000.0, 0.0)], seed=1,
+                      sensors={"sample": lambda mote: float(mote.id)})
+    net.run(20.0)
+    assert net.state(2, "parent") == -1 and net.state(2, "seqno") == 2 and net.state(2, "lost") == 0
+    assert [where for m, _, _, where in net._engine(2).pending if m == "report"] == ["no route", "queued"]
+    assert [o for o in net.outcomes(2) if o.message == "report"] == []
+    assert sorted({o for o, _ in _delivered(net)}) == [1] and net.state(0, "delivered") == 2

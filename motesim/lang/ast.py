@@ -142,7 +142,7 @@ class Tuple:
 @dataclass(frozen=True, slots=True)
 class StatusCode:
     """``EBUSY``: a TinyOS ``error_t`` code (SUCCESS 0, FAIL 1, ESIZE 2, ECANCEL 3, EOFF 4, EBUSY 5, EINVAL 6,
-    ENOACK 11), an integer, compared with the status a send outcome binds."""
+    ENOMEM 10, ENOACK 11), an integer, compared with the status a send outcome or ``the store status`` gives."""
 
     name: str
     span: Span = _span()

@@ -1,6 +1,7 @@
 """Wiring a compiled program into a mote's configuration: the rule engine's ports to Boot, Leds, the radio,
 AMSenderC/AMReceiverC per message type (with the sender's PacketAcknowledgements and an AMSnooperC where the
-program uses them), TimerMilliC (the rules' waits, named timers, retry delays), SensorC, the owner event and the robot's devices."""
+program uses them), TimerMilliC (the rules' waits, named timers, retry delays), SensorC, the owner event and the
+robot's devices."""
 
 from __future__ import annotations
 
