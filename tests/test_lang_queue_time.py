@@ -157,6 +157,14 @@ def test_typed_locals_wrap_to_their_width_and_untyped_ones_do_not(rule_network):
     assert [net.state(1, n) for n in ("a", "b", "c", "d")] == [4, -128, 1.5, 260]
 
 
+def _errors(tmp_path: Any, text: str) -> list[Any]:
+    """The errors loading ``text`` as a rule file gives (it must give some)."""
+    (tmp_path / "t.rules").write_text(text)
+    with pytest.raises(RuleErrors) as info:
+        load_program(tmp_path / "t.rules")
+    return info.value.errors
+
+
 @pytest.mark.parametrize("line, error, words", [
     ("defrule X : receive an item n => queue 1 item to the neighbor named by n.", RuleNameError, "local n"),
     ("defrule X : receive an item n => queue 1 item to the neighbor named by the received n.", RuleNameError,
@@ -179,11 +187,7 @@ def test_typed_locals_wrap_to_their_width_and_untyped_ones_do_not(rule_network):
 ])
 def test_misuse_is_one_located_error(tmp_path, line, error, words):
     """Each misuse of the new forms is one checker error of its kind, naming the problem, with a caret."""
-    path = tmp_path / "t.rules"
-    path.write_text("message item <integer n> as AM type 0x31.\n" + line + "\n")
-    with pytest.raises(RuleErrors) as info:
-        load_program(path)
-    [problem] = info.value.errors
+    [problem] = _errors(tmp_path, "message item <integer n> as AM type 0x31.\n" + line + "\n")
     assert isinstance(problem, error) and words in problem.message, problem.format()
     assert problem.span is not None and problem.span.line >= 2 and "^" in problem.format()
 
