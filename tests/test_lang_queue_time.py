@@ -1,6 +1,7 @@
 """What the send queue decides when a send leaves it: destinations ``named by E`` (taken at each hand-over, held at
-the head while E names no mote), retry delays (``retrying up to N times after D``); and ``the store status`` and typed
-locals (``let uint8 x := E``), with the checker's errors for their misuse."""
+the head while E names no mote), retry delays (``retrying up to N times after D``), the event of each unacknowledged
+attempt; and ``the store status`` and typed locals (``let uint8 x := E``), with the checker's errors for their
+misuse."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import pytest
 
 from motesim.events import PacketSent
 from motesim.kernel import TICKS_PER_SECOND
-from motesim.lang import RuleErrors, RuleNameError, RuleTypeError, load_program, parse_text
+from motesim.lang import RuleErrors, RuleNameError, RuleStructureError, RuleTypeError, load_program, parse_text
 from motesim.lang.printer import print_file
 
 TRIO = [(1, 0.0, 0.0), (2, 10.0, 0.0), (3, 5.0, 8.0)]
@@ -84,6 +85,31 @@ def test_a_retransmission_goes_to_the_parent_of_the_moment(rule_network):
     [outcome] = net.outcomes(1)
     assert (outcome.status, outcome.dest, outcome.attempts) == ("SUCCESS", 2, 3)
     assert _received(net, 2) == [1]
+
+
+MISSED = """
+message item <integer n> as AM type 0x31.
+integer parent := 9.
+integer misses := 0.
+integer failed := 0.
+defrule Go : boot ^ my id = 1 =>
+    queue 1 item to the neighbor named by parent with acknowledgement retrying up to 4 times after 50 ms.
+defrule Missed : the send of an item <n> to the neighbor d is not acknowledged after k attempts =>
+    misses := misses * 10 + k; if k = 2 then parent := 2.
+defrule Failed : the send of an item fails => failed := failed + 1.
+defrule Count : receive an item n => do nothing.
+"""
+
+
+def test_each_unacknowledged_attempt_is_an_event_that_can_reroute_the_retry(rule_network):
+    """'is not acknowledged' fires after each attempt without an ack (k = 1, then 2), before the delayed retry
+    leaves; the rule that sets parent := 2 after the second makes the third attempt go to mote 2, acknowledged
+    there: no failure, and the outcome names mote 2 after 3 attempts."""
+    net = rule_network(MISSED, topology=TRIO).run(1.0)
+    assert (net.state(1, "misses"), net.state(1, "failed")) == (12, 0)
+    assert [f.bindings["d"] for f in net.firings("Missed", 1)] == [9, 9]
+    [outcome] = net.outcomes(1)
+    assert (outcome.status, outcome.dest, outcome.attempts) == ("SUCCESS", 2, 3) and _received(net, 2) == [1]
 
 
 RETRY = """
@@ -184,6 +210,8 @@ def _errors(tmp_path: Any, text: str) -> list[Any]:
     ("defrule X : boot => let integer x := 1.5.", RuleTypeError, "cannot assign a double"),
     ("defrule X : boot => let bool x := 1.", RuleTypeError, "cannot assign an integer to a bool"),
     ("defrule X : boot => if the store status then do nothing.", RuleTypeError, "true or false"),
+    ("defrule X : boot => queue 1 item to neighbor 2.\ndefrule Y : the send of an item is not acknowledged => "
+     "do nothing.", RuleStructureError, "asks for one"),
 ])
 def test_misuse_is_one_located_error(tmp_path, line, error, words):
     """Each misuse of the new forms is one checker error of its kind, naming the problem, with a caret."""
@@ -193,12 +221,13 @@ def test_misuse_is_one_located_error(tmp_path, line, error, words):
 
 
 def test_new_forms_round_trip_through_the_printer():
-    """Destinations named by an expression, retry delays, typed locals and the store status print back to text
-    that parses to the same tree."""
+    """Destinations named by an expression, retry delays, typed locals, the store status and the per-attempt
+    trigger print back to text that parses to the same tree."""
     text = ROUTED.replace("DEST", "the neighbor named by max(parent, 1) + 1 retrying up to 2 times after 32 ms + "
                           "jitter up to 32 ms") + """
 table t of struct <integer k> keyed by k holding at most 2.
 defrule S : boot => let uint8 x := 3; store <x> in t; if the store status = ENOMEM then x := 0.
+defrule M : the send of an item <n> to the neighbor d is not acknowledged after k attempts => do nothing.
 """
     tree = parse_text(text)
     assert parse_text(print_file(tree)) == tree

@@ -250,7 +250,8 @@ class ReceiveTrigger:
 @dataclass(frozen=True, slots=True)
 class SentTrigger:
     """``the send of a report <o, s> to the neighbor p fails with status st after n attempts``: the final outcome
-    of a send of message type ``message`` (outcome ``fails``, ``succeeds`` or ``acknowledged``)."""
+    of a send of message type ``message`` (outcome ``fails``, ``succeeds`` or ``acknowledged``), or ``... is not
+    acknowledged``: one attempt of it that got no ack (outcome ``not acknowledged``, after every such attempt)."""
 
     message: str
     outcome: str

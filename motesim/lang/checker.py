@@ -781,7 +781,7 @@ def check_reachability(rules: list[RuleSpec], errors: list[RuleError]) -> None:
                 errors.append(RuleStructureError(f"rule {spec.name} waits for the outcome of a send of {t.message}, "
                                                  f"but no rule sends one: it can never fire", t.span))
                 continue
-            if isinstance(t, A.SentTrigger) and t.outcome == "acknowledged" and t.message not in acked:
+            if isinstance(t, A.SentTrigger) and t.outcome.endswith("acknowledged") and t.message not in acked:
                 errors.append(RuleStructureError(f"rule {spec.name} waits for an acknowledgement of {t.message}, "
                                                  f"but no send of {t.message} asks for one", t.span,
                                                  f"send it 'with acknowledgement', or write 'the send of a "

@@ -568,7 +568,7 @@ def _dispatch_key(rule: A.Rule, trigger: A.Term | None) -> tuple[str, tuple[str,
         case A.ReceiveTrigger(message=message, snoop=snoop):
             return ("snoop", ("snoop", message)) if snoop else ("receive", ("receive", message))
         case A.SentTrigger(message=message, outcome=outcome):
-            return "sent", ("sent", message, "fails" if outcome == "fails" else "ok")
+            return "sent", ("sent", message, {"fails": "fails", "not acknowledged": "noack"}.get(outcome, "ok"))
         case A.UpdatedTrigger(variable=variable):
             return "updated", ("updated", variable)
         case A.TimerTrigger(timer=timer):

@@ -334,7 +334,7 @@ class _ToAst(Transformer[Token, Any]):
         return ("to", str(c[-1]))
 
     def send_outcome(self, c: list[Any]) -> tuple[str, str]:
-        return ("outcome", str(c[-1]))
+        return ("outcome", "not acknowledged" if len(c) == 3 else str(c[-1]))
 
     def sent_status(self, c: list[Any]) -> tuple[str, str]:
         return ("status", str(c[0]))

@@ -117,7 +117,7 @@ def _sent_trigger(t: A.SentTrigger) -> str:
     text = f"the send of a {t.message}" + _binders(t.binders)
     if t.dest:
         text += f" to the neighbor {t.dest}"
-    text += " is acknowledged" if t.outcome == "acknowledged" else f" {t.outcome}"
+    text += f" is {t.outcome}" if t.outcome.endswith("acknowledged") else f" {t.outcome}"
     if t.status:
         text += f" with status {t.status}"
     if t.attempts:

@@ -603,12 +603,16 @@ class RuleEngineC(Component):
 
     def _sent(self, name: str, msg: Message, error: Status) -> None:
         """AMSend.sendDone: retry a failed attempt while retries are left (no ack when one was asked for is a
-        failure) — at once, or after the send's retry delay — else settle the outcome; then the next waiting send
-        of this type goes to the sender."""
+        failure, offered as a ``not acknowledged`` event where a rule waits for one) — at once, or after the send's
+        retry delay — else settle the outcome; then the next waiting send of this type goes to the sender."""
         pending, self._inflight[name] = self._inflight[name], None
         if pending is not None:
             acked = pending.ack and getattr(self, f"Acks_{name}").wasAcked(msg)
             ok = error == SUCCESS and (acked or not pending.ack)
+            noack = ("sent", name, "noack")
+            if error == SUCCESS and pending.ack and not acked and noack in self.compiled.outcome_keys:
+                self.mote.schedule(0, self._outcome, noack, pending, ENOACK, pending.dest, pending.attempts,
+                                   priority=Priority.TASK)  # before a delayed retry leaves: it may re-route it
             if ok:
                 self._finish(pending, SUCCESS)
             elif pending.attempts <= pending.retries:
@@ -650,17 +654,20 @@ class RuleEngineC(Component):
                   pending.attempts)
         key = ("sent", pending.name, "ok" if status == SUCCESS else "fails")
         if key in self.compiled.outcome_keys:
-            self.mote.schedule(0, self._outcome, key, pending, status, priority=Priority.TASK)
+            self.mote.schedule(0, self._outcome, key, pending, status, pending.dest, pending.attempts,
+                               priority=Priority.TASK)
 
-    def _outcome(self, key: tuple[str, str, str], pending: _Pending, status: Status) -> None:
+    def _outcome(self, key: tuple[str, str, str], pending: _Pending, status: Status, dest: int, attempts: int
+                 ) -> None:
+        """Offer a send's outcome (or one unacknowledged attempt's) to the rules, with the destination and the
+        number of attempts as they were when it happened."""
         base = dict(zip(self.compiled.field_keys[pending.name], pending.values))
-        base.update({"@dest": pending.dest, "@status": int(status), "@attempts": pending.attempts})
+        base.update({"@dest": dest, "@status": int(status), "@attempts": attempts})
 
         def bind(rule: CompiledRule) -> dict:
             loc = dict(base)
             loc.update(zip(rule.binders, pending.values))
-            for local, value in ((rule.sender, pending.dest), (rule.status, int(status)),
-                                 (rule.attempts, pending.attempts)):
+            for local, value in ((rule.sender, dest), (rule.status, int(status)), (rule.attempts, attempts)):
                 if local:
                     loc[local] = value
             return loc
