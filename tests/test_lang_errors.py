@@ -114,6 +114,20 @@ def test_all_problems_are_listed_in_file_order(tmp_path):
     assert [e.span.line for e in info.value.errors] == [9, 10, 11, 12]
 
 
+def test_parameter_and_sensor_period_problems_come_with_the_others(tmp_path):
+    """A bad send_queue, no_route_retry or sensor period is listed beside the file's other problems, in line order,
+    and a period naming an undefined parameter is reported once (as the name)."""
+    text = ("parameter send_queue := 0.\n"
+            "parameter no_route_retry := -5.\n"
+            "sensor s read every 0 ms.\n"
+            "sensor u read every nowhere.\n"
+            "integer x := 1.\n"
+            "defrule A : boot => y := 3.\n")
+    errors = problems(tmp_path, text)
+    assert [e.span.line for e in errors] == [1, 2, 3, 4, 6]
+    assert "undefined name nowhere" in errors[3].format()
+
+
 def test_a_table_keyed_by_a_missing_field_is_one_error_not_a_crash(tmp_path):
     """A table keyed by a name that is not one of its fields is reported at the table; rules using its key are
     checked without failing (found by mutation fuzzing of collection.rules)."""

@@ -56,7 +56,7 @@ def test_a_send_without_a_route_waits_at_the_head_until_one_appears(rule_network
     behind it waiting too); parent := 2 at 1 s makes it leave at the next no_route_retry (200 ms) check, acknowledged,
     and the item behind it follows."""
     net = rule_network(NO_ROUTE, topology=TRIO).run(0.9)
-    engine = net._engine(1)
+    engine = net.engine(1)
     assert net.outcomes(1) == [] and _received(net, 2) == []
     assert [(m, where) for m, _, _, where in engine.pending] == [("item", "no route"), ("item", "queued")]
     net.owner(1, at=1.0).run(1.0)

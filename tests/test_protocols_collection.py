@@ -111,6 +111,6 @@ def test_a_report_made_without_a_route_waits_instead_of_being_given_up():
                       sensors={"sample": lambda mote: float(mote.id)})
     net.run(20.0)
     assert net.state(2, "parent") == -1 and net.state(2, "seqno") == 2 and net.state(2, "lost") == 0
-    assert [where for m, _, _, where in net._engine(2).pending if m == "report"] == ["no route", "queued"]
+    assert [where for m, _, _, where in net.pending(2) if m == "report"] == ["no route", "queued"]
     assert [o for o in net.outcomes(2) if o.message == "report"] == []
     assert sorted({o for o, _ in _delivered(net)}) == [1] and net.state(0, "delivered") == 2

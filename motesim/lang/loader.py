@@ -246,26 +246,28 @@ def _build(paths: Sequence[str | Path], check_unreachable: bool = True) -> tuple
         check_reachability(rules, errors)
 
     sources = {display_path(p): f.text for p, f in loader.files.items()}
-    if errors:
-        return None, errors, sources
     param_values = {name: param_value(d.value) for name, (d, _) in params.items()}
-    message_types = {name: MessageType(name, d.am_type, d.fields,
-                                       struct.Struct("<" + "".join(FIELD_FORMATS[f.type] for f in d.fields)))
-                     for name, (d, _) in messages.items()}
     for name, check in ((SEND_QUEUE, send_queue_size), (NO_ROUTE_RETRY, no_route_retry)):
-        if name in params:
+        if name in params:  # checked even when other problems were found: the checker lists every problem
             try:
                 check(param_values, params[name][0].span)
             except RuleError as exc:
                 errors.append(exc)
+    # sensor periods are checked even when other problems were found, but not twice where a line already has one
+    # (a period naming an undefined parameter is reported as that name)
+    blamed = {(e.span.file, e.span.line) for e in errors if e.span}
     sensor_specs = {}
     for name, (d, _) in sensors.items():
         try:
             sensor_specs[name] = SensorSpec(name, sensor_period(d.period, param_values), d.period)
         except RuleError as exc:
-            errors.append(exc)
+            if not exc.span or (exc.span.file, exc.span.line) not in blamed:
+                errors.append(exc)
     if errors:
         return None, errors, sources
+    message_types = {name: MessageType(name, d.am_type, d.fields,
+                                       struct.Struct("<" + "".join(FIELD_FORMATS[f.type] for f in d.fields)))
+                     for name, (d, _) in messages.items()}
     program = Program([display_path(r) for r in roots], states, message_types, param_values, sensor_specs,
                       leds[0][0].variable if leds else None, rules, sources, timers=tuple(timers))
     return program, errors, sources

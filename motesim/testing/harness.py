@@ -317,6 +317,15 @@ class RuleNetwork(_Observed):
         """State variable ``name`` of one mote, as its program holds it now (a copy; a table as key -> entry)."""
         return _state(self._engine(mote_id), name, mote_id)
 
+    def engine(self, mote_id: int) -> Any:
+        """The ``RuleEngineC`` running on one mote (its ``pending``, ``outcomes``, ``table_refused``, ...)."""
+        return self._engine(mote_id)
+
+    def pending(self, mote_id: int) -> list[Any]:
+        """What one mote's send queue holds now: ``(message, dest, values, where)`` per message, ``where`` one of
+        ``radio``, ``retry``, ``no route``, ``queued``."""
+        return list(self._engine(mote_id).pending)
+
     def states(self, name: str) -> dict[int, Any]:
         """State variable ``name`` of every mote that is on, by mote id."""
         return {node: _state(engine, name, node) for node, engine in self._engines(None)}
