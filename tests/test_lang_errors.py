@@ -135,3 +135,11 @@ def test_a_table_keyed_by_a_missing_field_is_one_error_not_a_crash(tmp_path):
             "integer n := 0.\ndefrule A : boot => if 3 is in seen then n := the seqno of entry 3 in seen.\n")
     errors = problems(tmp_path, text)
     assert len(errors) == 1 and "origit" in errors[0].message
+
+
+def test_a_misspelt_local_type_is_named_with_the_types(tmp_path):
+    """`let uint9 q := 1` is one syntax error whose hint says uint9 is no type, lists the types and suggests uint8."""
+    errors = problems(tmp_path, "integer x := 0.\ndefrule A : boot =>\n    let uint9 q := 1;\n    x := q.\n")
+    assert len(errors) == 1 and errors[0].span.line == 3
+    text = errors[0].format()
+    assert "uint9 is not a type" in text and "uint32" in text and "did you mean uint8?" in text

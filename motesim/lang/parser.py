@@ -25,6 +25,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from motesim.lang import ast as A
 from motesim.lang.errors import RuleError, RuleErrors, RuleSyntaxError, RuleTypeError, attach_sources, did_you_mean
+from motesim.lang.model import FIELD_FORMATS
 
 DEFINITION_START = re.compile(
     r"^(defrule|import|integer|long|double|bool|int8|uint8|int16|uint16|int32|uint32|struct|list|table|timer|"
@@ -794,6 +795,11 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
         hint = "':=' assigns; '=' compares"
     elif [names.get(e) for e in expected] == ["'to'"]:
         hint = "send a value and a message type: 'send my hopcount to vicinity', 'send h + 1 hopcount to vicinity'"
+    elif token is not None and token.type == "NAME" and _after_let(piece, line, column):
+        typed = _after_let(piece, line, column)
+        types = sorted(LOCAL_TYPES)
+        hint = (f"{typed} is not a type: a typed local is 'let TYPE NAME := E', TYPE one of {', '.join(types)}"
+                + (f" ({did_you_mean(typed, types)})" if did_you_mean(typed, types) else ""))
     elif token is not None and token.type == "NAME":
         keywords = [names[e].strip("'") for e in expected if e in names and names[e].startswith("'")]
         hint = did_you_mean(str(token), keywords)
@@ -810,6 +816,16 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
 
 
 _WORDS = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+LOCAL_TYPES = tuple(FIELD_FORMATS)  # the scalar types: every integer width, double, bool
+
+
+def _after_let(piece: str, line: int, column: int) -> str | None:
+    """The word between ``let`` and the unexpected name at (line, column), when that word is no type: ``let uint9 q``
+    gives ``uint9``."""
+    before = piece.split("\n")[line - 1][: column - 1].split()
+    if len(before) >= 2 and before[-2] == "let" and before[-1] not in LOCAL_TYPES and _WORDS.fullmatch(before[-1]):
+        return before[-1]
+    return None
 
 
 def _defined_names(piece: str) -> list[str]:
