@@ -795,11 +795,11 @@ def _syntax_error(exc: UnexpectedInput, filename: str, piece: str) -> RuleSyntax
         hint = "':=' assigns; '=' compares"
     elif [names.get(e) for e in expected] == ["'to'"]:
         hint = "send a value and a message type: 'send my hopcount to vicinity', 'send h + 1 hopcount to vicinity'"
-    elif token is not None and token.type == "NAME" and _after_let(piece, line, column):
-        typed = _after_let(piece, line, column)
+    elif token is not None and token.type == "NAME" and (typed := _after_let(piece, line, column)) is not None:
         types = sorted(LOCAL_TYPES)
+        closest = did_you_mean(typed, types)
         hint = (f"{typed} is not a type: a typed local is 'let TYPE NAME := E', TYPE one of {', '.join(types)}"
-                + (f" ({did_you_mean(typed, types)})" if did_you_mean(typed, types) else ""))
+                + (f" ({closest})" if closest else ""))
     elif token is not None and token.type == "NAME":
         keywords = [names[e].strip("'") for e in expected if e in names and names[e].startswith("'")]
         hint = did_you_mean(str(token), keywords)
