@@ -1,0 +1,125 @@
+"""Benchmark of the aggregation protocol (rules/protocols/aggregation.rules, docs/protocols.md) on the paper's lossy
+10 x 10 grid (10 ft spacing, empirical channel at k = 1, mica radio, sink at mote 45, readings 1..23): per seed, when
+the sink's count, sum, maximum and minimum first became exact (convergence), the fraction of the time from then to
+the end of the run that all four stayed exact, how often they left exactness and for how long, the parent changes
+after convergence, and the messages per mote per minute (whole run, and from convergence on).
+
+    python benchmarks/bench_aggregation.py [--seeds 5] [--seconds 400] [--param name=value ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass
+from typing import Any
+
+TICKS = 10**10
+SINK = 45
+
+
+def reading(mote_id: int) -> float:
+    """The value mote ``mote_id`` aggregates (1..23 spread over the grid)."""
+    return float((mote_id * 7) % 23 + 1)
+
+
+@dataclass(frozen=True)
+class Run:
+    """One seed's figures (times in seconds; None: never exact)."""
+
+    converged: float | None
+    exact_fraction: float
+    lapses: int
+    longest_lapse: float
+    switches_after: int
+    messages: int
+    per_mote_minute: float
+    per_mote_minute_after: float
+    final: tuple[Any, ...]
+
+
+def truth(ids: list[int]) -> tuple[int, float, float, float]:
+    values = [reading(i) for i in ids]
+    return len(values), sum(values), max(values), min(values)
+
+
+def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = None, owner_at: float = 0.5) -> Run:
+    """Run one seed and measure the sink's exactness from its first exact moment to ``seconds``."""
+    from motesim.lang import load_program, protocol_rules
+    from motesim.radio.channel import EmpiricalChannel
+    from motesim.testing.harness import RuleNetwork
+    from motesim.topology import grid
+
+    program = load_program(protocol_rules("aggregation"), overrides)
+    net = RuleNetwork(program, grid(10, 10), EmpiricalChannel(k=1.0), seed,
+                      sensors={"sample": lambda mote: reading(mote.id)})
+    expected = truth([m.id for m in net.sim])
+    names = ("count", "total", "high", "low")
+    now = {name: None for name in names}
+    exact: list[tuple[float, bool]] = []
+    switches: list[float] = []
+
+    def on_state(record: Any) -> None:
+        if record.name == "switches":
+            switches.append(record.time / TICKS)
+        if record.mote == SINK and record.name in now:
+            now[record.name] = record.value
+            t = record.time / TICKS
+            if exact and exact[-1][0] == t:  # one report assigns the four in turn: judge the last
+                exact.pop()
+            exact.append((t, tuple(now[n] for n in names) == expected))
+
+    net.sim.bus.subscribe("mote.state", on_state)
+    net.owner(SINK, at=owner_at).run(seconds)
+    converged = next((t for t, ok in exact if ok), None)
+    sends = net.sends()
+    motes = len(list(net.sim))
+    if converged is None:
+        return Run(None, 0.0, 0, 0.0, 0, len(sends), len(sends) / motes / (seconds / 60), 0.0,
+                   tuple(now[n] for n in names))
+    good = 0.0
+    lapses, longest, since, state = 0, 0.0, converged, True
+    for t, ok in exact + [(seconds, not exact[-1][1])]:
+        if t < converged or ok == state:
+            continue
+        if state:
+            good += t - since
+        else:
+            lapses += 1
+            longest = max(longest, t - since)
+        since, state = t, ok
+    after = [s for s in sends if s.time >= converged]
+    span = seconds - converged
+    return Run(converged - owner_at, good / span if span > 0 else 1.0, lapses, longest,
+               sum(t >= converged for t in switches), len(sends), len(sends) / motes / (seconds / 60),
+               len(after) / motes / (span / 60) if span > 0 else 0.0, tuple(now[n] for n in names))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--seconds", type=float, default=400.0)
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter of aggregation.rules (e.g. refresh_period=60 s)")
+    args = parser.parse_args()
+    overrides = dict(p.split("=", 1) for p in args.param) or None
+    print(f"aggregation, 10 x 10 grid, empirical k = 1, sink {SINK}, {args.seconds:g} s, truth "
+          f"{truth(list(range(100)))}" + (f", {overrides}" if overrides else ""))
+    runs = []
+    for seed in range(1, args.seeds + 1):
+        t = time.perf_counter()
+        r = run(seed, args.seconds, overrides)
+        runs.append(r)
+        conv = f"{r.converged:.1f} s" if r.converged is not None else "never"
+        print(f"  seed {seed}: exact from {conv}; exact {100 * r.exact_fraction:.2f} % of the time after, "
+              f"{r.lapses} lapses (longest {r.longest_lapse:.2f} s), {r.switches_after} parent changes after; "
+              f"{r.messages} messages = {r.per_mote_minute:.2f} per mote per minute "
+              f"({r.per_mote_minute_after:.2f} after convergence); end {r.final}  "
+              f"[{time.perf_counter() - t:.1f} s wall]")
+    ok = [r for r in runs if r.converged is not None]
+    print(f"  converged on {len(ok)} of {len(runs)}; stayed exact throughout on "
+          f"{sum(r.lapses == 0 for r in ok)} of {len(runs)}")
+
+
+if __name__ == "__main__":
+    main()
