@@ -36,11 +36,28 @@ class Run:
     per_mote_minute: float
     per_mote_minute_after: float
     final: tuple[Any, ...]
+    weakest_link: float
+    links_under_half: int
 
 
 def truth(ids: list[int]) -> tuple[int, float, float, float]:
     values = [reading(i) for i in ids]
     return len(values), sum(values), max(values), min(values)
+
+
+def tree_links(net: Any) -> tuple[float, int]:
+    """The channel's true PRR of the tree's links at the end: the least over both directions of every mote's link
+    to its parent, and how many links deliver under half the frames in one direction."""
+    channel, index = net.sim.channel, {m.id: i for i, m in enumerate(net.sim)}
+    worst, under = 1.0, 0
+    for mote in net.sim:
+        parent = mote.state["parent"]
+        if parent < 0 or parent == mote.id:
+            continue
+        a, b = index[mote.id], index[parent]
+        prr = min(channel.link_prr(a, b), channel.link_prr(b, a))
+        worst, under = min(worst, prr), under + (prr < 0.5)
+    return worst, under
 
 
 def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = None, owner_at: float = 0.5) -> Run:
@@ -71,12 +88,13 @@ def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = No
 
     net.sim.bus.subscribe("mote.state", on_state)
     net.owner(SINK, at=owner_at).run(seconds)
+    weakest, under = tree_links(net)
     converged = next((t for t, ok in exact if ok), None)
     sends = net.sends()
     motes = len(list(net.sim))
     if converged is None:
         return Run(None, 0.0, 0, 0.0, 0, len(sends), len(sends) / motes / (seconds / 60), 0.0,
-                   tuple(now[n] for n in names))
+                   tuple(now[n] for n in names), weakest, under)
     good = 0.0
     lapses, longest, since, state = 0, 0.0, converged, True
     for t, ok in exact + [(seconds, not exact[-1][1])]:
@@ -92,7 +110,7 @@ def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = No
     span = seconds - converged
     return Run(converged - owner_at, good / span if span > 0 else 1.0, lapses, longest,
                sum(t >= converged for t in switches), len(sends), len(sends) / motes / (seconds / 60),
-               len(after) / motes / (span / 60) if span > 0 else 0.0, tuple(now[n] for n in names))
+               len(after) / motes / (span / 60) if span > 0 else 0.0, tuple(now[n] for n in names), weakest, under)
 
 
 def main() -> None:
@@ -114,7 +132,8 @@ def main() -> None:
         print(f"  seed {seed}: exact from {conv}; exact {100 * r.exact_fraction:.2f} % of the time after, "
               f"{r.lapses} lapses (longest {r.longest_lapse:.2f} s), {r.switches_after} parent changes after; "
               f"{r.messages} messages = {r.per_mote_minute:.2f} per mote per minute "
-              f"({r.per_mote_minute_after:.2f} after convergence); end {r.final}  "
+              f"({r.per_mote_minute_after:.2f} after convergence); end {r.final}; tree links: weakest PRR "
+              f"{r.weakest_link:.2f} (either way), {r.links_under_half} under 0.5  "
               f"[{time.perf_counter() - t:.1f} s wall]")
     ok = [r for r in runs if r.converged is not None]
     print(f"  converged on {len(ok)} of {len(runs)}; stayed exact throughout on "

@@ -5,8 +5,9 @@ messages sent, the time to converge and the outcome.
     python benchmarks/bench_protocols.py [--seeds 5] [--only gossip trickle leader aggregation]
 
 Convergence: gossip - the last mote to hear the rumor; Trickle - the last mote to take the new version (after it
-is published at 40 s); leader - the last change of any mote's leader; aggregation - from when on the sink's sum
-stayed exact (none: not exact at the end of the run).
+is published at 40 s); leader - the last change of any mote's leader; aggregation - when the sink's count, sum,
+max and min first became exact, and how much of the time to 400 s they stayed so (benchmarks/bench_aggregation.py
+prints more).
 """
 
 from __future__ import annotations
@@ -84,23 +85,14 @@ def leader(seed: int) -> str:
     return f"leaders {sorted(agreed)}, {len(net.sends())} messages, converged at {settled:.2f} s"
 
 
-def aggregation(seed: int, seconds: float = 150.0) -> str:
-    net = _network("aggregation", seed)
-    reading: Callable[[int], float] = lambda i: float((i * 7) % 23 + 1)
-    for mote in net.sim:
-        mote.sensors["sample"] = lambda m, v=reading(mote.id): v
-    truth = sum(reading(m.id) for m in net.sim)
-    totals: list[tuple[float, float]] = []
-    net.sim.bus.subscribe("mote.state", lambda r: totals.append((r.time / TICKS, r.value))
-                          if r.mote == 45 and r.name == "total" else None)
-    net.owner(45, at=0.5).run(seconds)
-    sink = net.sim.mote(45).state
-    exact_from = None
-    for t, value in totals:
-        exact_from = (exact_from or t) if value == truth else None
-    when = f"exact from {exact_from - 0.5:.1f} s" if exact_from is not None else "not exact at the end"
-    return (f"sink count {sink['count']}, sum {sink['total']:g} (truth {truth:g}), max {sink['high']:g}, "
-            f"min {sink['low']:g}; {len(net.sends())} messages in {seconds:g} s; {when}")
+def aggregation(seed: int, seconds: float = 400.0) -> str:
+    from bench_aggregation import run  # benchmarks/bench_aggregation.py: the full figures
+
+    r = run(seed, seconds)
+    when = (f"first exact at {r.converged:.1f} s, then exact {100 * r.exact_fraction:.2f} % of the time to "
+            f"{seconds:g} s ({r.lapses} lapses)" if r.converged is not None else "never exact")
+    return (f"sink (count, sum, max, min) = {r.final} at {seconds:g} s; {when}; {r.messages} messages "
+            f"({r.per_mote_minute:.2f} per mote per minute, {r.per_mote_minute_after:.2f} once converged)")
 
 
 def main() -> None:

@@ -1,7 +1,10 @@
 """Tree aggregation (rules/protocols/aggregation.rules) on the paper's lossy 10 x 10 grid (empirical channel,
-k = 1): the sink learns the exact count, sum, maximum and minimum of the motes' readings."""
+k = 1): the sink learns the exact count, sum, maximum and minimum of the motes' readings, and once exact it stays
+exact, over a tree whose links work both ways."""
 
 from __future__ import annotations
+
+from typing import Any
 
 import pytest
 
@@ -10,40 +13,90 @@ from motesim.radio.channel import EmpiricalChannel
 from motesim.topology import grid
 
 SINK = 45
+LONG_SEEDS = (1, 2)                         # run on to 300 s
+CHECKPOINTS = [150.0 + 25.0 * i for i in range(7)]  # 150, 175, ..., 300 s
 
 
 def _reading(mote_id: int) -> float:
     return float((mote_id * 7) % 23 + 1)
 
 
+TRUTH = (100, sum(map(_reading, range(100))), 23.0, 1.0)
+
+
+def _sink(net: Any) -> tuple[Any, ...]:
+    state = net.sim.mote(SINK).state
+    return state["count"], state["total"], state["high"], state["low"]
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[int, Any]:
+    return {}
+
+
+def _network(rule_network: Any, seed: int) -> Any:
+    return rule_network(*protocol_rules("aggregation"), topology=grid(10, 10), channel=EmpiricalChannel(k=1.0),
+                        seed=seed, sensors={"sample": lambda mote: _reading(mote.id)})
+
+
 @pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
-def test_the_sink_learns_count_sum_max_and_min(rule_network, seed: int) -> None:
+def test_the_sink_learns_count_sum_max_and_min_and_keeps_them(rule_network, runs, seed: int) -> None:
     """With the sink at mote 45 and readings 1..23 spread over the grid, at 150 s the sink's partial covers all
-    100 motes once — count 100, sum 1193, max 23, min 1 — on each of seeds 1-5 (measured: exact from 73-145 s;
-    before the acknowledged 'leave', seed 2 ended with a subtree counted twice), through lossy, asymmetric links,
-    since a parent is only taken once it has answered."""
-    net = rule_network(*protocol_rules("aggregation"), topology=grid(10, 10), channel=EmpiricalChannel(k=1.0),
-                       seed=seed)
-    for mote in net.sim:
-        mote.sensors["sample"] = lambda m, v=_reading(mote.id): v
-    net.owner(SINK, at=0.5).run(150.0)
-    sink = net.sim.mote(SINK).state
-    assert (sink["count"], sink["total"], sink["high"], sink["low"]) == (100, sum(map(_reading, range(100))), 23.0, 1.0)
+    100 motes once - count 100, sum 1193, max 23, min 1 - on each of seeds 1-5 (measured: first exact at 75-126 s);
+    on seeds 1 and 2 it is still exact at every 25 s from 150 s to 300 s (measured over seeds 1-5 to 400 s: exact
+    99-100 % of the time after the first exact moment, benchmarks/bench_aggregation.py)."""
+    net = _network(rule_network, seed).owner(SINK, at=0.5)
+    changes: list[float] = []
+    net.sim.bus.subscribe("mote.state", lambda r: changes.append(r.time / 10**10) if r.name == "parent" else None)
+    seen = []
+    for until in CHECKPOINTS if seed in LONG_SEEDS else CHECKPOINTS[:1]:
+        net.run(until - net.sim.now)
+        seen.append((until, _sink(net)))
+    assert seen == [(t, TRUTH) for t, _ in seen]
     assert all(m.state["hops"] < 255 for m in net.sim)  # every mote joined the tree
+    runs[seed] = net, changes
 
 
-def test_a_parent_that_stops_answering_gets_bounded_retries(rule_network) -> None:
-    """When the only parent goes off, its child (with no other candidate) keeps it but sends at most patience + 1
-    reports per refresh period (a report and its retries), never an endless stream of retries."""
+@pytest.mark.parametrize("seed", LONG_SEEDS)
+def test_parents_are_taken_over_links_that_work_both_ways(runs, seed: int) -> None:
+    """The link estimator (inbound from beacon gaps, outbound from the neighbours' footers) keeps one-way links
+    out of the tree: every mote's link to its parent delivers at least 40 % of the frames in both directions (on
+    the empirical channel each direction is drawn on its own, and many diagonal links work one way only;
+    measured over seeds 1-5: weakest 0.43), the tree has no loop, levels grow by one per hop, and after 150 s no
+    mote changed its parent."""
+    if seed not in runs:
+        pytest.skip("the seed's run failed")
+    net, changes = runs[seed]
+    channel, index = net.sim.channel, {m.id: i for i, m in enumerate(net.sim)}
+    parent, hops = net.states("parent"), net.states("hops")
+    for mote in range(100):
+        if mote == SINK:
+            assert parent[mote] == SINK and hops[mote] == 0
+            continue
+        p = parent[mote]
+        assert hops[mote] == hops[p] + 1
+        assert min(channel.link_prr(index[mote], index[p]), channel.link_prr(index[p], index[mote])) >= 0.4
+        path = [mote]
+        while path[-1] != SINK:
+            path.append(parent[path[-1]])
+            assert len(path) <= 31, f"loop {path}"
+    assert changes and max(changes) < 150.0
+
+
+def test_a_mote_whose_parent_goes_off_leaves_the_tree_with_bounded_sends(rule_network) -> None:
+    """When the only parent goes off, its child gives up after patience unacknowledged partials (each sent
+    retries + 1 times), leaves the tree and from then on sends only beacons, at most one per imin / 2."""
     net = rule_network(*protocol_rules("aggregation"), topology=[(0, 0.0, 0.0), (1, 10.0, 0.0)],
                        channel=EmpiricalChannel(k=1.0), seed=1)
     net.owner(0, at=0.5)
-    net.run(3.0)
-    assert net.sim.mote(1).state["parent"] == 0
+    net.run(60.0)
+    assert net.sim.mote(1).state["parent"] == 0 and net.sim.mote(1).state["hops"] == 1
     net.sim.mote(0).turn_off()
-    net.run(300.0)
+    net.run(240.0)
     state = net.sim.mote(1).state
-    assert state["parent"] == 0 and state["trying"] == -1
-    late = [s for s in net.sends(1) if s.time > 100.0]
-    periods = 200.0 / (0.9 * 30.0)  # refresh periods in the last 200 s, at the shortest
-    assert 0 < len(late) <= (6 + 1) * (periods + 1)
+    assert state["parent"] == -1 and state["hops"] == 255
+    failed = [o for o in net.outcomes(1) if o.message == "partial" and o.status == "ENOACK"]
+    assert len(failed) == 3 and all(o.attempts == 8 for o in failed)
+    late = [s for s in net.sends(1) if s.time > failed[-1].time]
+    assert {s.message for s in late} == {"beacon"}
+    assert len(late) <= (300.0 - failed[-1].time) / 4.0 + 1
