@@ -28,6 +28,7 @@ class Run:
     """One seed's figures (times in seconds; None: never exact)."""
 
     converged: float | None
+    stable_from: float | None
     exact_fraction: float
     lapses: int
     longest_lapse: float
@@ -93,7 +94,7 @@ def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = No
     sends = net.sends()
     motes = len(list(net.sim))
     if converged is None:
-        return Run(None, 0.0, 0, 0.0, 0, len(sends), len(sends) / motes / (seconds / 60), 0.0,
+        return Run(None, None, 0.0, 0, 0.0, 0, len(sends), len(sends) / motes / (seconds / 60), 0.0,
                    tuple(now[n] for n in names), weakest, under)
     good = 0.0
     lapses, longest, since, state = 0, 0.0, converged, True
@@ -106,9 +107,14 @@ def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = No
             lapses += 1
             longest = max(longest, t - since)
         since, state = t, ok
+    stable_from = None
+    for t, ok in reversed(exact):  # the start of the last exact stretch, if it lasts to the end
+        if not ok:
+            break
+        stable_from = t
     after = [s for s in sends if s.time >= converged]
     span = seconds - converged
-    return Run(converged - owner_at, good / span if span > 0 else 1.0, lapses, longest,
+    return Run(converged - owner_at, None if stable_from is None else stable_from - owner_at, good / span if span > 0 else 1.0, lapses, longest,
                sum(t >= converged for t in switches), len(sends), len(sends) / motes / (seconds / 60),
                len(after) / motes / (span / 60) if span > 0 else 0.0, tuple(now[n] for n in names), weakest, under)
 
@@ -129,7 +135,8 @@ def main() -> None:
         r = run(seed, args.seconds, overrides)
         runs.append(r)
         conv = f"{r.converged:.1f} s" if r.converged is not None else "never"
-        print(f"  seed {seed}: exact from {conv}; exact {100 * r.exact_fraction:.2f} % of the time after, "
+        stable = f"{r.stable_from:.1f} s" if r.stable_from is not None else "-"
+        print(f"  seed {seed}: first exact at {conv}, exact for good from {stable}; exact {100 * r.exact_fraction:.2f} % of the time after, "
               f"{r.lapses} lapses (longest {r.longest_lapse:.2f} s), {r.switches_after} parent changes after; "
               f"{r.messages} messages = {r.per_mote_minute:.2f} per mote per minute "
               f"({r.per_mote_minute_after:.2f} after convergence); end {r.final}; tree links: weakest PRR "

@@ -42,7 +42,7 @@ def _network(rule_network: Any, seed: int) -> Any:
 @pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
 def test_the_sink_learns_count_sum_max_and_min_and_keeps_them(rule_network, runs, seed: int) -> None:
     """With the sink at mote 45 and readings 1..23 spread over the grid, at 150 s the sink's partial covers all
-    100 motes once - count 100, sum 1193, max 23, min 1 - on each of seeds 1-5 (measured: first exact at 75-126 s);
+    100 motes once - count 100, sum 1193, max 23, min 1 - on each of seeds 1-5 (measured: first exact at 92-125 s);
     on seeds 1 and 2 it is still exact at every 25 s from 150 s to 300 s (measured over seeds 1-5 to 400 s: exact
     99-100 % of the time after the first exact moment, benchmarks/bench_aggregation.py)."""
     net = _network(rule_network, seed).owner(SINK, at=0.5)
