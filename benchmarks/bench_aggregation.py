@@ -61,8 +61,10 @@ def tree_links(net: Any) -> tuple[float, int]:
     return worst, under
 
 
-def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = None, owner_at: float = 0.5) -> Run:
-    """Run one seed and measure the sink's exactness from its first exact moment to ``seconds``."""
+def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = None, owner_at: float = 0.5,
+        off: tuple[int, float] | None = None) -> Run:
+    """Run one seed and measure the sink's exactness from its first exact moment to ``seconds``; ``off`` = (mote,
+    time) turns that mote off then, after which the truth leaves it out."""
     from motesim.lang import load_program, protocol_rules
     from motesim.radio.channel import EmpiricalChannel
     from motesim.testing.harness import RuleNetwork
@@ -88,7 +90,13 @@ def run(seed: int, seconds: float = 400.0, overrides: dict[str, Any] | None = No
             exact.append((t, tuple(now[n] for n in names) == expected))
 
     net.sim.bus.subscribe("mote.state", on_state)
-    net.owner(SINK, at=owner_at).run(seconds)
+    net.owner(SINK, at=owner_at)
+    if off is not None:
+        net.run(off[1])
+        net.sim.mote(off[0]).turn_off()
+        expected = truth([m.id for m in net.sim if m.id != off[0]])
+        exact.append((off[1], tuple(now[n] for n in names) == expected))
+    net.run(seconds - net.sim.now)
     weakest, under = tree_links(net)
     converged = next((t for t, ok in exact if ok), None)
     sends = net.sends()
@@ -123,16 +131,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--seconds", type=float, default=400.0)
+    parser.add_argument("--off", metavar="MOTE@SECONDS", help="turn a mote off at that time (e.g. 35@200)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="override a parameter of aggregation.rules (e.g. refresh_period=60 s)")
     args = parser.parse_args()
     overrides = dict(p.split("=", 1) for p in args.param) or None
+    off = (int(args.off.split("@")[0]), float(args.off.split("@")[1])) if args.off else None
     print(f"aggregation, 10 x 10 grid, empirical k = 1, sink {SINK}, {args.seconds:g} s, truth "
           f"{truth(list(range(100)))}" + (f", {overrides}" if overrides else ""))
     runs = []
     for seed in range(1, args.seeds + 1):
         t = time.perf_counter()
-        r = run(seed, args.seconds, overrides)
+        r = run(seed, args.seconds, overrides, off=off)
         runs.append(r)
         conv = f"{r.converged:.1f} s" if r.converged is not None else "never"
         stable = f"{r.stable_from:.1f} s" if r.stable_from is not None else "-"
