@@ -21,12 +21,21 @@ def _reading(mote_id: int) -> float:
     return float((mote_id * 7) % 23 + 1)
 
 
-TRUTH = (100, sum(map(_reading, range(100))), 23.0, 1.0)
+def _truth(motes: Any) -> tuple[int, float, float, float]:
+    values = [_reading(m) for m in motes]
+    return len(values), sum(values), max(values), min(values)
+
+
+TRUTH = _truth(range(100))
+
+
+def _sink_of(net: Any, sink: int) -> tuple[Any, ...]:
+    state = net.sim.mote(sink).state
+    return state["count"], state["total"], state["high"], state["low"]
 
 
 def _sink(net: Any) -> tuple[Any, ...]:
-    state = net.sim.mote(SINK).state
-    return state["count"], state["total"], state["high"], state["low"]
+    return _sink_of(net, SINK)
 
 
 @pytest.fixture(scope="module")
@@ -100,3 +109,22 @@ def test_a_mote_whose_parent_goes_off_leaves_the_tree_with_bounded_sends(rule_ne
     late = [s for s in net.sends(1) if s.time > failed[-1].time]
     assert {s.message for s in late} == {"beacon"}
     assert len(late) <= (300.0 - failed[-1].time) / 4.0 + 1
+
+
+def test_the_sink_is_exact_again_after_a_parent_goes_off(rule_network) -> None:
+    """On a 2 x 6 grid with the sink in a corner, turning off a mote that has children makes its children find
+    other parents and its own entry expire at its parent (within max_age refresh periods): 60 s after, at 170 s
+    and at 200 s, the sink's count, sum, max and min are those of the motes still on."""
+    net = rule_network(*protocol_rules("aggregation"), topology=grid(2, 6), channel=EmpiricalChannel(k=1.0),
+                       seed=3, sensors={"sample": lambda mote: _reading(mote.id)})
+    net.owner(0, at=0.5).run(110.0)
+    parents = net.states("parent")
+    assert _sink_of(net, 0) == _truth(range(12))
+    has_children = [m for m in range(1, 12) if list(parents.values()).count(m) > 0]
+    victim = max(has_children, key=lambda m: list(parents.values()).count(m))
+    net.sim.mote(victim).turn_off()
+    alive = [m for m in range(12) if m != victim]
+    for until in (170.0, 200.0):
+        net.run(until - net.sim.now)
+        assert _sink_of(net, 0) == _truth(alive)
+    assert all(net.state(m, "parent") != victim for m in alive)
