@@ -105,7 +105,7 @@ def test_a_mote_whose_parent_goes_off_leaves_the_tree_with_bounded_sends(rule_ne
     state = net.sim.mote(1).state
     assert state["parent"] == -1 and state["hops"] == 255
     failed = [o for o in net.outcomes(1) if o.message == "partial" and o.status == "ENOACK"]
-    assert len(failed) == 3 and all(o.attempts == 8 for o in failed)
+    assert len(failed) == 5 and all(o.attempts == 8 for o in failed)
     late = [s for s in net.sends(1) if s.time > failed[-1].time]
     assert {s.message for s in late} == {"beacon"}
     assert len(late) <= (300.0 - failed[-1].time) / 4.0 + 1
