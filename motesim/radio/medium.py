@@ -126,12 +126,20 @@ class Medium:
         self._allocate(0)
 
     def _allocate(self, count: int) -> None:
-        self.n_active: list[int] = [0] * count
-        self.sole_tx: list[int] = [-1] * count
-        self.sole_pos: list[int] = [0] * count
-        self.transmitting: list[bool] = [False] * count
-        self.radio_on: list[bool] = [False] * count
-        self.quiet_since: list[int] = [0] * count
+        # Refilled in place, never replaced: radios keep references to the lists their carrier sense reads.
+        if not hasattr(self, "n_active"):
+            self.n_active: list[int] = []
+            self.sole_tx: list[int] = []
+            self.sole_pos: list[int] = []
+            self.transmitting: list[bool] = []
+            self.radio_on: list[bool] = []
+            self.quiet_since: list[int] = []
+        self.n_active[:] = [0] * count
+        self.sole_tx[:] = [-1] * count
+        self.sole_pos[:] = [0] * count
+        self.transmitting[:] = [False] * count
+        self.radio_on[:] = [False] * count
+        self.quiet_since[:] = [0] * count
         self._links = [None] * count
 
     def attach(self, radios: list["Radio"], positions: np.ndarray) -> None:

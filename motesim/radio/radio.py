@@ -54,6 +54,10 @@ class Radio:
         self._congestion_span = profile.congestion_backoff[1] - profile.congestion_backoff[0]
         self._backoff_unit = profile.backoff_unit
         self._cca_callback = self._cca
+        # carrier sense reads the medium's per-radio lists (filled in place by Medium.attach, never replaced)
+        self._n_active = medium.n_active
+        self._transmitting = medium.transmitting
+        self._quiet_since = medium.quiet_since
         self._transmit_callback = self._transmit
         self._frame: bytes | None = None
         self._done: SendDone | None = None
@@ -117,25 +121,29 @@ class Radio:
 
     def _cca(self) -> None:
         # Most events of a busy network are these polls, so this is written for speed: carrier sense reads the
-        # medium's per-radio lists directly and the congestion backoff is BatchedUniform.integers inlined.
-        medium = self.medium
-        index = self.index
+        # medium's per-radio lists directly, the congestion backoff is BatchedUniform.integers inlined, and the
+        # next poll reuses this poll's heap entry (popped by the kernel just before it called us) instead of a
+        # new Event. ``now - quiet_since < idle_ticks`` is False when no idle bits are required (quiet_since <= now).
         kernel = self._kernel
         now = kernel.now
-        if medium.n_active[index] or medium.transmitting[index] or (
-                self._idle_ticks and now - medium.quiet_since[index] < self._idle_ticks):
+        index = self.index
+        if self._n_active[index] or self._transmitting[index] or now - self._quiet_since[index] < self._idle_ticks:
             draws = self._draws
             if not draws:
                 self._uniform.refill()
-            backoff = self._congestion_low + int(draws.pop() * self._congestion_span)
-            time, callback = now + backoff * self._backoff_unit, self._cca_callback
+            time = now + (self._congestion_low + int(draws.pop() * self._congestion_span)) * self._backoff_unit
+            callback = self._cca_callback
         else:
             self._in_backoff = False
             time, callback = now + self._turnaround, self._transmit_callback
-        # Kernel._push inlined (the time is an int by construction)
+        # Kernel._push inlined (the time is an int by construction), into the entry that just ran
         seq = kernel._seq
         kernel._seq = seq + 1
-        event = self._event = Event((time, _RADIO, seq, callback, ()))
+        event = self._event
+        assert event is not None
+        event[0] = time
+        event[2] = seq
+        event[3] = callback
         heappush(kernel._heap, event)
 
     def _transmit(self) -> None:
