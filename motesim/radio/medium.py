@@ -14,13 +14,14 @@ and a CCA poll one, sizes at which numpy's per-call overhead costs more than a P
 
 from __future__ import annotations
 
+from heapq import heappush
 from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from motesim.events import PacketReception, PacketSent
 from motesim.kernel.bus import Columns
-from motesim.kernel.core import Kernel, Priority
+from motesim.kernel.core import Event, Kernel, Priority
 from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.profiles import RadioProfile
 
@@ -182,10 +183,10 @@ class Medium:
         # the receiver is transmitting) and spoils the frame it was hearing alone; on a quiet channel this frame is
         # the one it hears alone.
         codes = tx.codes
-        ber = tx.ber_list
-        for pos, receiver in enumerate(tx.receiver_list):
+        noise = NOISE_BER
+        for pos, receiver, ber in zip(range(len(codes)), tx.receiver_list, tx.ber_list):
             busy = n_active[receiver]
-            if ber[pos] >= NOISE_BER:
+            if ber >= noise:
                 codes[pos] = NOISE
             elif transmitting[receiver]:
                 codes[pos] = TRANSMITTING
@@ -202,7 +203,10 @@ class Medium:
             end = min(len(frame) - 2, frame[0] + 1 - 2)
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, tx.am_type,
                                               bytes(frame[12:end]), len(frame), air_time, seq))
-        self.kernel.schedule_at(tx.end, self._end, tx, priority=_RADIO)
+        kernel = self.kernel  # Kernel.schedule_at inlined (the end is an int, not in the past)
+        event_seq = kernel._seq
+        kernel._seq = event_seq + 1
+        heappush(kernel._heap, Event((tx.end, _RADIO, event_seq, self._end, (tx,))))
         return tx
 
     def _spoil(self, receiver: int, outcome: int) -> None:
@@ -234,14 +238,14 @@ class Medium:
         n_active, sole_tx, quiet_since, radio_on = self.n_active, self.sole_tx, self.quiet_since, self.radio_on
         pending: list[int] = []
         receivers = tx.receiver_list
-        for pos, receiver in enumerate(receivers):
+        for pos, receiver, code in zip(range(len(codes)), receivers, codes):
             active = n_active[receiver] - 1
             n_active[receiver] = active
             if not active:
                 quiet_since[receiver] = now
             if sole_tx[receiver] == seq:
                 sole_tx[receiver] = -1
-            if codes[pos] == PENDING:
+            if code == PENDING:
                 if radio_on[receiver]:
                     pending.append(pos)
                 else:

@@ -155,6 +155,12 @@ class Message:
     @classmethod
     def from_frame(cls, frame: bytes, max_payload: int = TOSH_DATA_LENGTH) -> "Message":
         """Rebuild a message from received frame bytes (CRC result in ``crc_ok``)."""
+        return cls.received(frame, max_payload, 0, 0.0, None, 0.0, 0)
+
+    @classmethod
+    def received(cls, frame: bytes, max_payload: int, time: int, ber: float, aoa: float | None, rssi: float,
+                 lqi: int) -> "Message":
+        """:meth:`from_frame` with the reception's metadata (tick, bit-error rate, angle of arrival, RSSI, LQI)."""
         payload_length = len(frame) - HEADER_LENGTH - FOOTER_LENGTH
         if payload_length < 0 or payload_length > max_payload:
             raise ValueError(f"frame of {len(frame)} bytes does not fit a message_t with {max_payload}-byte payload")
@@ -164,14 +170,14 @@ class Message:
         buffer[-FOOTER_LENGTH:] = _ZEROS[max_payload - payload_length + FOOTER_LENGTH]
         msg.buffer = buffer
         msg.payload_length = payload_length
-        msg.rssi = 0.0
-        msg.lqi = 0
+        msg.rssi = rssi
+        msg.lqi = lqi
         msg.acked = False
         msg._crc_ok = None
         msg._frame = frame
-        msg.aoa = None
-        msg.ber = 0.0
-        msg.time = 0
+        msg.aoa = aoa
+        msg.ber = ber
+        msg.time = time
         return msg
 
     def __repr__(self) -> str:

@@ -186,28 +186,23 @@ class ActiveMessageC(_PacketCommands, Component):
     # -- receiving -----------------------------------------------------------------------------------------
     def _radio_receive(self, frame: bytes, sender_index: int, ber: float, aoa: float | None, rssi: float = 0.0,
                        lqi: int = 0) -> None:
-        self._dispatch(frame, ber, aoa, rssi, lqi)
-
-    def _dispatch(self, frame: bytes, ber: float, aoa: float | None, rssi: float = 0.0, lqi: int = 0) -> None:
+        """The radio's receive handler: dispatch by AM type to the receivers (or snoopers) of the frame's type."""
         mote = self.mote
         sim = mote.sim
         if frame[4] | frame[5] << 8 != sim.am_group:
             return
         dest = frame[6] | frame[7] << 8
-        for_me = dest == mote.id or dest == AM_BROADCAST_ADDR
-        targets = (self._receivers if for_me else self._snoopers).get(frame[11])
+        targets = (self._receivers if dest == mote.id or dest == AM_BROADCAST_ADDR else self._snoopers).get(frame[11])
         if not targets:
             return
         data_length = sim.data_length
         now = mote.kernel.now
+        received = Message.received
         for receiver in targets:
-            msg = Message.from_frame(frame, data_length)
-            msg.ber = ber
-            msg.aoa = aoa
-            msg.rssi = rssi
-            msg.lqi = lqi
-            msg.time = now
-            receiver.receive(msg)
+            receiver.receive(received(frame, data_length, now, ber, aoa, rssi, lqi))
+
+    def _dispatch(self, frame: bytes, ber: float, aoa: float | None, rssi: float = 0.0, lqi: int = 0) -> None:
+        self._radio_receive(frame, -1, ber, aoa, rssi, lqi)
 
     def serial_receive(self, frame: bytes) -> None:
         """A frame from the UART: the group is set to the mote's own (a serial line is no shared medium, as in
