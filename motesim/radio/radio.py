@@ -38,6 +38,14 @@ _RADIO = Priority.RADIO  # looked up once: an enum attribute costs a dictionary 
 class Radio:
     """A half-duplex radio with CSMA on one mote."""
 
+    # Slots, the attributes of a clear-channel poll first, then those of a delivery: a poll touches one or two
+    # cache lines of the radio instead of the object and its separate attribute values (at scale most polls find
+    # the radio's memory out of cache; docs/architecture.md, "Hot paths").
+    __slots__ = ("_kernel", "index", "_n_active", "_transmitting", "_quiet_since", "_idle_ticks", "_event", "_draws",
+                 "_congestion_low", "_congestion_span", "_backoff_unit", "_cca_callback", "_uniform", "_in_backoff",
+                 "_turnaround", "_transmit_callback", "profile", "crc_errors", "received", "aoa_device", "last_aoa",
+                 "on_receive", "mote", "medium", "on", "rng", "_frame", "_done", "_acked", "sent")
+
     def __init__(self, mote: "Mote", index: int, medium: "Medium", profile: RadioProfile) -> None:
         self.mote = mote
         self.index = index
