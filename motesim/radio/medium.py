@@ -184,6 +184,7 @@ class Medium:
         # the one it hears alone.
         codes = tx.codes
         noise = NOISE_BER
+        active = self._active
         for pos, receiver, ber in zip(range(len(codes)), tx.receiver_list, tx.ber_list):
             busy = n_active[receiver]
             if ber >= noise:
@@ -195,10 +196,17 @@ class Medium:
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
-            elif sole_tx[receiver] >= 0:
-                self._spoil(receiver, COLLISION)
+            else:
+                heard = sole_tx[receiver]
+                if heard >= 0:  # self._spoil(receiver, COLLISION), inlined: a dozen per frame
+                    other = active.get(heard)
+                    if other is not None:
+                        other_codes = other.codes
+                        if other_codes[sole_pos[receiver]] == PENDING:
+                            other_codes[sole_pos[receiver]] = COLLISION
+                    sole_tx[receiver] = -1
             n_active[receiver] = busy + 1
-        self._active[seq] = tx
+        active[seq] = tx
         if self._tx_topic.active:
             end = min(len(frame) - 2, frame[0] + 1 - 2)
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, tx.am_type,
