@@ -262,7 +262,7 @@ class Medium:
         deliveries: list[tuple[int, bytes, int]] = []
         if pending:
             profile = self.profile
-            received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile)[:, pending])
+            received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile).take(pending, axis=1))
             radios = self.radios
             ber = tx.ber_list
             for i, (data, errors) in zip(pending, received):
