@@ -217,3 +217,21 @@ def test_moving_a_mote_redraws_its_links_both_ways() -> None:
         assert all(channel.link_ber(i, 100) <= 0.5 for i in expected)
     src, dst, _, _ = channel.links()
     assert np.count_nonzero(dst == 100) == len(expected) and np.count_nonzero(src == 100) == len(expected)
+
+
+def test_carrier_sense_sees_the_medium_after_attach_and_polls_reuse_one_heap_entry() -> None:
+    """Radios made before Medium.attach read the very lists the medium fills (attach refills them in place), and
+    a radio in congestion backoff re-polls with the heap entry that just ran: one Event object per send."""
+    sim = three_in_a_row(10.0)
+    sim.start()
+    medium = sim.medium
+    assert all(r._n_active is medium.n_active and r._quiet_since is medium.quiet_since for r in medium.radios)
+    radio = medium.radios[0]
+    medium.n_active[radio.index] = 1  # hold its channel busy
+    assert radio.send(radio.profile.to_air(bytes(20)), lambda status, acked: None) == SUCCESS
+    first = radio._event
+    sim.run(0.05)
+    assert radio._event is first and first is not None and first.pending and radio._in_backoff
+    medium.n_active[radio.index] = 0
+    sim.run(0.05)
+    assert not radio._in_backoff and radio.sent == 1
