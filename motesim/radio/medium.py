@@ -14,13 +14,14 @@ and a CCA poll one, sizes at which numpy's per-call overhead costs more than a P
 
 from __future__ import annotations
 
+from heapq import heappush
 from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from motesim.events import PacketReception, PacketSent
 from motesim.kernel.bus import Columns
-from motesim.kernel.core import Kernel, Priority
+from motesim.kernel.core import Event, Kernel, Priority
 from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.profiles import RadioProfile
 
@@ -126,12 +127,20 @@ class Medium:
         self._allocate(0)
 
     def _allocate(self, count: int) -> None:
-        self.n_active: list[int] = [0] * count
-        self.sole_tx: list[int] = [-1] * count
-        self.sole_pos: list[int] = [0] * count
-        self.transmitting: list[bool] = [False] * count
-        self.radio_on: list[bool] = [False] * count
-        self.quiet_since: list[int] = [0] * count
+        # Refilled in place, never replaced: radios keep references to the lists their carrier sense reads.
+        if not hasattr(self, "n_active"):
+            self.n_active: list[int] = []
+            self.sole_tx: list[int] = []
+            self.sole_pos: list[int] = []
+            self.transmitting: list[bool] = []
+            self.radio_on: list[bool] = []
+            self.quiet_since: list[int] = []
+        self.n_active[:] = [0] * count
+        self.sole_tx[:] = [-1] * count
+        self.sole_pos[:] = [0] * count
+        self.transmitting[:] = [False] * count
+        self.radio_on[:] = [False] * count
+        self.quiet_since[:] = [0] * count
         self._links = [None] * count
 
     def attach(self, radios: list["Radio"], positions: np.ndarray) -> None:
@@ -174,10 +183,11 @@ class Medium:
         # the receiver is transmitting) and spoils the frame it was hearing alone; on a quiet channel this frame is
         # the one it hears alone.
         codes = tx.codes
-        ber = tx.ber_list
-        for pos, receiver in enumerate(tx.receiver_list):
+        noise = NOISE_BER
+        active = self._active
+        for pos, receiver, ber in zip(range(len(codes)), tx.receiver_list, tx.ber_list):
             busy = n_active[receiver]
-            if ber[pos] >= NOISE_BER:
+            if ber >= noise:
                 codes[pos] = NOISE
             elif transmitting[receiver]:
                 codes[pos] = TRANSMITTING
@@ -186,15 +196,25 @@ class Medium:
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
-            elif sole_tx[receiver] >= 0:
-                self._spoil(receiver, COLLISION)
+            else:
+                heard = sole_tx[receiver]
+                if heard >= 0:  # self._spoil(receiver, COLLISION), inlined: a dozen per frame
+                    other = active.get(heard)
+                    if other is not None:
+                        other_codes = other.codes
+                        if other_codes[sole_pos[receiver]] == PENDING:
+                            other_codes[sole_pos[receiver]] = COLLISION
+                    sole_tx[receiver] = -1
             n_active[receiver] = busy + 1
-        self._active[seq] = tx
+        active[seq] = tx
         if self._tx_topic.active:
             end = min(len(frame) - 2, frame[0] + 1 - 2)
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, tx.am_type,
                                               bytes(frame[12:end]), len(frame), air_time, seq))
-        self.kernel.schedule_at(tx.end, self._end, tx, priority=_RADIO)
+        kernel = self.kernel  # Kernel.schedule_at inlined (the end is an int, not in the past)
+        event_seq = kernel._seq
+        kernel._seq = event_seq + 1
+        heappush(kernel._heap, Event((tx.end, _RADIO, event_seq, self._end, (tx,))))
         return tx
 
     def _spoil(self, receiver: int, outcome: int) -> None:
@@ -226,14 +246,14 @@ class Medium:
         n_active, sole_tx, quiet_since, radio_on = self.n_active, self.sole_tx, self.quiet_since, self.radio_on
         pending: list[int] = []
         receivers = tx.receiver_list
-        for pos, receiver in enumerate(receivers):
+        for pos, receiver, code in zip(range(len(codes)), receivers, codes):
             active = n_active[receiver] - 1
             n_active[receiver] = active
             if not active:
                 quiet_since[receiver] = now
             if sole_tx[receiver] == seq:
                 sole_tx[receiver] = -1
-            if codes[pos] == PENDING:
+            if code == PENDING:
                 if radio_on[receiver]:
                     pending.append(pos)
                 else:
@@ -242,7 +262,7 @@ class Medium:
         deliveries: list[tuple[int, bytes, int]] = []
         if pending:
             profile = self.profile
-            received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile)[:, pending])
+            received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile).take(pending, axis=1))
             radios = self.radios
             ber = tx.ber_list
             for i, (data, errors) in zip(pending, received):

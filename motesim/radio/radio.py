@@ -38,6 +38,14 @@ _RADIO = Priority.RADIO  # looked up once: an enum attribute costs a dictionary 
 class Radio:
     """A half-duplex radio with CSMA on one mote."""
 
+    # Slots, the attributes of a clear-channel poll first, then those of a delivery: a poll touches one or two
+    # cache lines of the radio instead of the object and its separate attribute values (at scale most polls find
+    # the radio's memory out of cache; docs/architecture.md, "Hot paths").
+    __slots__ = ("_kernel", "index", "_n_active", "_transmitting", "_quiet_since", "_idle_ticks", "_event", "_draws",
+                 "_congestion_low", "_congestion_span", "_backoff_unit", "_cca_callback", "_uniform", "_in_backoff",
+                 "_turnaround", "_transmit_callback", "profile", "crc_errors", "received", "aoa_device", "last_aoa",
+                 "on_receive", "mote", "medium", "on", "rng", "_frame", "_done", "_acked", "sent")
+
     def __init__(self, mote: "Mote", index: int, medium: "Medium", profile: RadioProfile) -> None:
         self.mote = mote
         self.index = index
@@ -54,6 +62,10 @@ class Radio:
         self._congestion_span = profile.congestion_backoff[1] - profile.congestion_backoff[0]
         self._backoff_unit = profile.backoff_unit
         self._cca_callback = self._cca
+        # carrier sense reads the medium's per-radio lists (filled in place by Medium.attach, never replaced)
+        self._n_active = medium.n_active
+        self._transmitting = medium.transmitting
+        self._quiet_since = medium.quiet_since
         self._transmit_callback = self._transmit
         self._frame: bytes | None = None
         self._done: SendDone | None = None
@@ -117,25 +129,29 @@ class Radio:
 
     def _cca(self) -> None:
         # Most events of a busy network are these polls, so this is written for speed: carrier sense reads the
-        # medium's per-radio lists directly and the congestion backoff is BatchedUniform.integers inlined.
-        medium = self.medium
-        index = self.index
+        # medium's per-radio lists directly, the congestion backoff is BatchedUniform.integers inlined, and the
+        # next poll reuses this poll's heap entry (popped by the kernel just before it called us) instead of a
+        # new Event. ``now - quiet_since < idle_ticks`` is False when no idle bits are required (quiet_since <= now).
         kernel = self._kernel
         now = kernel.now
-        if medium.n_active[index] or medium.transmitting[index] or (
-                self._idle_ticks and now - medium.quiet_since[index] < self._idle_ticks):
+        index = self.index
+        if self._n_active[index] or self._transmitting[index] or now - self._quiet_since[index] < self._idle_ticks:
             draws = self._draws
             if not draws:
                 self._uniform.refill()
-            backoff = self._congestion_low + int(draws.pop() * self._congestion_span)
-            time, callback = now + backoff * self._backoff_unit, self._cca_callback
+            time = now + (self._congestion_low + int(draws.pop() * self._congestion_span)) * self._backoff_unit
+            callback = self._cca_callback
         else:
             self._in_backoff = False
             time, callback = now + self._turnaround, self._transmit_callback
-        # Kernel._push inlined (the time is an int by construction)
+        # Kernel._push inlined (the time is an int by construction), into the entry that just ran
         seq = kernel._seq
         kernel._seq = seq + 1
-        event = self._event = Event((time, _RADIO, seq, callback, ()))
+        event = self._event
+        assert event is not None
+        event[0] = time
+        event[2] = seq
+        event[3] = callback
         heappush(kernel._heap, event)
 
     def _transmit(self) -> None:
@@ -185,8 +201,9 @@ class Radio:
     def deliver(self, data: bytes, tx: "Transmission", ber: float) -> bool:
         """A frame arrived (possibly with bit errors); returns the CRC verdict and hands good frames upward."""
         profile = self.profile
-        if data is tx.frame:
-            compact = tx.intact_reception(profile)  # the same for every receiver the frame reached unharmed
+        if data is tx.frame:  # the same for every receiver the frame reached unharmed: computed once
+            intact = tx._intact
+            compact = intact[1] if intact is not None and intact[0] is profile else tx.intact_reception(profile)
         else:
             compact = profile.from_air(data) if profile.check(data) else None
         if compact is None:
@@ -199,8 +216,11 @@ class Radio:
         self.last_aoa = aoa
         handler = self.on_receive
         if handler is not None:
-            # Mote.schedule(0, handler, ..., priority=RADIO), inlined: one delivery per good reception
+            # Mote.schedule(0, handler, ..., priority=RADIO) and Kernel._push inlined: one per good reception
             mote = self.mote
             kernel = self._kernel
-            kernel._push(kernel.now, _RADIO, mote._guard, (mote._epoch, handler, (compact, tx.sender, ber, aoa)))
+            seq = kernel._seq
+            kernel._seq = seq + 1
+            heappush(kernel._heap, Event((kernel.now, _RADIO, seq, mote._guard,
+                                          (mote._epoch, handler, (compact, tx.sender, ber, aoa)))))
         return True
