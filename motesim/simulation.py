@@ -11,6 +11,7 @@ Times at this API are seconds (floats) and positions feet; the kernel underneath
 
 from __future__ import annotations
 
+import ctypes
 import math
 from typing import Any, Callable, Iterable, TextIO
 
@@ -104,6 +105,7 @@ class Simulation:
         self.positions = np.array(self._xy, dtype=float).reshape(-1, 2)
         self.medium.attach([m.radio for m in self._by_index], self.positions)
         self.positions = self.channel.positions if hasattr(self.channel, "positions") else self.positions
+        release_freed_memory()
         for mote in self._by_index:
             if mote.boot_at is not None:
                 self._boot_events[mote.id] = self.kernel.schedule_at(mote.boot_at, mote.power_on,
@@ -227,3 +229,25 @@ class Simulation:
 
     def __repr__(self) -> str:
         return f"Simulation({len(self)} motes, t={self.now:.6f} s, seed={self.kernel.seed}, {self.profile.name})"
+
+
+def _malloc_trim() -> Callable[[int], int] | None:
+    try:
+        return ctypes.CDLL(None).malloc_trim  # type: ignore[no-any-return]
+    except (AttributeError, OSError):  # not glibc
+        return None
+
+
+_MALLOC_TRIM = _malloc_trim()
+
+
+def release_freed_memory() -> None:
+    """Give the C heap's free pages back to the operating system (glibc's ``malloc_trim``; elsewhere nothing).
+
+    Drawing the links frees some 5 KB per mote of numpy temporaries (pairs, distances, draws). Once glibc has
+    freed one large block it raises its mmap threshold, so the later temporaries come from the heap, and their
+    space stays in the process, below the link arrays that are kept: at 16 000 motes 89 MB of free heap, 20 % of
+    the run's peak RSS (docs/architecture.md, hot paths). The run's own allocations are small objects, which
+    Python keeps in its own arenas, so that space would never be used again."""
+    if _MALLOC_TRIM is not None:
+        _MALLOC_TRIM(0)
