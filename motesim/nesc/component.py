@@ -72,31 +72,31 @@ class Port:
     command to the provider's implementation on its first call (a Timer has ten commands, a user calls two), an
     unwired one raises WiringError (looked up lazily, so an unwired port costs nothing to create).
 
-    Every port is an instance of a subclass made once per interface and side (:func:`_port_class`) whose slots
-    are the interface's commands (a used port) or events (a provided port): the wired callables live in those
-    slots, with no instance dictionary. A network has some twenty ports per mote, so each port's size counts
-    (docs/architecture.md, hot paths).
+    Every port is an instance of a subclass made once per interface, side and port name (:func:`_port_class`):
+    the name, interface and side are class attributes, and the slots are the component, the provider a used
+    port is wired to, and the interface's commands (a used port) or events (a provided port), where the wired
+    callables live. A network has some twenty ports per mote, so each port's size counts (docs/architecture.md,
+    hot paths).
     """
 
-    __slots__ = ("_component", "_name", "_interface", "_provided", "_peers")
+    __slots__ = ("_component", "_peer")
+    _name: ClassVar[str] = ""
+    _interface: ClassVar[type[Interface]] = Interface
+    _provided: ClassVar[bool] = False
 
-    def __init__(self, component: "Component", name: str, interface: type[Interface], provided: bool) -> None:
+    def __init__(self, component: "Component") -> None:
         self._component = component
-        self._name = name
-        self._interface = interface
-        self._provided = provided
-        self._peers: tuple[Port, ...] = ()
+        self._peer: Port | None = None  # a used port's provider, once wired
 
     def __getattr__(self, attribute: str) -> Any:
-        try:
-            interface = object.__getattribute__(self, "_interface")
-        except AttributeError:  # not yet initialised (a copy being made)
-            raise AttributeError(attribute) from None
+        if attribute.startswith("_"):  # a slot not set yet (a copy being made): never an interface's name
+            raise AttributeError(attribute)
+        interface = self._interface
         if self._provided and attribute in interface.events:
             return _no_op
         if not self._provided and attribute in interface.commands:
-            if self._peers:  # wired: bind the provider's implementation on first call (most are never called)
-                provider = self._peers[0]
+            provider = self._peer
+            if provider is not None:  # wired: bind the provider's implementation on first call (most never are)
                 implementation = getattr(provider._component, f"{provider._name}_{attribute}")
                 setattr(self, attribute, implementation)
                 return implementation
@@ -140,13 +140,16 @@ class Component:
         self.mote = mote
         self.label = label or type(self).__name__
         cls = type(self)
-        specs = _PORT_SPECS.get(cls) if "provides" not in self.__dict__ and "uses" not in self.__dict__ else None
+        # the class's own declarations (not an instance's): reading ``self.__dict__`` would give every component
+        # a dictionary object of its own, 64 bytes
+        shared = self.provides is cls.provides and self.uses is cls.uses
+        specs = _PORT_SPECS.get(cls) if shared else None
         if specs is None:
             specs = _port_specs(self.provides, self.uses)
-            if "provides" not in self.__dict__ and "uses" not in self.__dict__:
+            if shared:
                 _PORT_SPECS[cls] = specs
-        for name, port_class, interface, provided in specs:
-            setattr(self, name, port_class(self, name, interface, provided))
+        for name, port_class in specs:
+            setattr(self, name, port_class(self))
 
     def port(self, name: str) -> Port:
         """The port called ``name``; a WiringError naming the component's ports if there is none."""
@@ -172,29 +175,30 @@ class Component:
 
 Module = Component
 
-_PortSpec = tuple[str, type[Port], type[Interface], bool]
+_PortSpec = tuple[str, type[Port]]
 _PORT_SPECS: dict[type, tuple[_PortSpec, ...]] = {}
-_PORT_CLASSES: dict[tuple[type[Interface], bool], type[Port]] = {}
+_PORT_CLASSES: dict[tuple[type[Interface], bool, str], type[Port]] = {}
 
 
 def _port_specs(provides: dict[str, type[Interface]], uses: dict[str, type[Interface]]) -> tuple[_PortSpec, ...]:
-    """What a component's ``__init__`` makes: (attribute, port class, interface, provided), provided ports first
-    (a name both provided and used ends up as the used port, set last)."""
-    return (tuple((name, _port_class(iface, True), iface, True) for name, iface in provides.items())
-            + tuple((name, _port_class(iface, False), iface, False) for name, iface in uses.items()))
+    """What a component's ``__init__`` makes: (attribute, port class), provided ports first (a name both provided
+    and used ends up as the used port, set last)."""
+    return (tuple((name, _port_class(iface, True, name)) for name, iface in provides.items())
+            + tuple((name, _port_class(iface, False, name)) for name, iface in uses.items()))
 
 
-def _port_class(interface: type[Interface], provided: bool) -> type[Port]:
-    """The :class:`Port` subclass of one interface and side, with a slot for each event (provided) or command
-    (used) the wiring may set; made once."""
-    key = (interface, provided)
+def _port_class(interface: type[Interface], provided: bool, name: str) -> type[Port]:
+    """The :class:`Port` subclass of one interface, side and port name, with a slot for each event (provided) or
+    command (used) the wiring may set; made once."""
+    key = (interface, provided, name)
     cls = _PORT_CLASSES.get(key)
     if cls is None:
         reserved = set(dir(Port))
         names = interface.events if provided else interface.commands
-        slots = tuple(name for name in dict.fromkeys(names) if name not in reserved)
+        slots = tuple(n for n in dict.fromkeys(names) if n not in reserved)
         side = "provides" if provided else "uses"
-        cls = type(f"Port[{side} {interface.__name__}]", (Port,), {"__slots__": slots})
+        cls = type(f"Port[{side} {interface.__name__} {name}]", (Port,),
+                   {"__slots__": slots, "_name": name, "_interface": interface, "_provided": provided})
         _PORT_CLASSES[key] = cls
     return cls
 
@@ -235,10 +239,9 @@ class Wiring:
                 f"cannot wire {user!r} to {provider!r}: interface {interface.__name__} "
                 f"is not {provider._interface.__name__}"
             )
-        if user._peers:
-            raise WiringError(f"{user!r} is wired twice (already to {user._peers[0]!r})")
-        user._peers = (provider,)
-        provider._peers = (*provider._peers, user)
+        if user._peer is not None:
+            raise WiringError(f"{user!r} is wired twice (already to {user._peer!r})")
+        user._peer = provider
         implementer = provider._component
         for _, method in _method_names(provider._name, interface.commands):  # bound on first call (Port)
             if not hasattr(implementer, method):
@@ -262,7 +265,7 @@ class Wiring:
             f"{component.label}.{name}"
             for component in self.components
             for name in component.uses
-            if not component.port(name)._peers and name not in component.optional
+            if component.port(name)._peer is None and name not in component.optional
         ]
         if missing:
             raise WiringError(f"unwired used interface(s) on mote {self.mote.id}: {', '.join(missing)}")
