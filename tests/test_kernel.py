@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import pytest
 
 from motesim.kernel import Columns, Kernel, Priority, RandomStreams, SimulationError, format_time, seconds_to_ticks
@@ -83,6 +84,20 @@ def test_streams_are_independent_of_creation_order() -> None:
     assert first == second
     assert RandomStreams(8).for_mote(2, "mac").integers(0, 1 << 30, 5).tolist() != first
     assert a.for_mote(2, "app").integers(0, 1 << 30, 5).tolist() != first
+
+
+def test_streams_keep_no_seed_sequence_and_draw_what_the_seed_sequence_gives() -> None:
+    """A stream's generator is seeded by a stand-in for SeedSequence(seed, spawn_key): the draws, spawned children
+    and reported seed sequence are those of the real sequence (pinned from before the stand-in)."""
+    rng = RandomStreams(7).for_mote(2, "mac")
+    assert rng.integers(0, 1 << 30, 3).tolist() == [363048184, 734707071, 785095674]
+    assert [int(c.integers(0, 1 << 30)) for c in rng.spawn(2)] == [885946462, 590132941]
+    assert int(rng.spawn(1)[0].integers(0, 1 << 30)) == 425312273
+    seed = rng.bit_generator.seed_seq
+    assert (seed.entropy, seed.spawn_key, seed.n_children_spawned) == (
+        7, (1530740030, 4163291657, 3979788176, 1051388217), 3)
+    assert RandomStreams(7).for_mote(2, "mac").bit_generator.state == np.random.Generator(
+        np.random.PCG64(np.random.SeedSequence(7, spawn_key=seed.spawn_key))).bit_generator.state
 
 
 def test_seed_must_be_a_non_negative_integer() -> None:

@@ -9,13 +9,46 @@ from __future__ import annotations
 
 import hashlib
 from array import array
+from typing import Any
 
 import numpy as np
+from numpy.random.bit_generator import ISpawnableSeedSequence
 
 
 def _key_words(parts: tuple[object, ...]) -> list[int]:
     digest = hashlib.blake2b(repr(parts).encode(), digest_size=16).digest()
     return [int.from_bytes(digest[i : i + 4], "little") for i in range(0, 16, 4)]
+
+
+class KeyedSeed(ISpawnableSeedSequence):
+    """``SeedSequence(entropy=root, spawn_key=<the key's words>)`` held as the root seed and the stream's key: the
+    sequence is made only while it is used (seeding the generator, spawning). A kept SeedSequence costs some
+    500 bytes per stream (its pool array, entropy and spawn-key integers) and a network has two streams per mote
+    (docs/architecture.md, hot paths). A bit generator seeded with it draws the same numbers, and ``spawn``
+    counts its children as the sequence would."""
+
+    def __init__(self, root: int, key: tuple[object, ...]) -> None:
+        self.entropy = root
+        self.key = key
+        self.n_children_spawned = 0
+
+    @property
+    def spawn_key(self) -> tuple[int, ...]:
+        return tuple(_key_words(self.key))
+
+    def sequence(self) -> np.random.SeedSequence:
+        """The SeedSequence this stands for, in its current state (children spawned so far)."""
+        return np.random.SeedSequence(entropy=self.entropy, spawn_key=self.spawn_key,
+                                      n_children_spawned=self.n_children_spawned)
+
+    def generate_state(self, n_words: int, dtype: Any = np.uint32) -> np.ndarray:
+        return self.sequence().generate_state(n_words, dtype)
+
+    def spawn(self, n_children: int) -> list[np.random.SeedSequence]:  # type: ignore[override]  # the stubs say
+        # list[Self]: the children are the real sequences the stand-in's sequence would spawn
+        children = self.sequence().spawn(n_children)
+        self.n_children_spawned += n_children
+        return children
 
 
 class RandomStreams:
@@ -35,8 +68,8 @@ class RandomStreams:
         return generator
 
     def _make(self, key: tuple[object, ...]) -> np.random.Generator:
-        sequence = np.random.SeedSequence(entropy=self.seed, spawn_key=tuple(_key_words(key)))
-        return np.random.Generator(np.random.PCG64(sequence))
+        seed: Any = KeyedSeed(self.seed, key)  # numpy takes any ISeedSequence; its stubs name only SeedSequence
+        return np.random.Generator(np.random.PCG64(seed))
 
     def once(self, *key: object) -> np.random.Generator:
         """A generator for ``key`` in the state :meth:`stream` would first return it, not kept: for a stream that
