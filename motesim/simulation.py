@@ -245,9 +245,9 @@ def release_freed_memory() -> None:
     """Give the C heap's free pages back to the operating system (glibc's ``malloc_trim``; elsewhere nothing).
 
     Drawing the links frees some 5 KB per mote of numpy temporaries (pairs, distances, draws). Once glibc has
-    freed one large block it raises its mmap threshold, so the later temporaries come from the heap, and their
-    space stays in the process, below the link arrays that are kept: at 16 000 motes 89 MB of free heap, 20 % of
-    the run's peak RSS (docs/architecture.md, hot paths). The run's own allocations are small objects, which
-    Python keeps in its own arenas, so that space would never be used again."""
+    freed one large block it raises its mmap threshold, so the later temporaries come from the heap and their
+    pages stay in the process, below the link arrays that are kept: at 16 000 motes 89 MiB of free heap. The
+    run reuses only part of it (its many small objects live in Python's own arenas), so without this about
+    35 MiB of it was still free, and resident, at the peak (docs/architecture.md, hot paths)."""
     if _MALLOC_TRIM is not None:
         _MALLOC_TRIM(0)
