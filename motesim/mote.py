@@ -44,8 +44,9 @@ class Mote:
         self.booted = False
         self._epoch = 0
         self._guard = self._guarded  # one bound method for every scheduled event
-        self._tasks: list[Callable[[], Any]] = []  # a list, not a deque: rarely more than two, and 56 bytes empty
-        self._posted: set[Callable[[], Any]] = set()
+        # the queue, and what post() checks for a task already queued: a list (rarely more than two tasks) costs
+        # 56 bytes empty, against a deque's 600 and a set's 216
+        self._tasks: list[Callable[[], Any]] = []
         self._task_event: Event | None = None
         self.leds = 0
         self.wiring: Wiring | None = None
@@ -98,9 +99,8 @@ class Mote:
     # -- tasks ---------------------------------------------------------------------------------------------
     def post(self, task: Callable[[], Any]) -> Status:
         """Post a task: SUCCESS, or FAIL when the same task is already queued (or the mote is off)."""
-        if not self.on or task in self._posted:
+        if not self.on or task in self._tasks:
             return FAIL
-        self._posted.add(task)
         self._tasks.append(task)
         if self._task_event is None:
             self._task_event = self.schedule(0, self._run_task, priority=_TASK)
@@ -108,7 +108,6 @@ class Mote:
 
     def _run_task(self) -> None:
         task = self._tasks.pop(0)
-        self._posted.discard(task)
         if self._tasks:
             self._task_event = self.schedule(0, self._run_task, priority=_TASK)
         else:
@@ -161,7 +160,6 @@ class Mote:
         self.booted = False
         self._epoch += 1
         self._tasks.clear()
-        self._posted.clear()
         self._task_event = None
         self.radio.set_power(False)
         if self._topics.power.active:

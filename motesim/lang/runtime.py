@@ -120,7 +120,7 @@ class RuleEngineC(Component):
         self.vars: dict[str, Any] = {}
         self.sensor_values: dict[str, Any] = {}
         self._instances = [_Instance(r) for r in compiled.rules]
-        self._executing: set[int] = set()
+        self._executing = 0  # the rules running now (on the call stack), one bit per rule: an empty set is 216 B
         self._msgs: dict[str, Message] = {}
         self._inflight: dict[str, _Pending | None] = {}  # per message type: the send its AMSenderC holds
         self._outbox: dict[str, list[_Pending]] = {}  # per message type: sends waiting for that sender (a list:
@@ -304,8 +304,8 @@ class RuleEngineC(Component):
         if not actions:  # ``do nothing``: the most common firing of a flood (Ignore)
             inst.running = False
             return
-        index = inst.rule.index
-        self._executing.add(index)
+        bit = 1 << inst.rule.index
+        self._executing |= bit
         gen = inst.gen
         try:
             while inst.pc < len(actions):
@@ -322,7 +322,7 @@ class RuleEngineC(Component):
                     return
             inst.running = False
         finally:
-            self._executing.discard(index)
+            self._executing &= ~bit
 
     def _suspend(self, inst: _Instance, request: tuple[Any, ...]) -> None:
         kind = request[0]
@@ -395,7 +395,7 @@ class RuleEngineC(Component):
     # ---- effects ---------------------------------------------------------------------------------------
     def activate(self, name: str) -> None:
         inst = self._instances[self.compiled.by_name[name].index]
-        if inst.rule.index in self._executing:
+        if self._executing >> inst.rule.index & 1:
             self.mote.schedule(0, self._activate_now, inst, priority=Priority.TASK)
         else:
             self._activate_now(inst)

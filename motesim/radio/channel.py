@@ -204,6 +204,7 @@ class EmpiricalChannel:
         prr, ber, keep = self._draw(src, dst)
         src, dst, prr, ber = src[keep], dst[keep], prr[keep], ber[keep]
         bounds = np.searchsorted(src, np.arange(count + 1))
+        dst = dst.astype(np.int32)  # mote indices (at most 65 534): 4 bytes a link less, kept all run
         self._receivers = [dst[bounds[i] : bounds[i + 1]] for i in range(count)]
         self._ber = [ber[bounds[i] : bounds[i + 1]] for i in range(count)]
         self._prr = [prr[bounds[i] : bounds[i + 1]] for i in range(count)]
