@@ -152,27 +152,24 @@ def bfs_hops(sim: Any, owner: int, min_prr: float = 0.5, exclude: set[int] | Non
 
 
 def _hops(src: np.ndarray, dst: np.ndarray, count: int, start: int) -> np.ndarray:
-    """Hop distance from radio ``start`` along the links (-1: unreachable): a breadth-first search one frontier at
-    a time over the sender-grouped arrays, each frontier's out-links gathered as index ranges. It needs no array
-    per link of its own: scipy's csgraph wanted a float64 weight per link (35 MB at 65 000 motes, on top of the
-    run at its peak), and a Python dictionary of neighbour lists cost gigabytes."""
-    indptr = np.zeros(count + 1, dtype=np.int64)
+    """Hop distance from radio ``start`` along the links (-1: unreachable): the depth in the tree of one
+    breadth-first search (scipy's csgraph) over a compressed sparse row matrix built straight from the
+    sender-grouped arrays. At 65 000 motes and millions of links a Python dictionary of neighbour lists cost
+    gigabytes; csgraph's ``shortest_path`` needs some 29 bytes per link, this 9 (the matrix's unit weights)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import breadth_first_order
+
+    indptr = np.zeros(count + 1, dtype=np.int32)
     np.cumsum(np.bincount(src, minlength=count), out=indptr[1:])
-    hops = np.full(count, -1, dtype=np.int32)
+    graph = csr_matrix((np.ones(len(dst)), dst, indptr), shape=(count, count))
+    order, parent = breadth_first_order(graph, start, directed=True, return_predecessors=True)
+    del graph
+    hops = [-1] * count
     hops[start] = 0
-    frontier = np.array([start], dtype=np.int64)
-    depth = 0
-    while len(frontier):
-        depth += 1
-        first = indptr[frontier]
-        sizes = indptr[frontier + 1] - first
-        ends = np.cumsum(sizes)
-        if not ends[-1]:
-            break
-        heard = dst[np.repeat(first - ends + sizes, sizes) + np.arange(ends[-1])]  # the frontier's out-links
-        frontier = np.unique(heard[hops[heard] < 0])
-        hops[frontier] = depth
-    return hops
+    tree = parent.tolist()
+    for node in order[1:].tolist():  # breadth-first: a parent's depth is known before its children's
+        hops[node] = hops[tree[node]] + 1
+    return np.array(hops, dtype=np.int32)
 
 
 def _radio_index(sim: Any, mote_id: int) -> int:
