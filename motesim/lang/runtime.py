@@ -14,7 +14,8 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, NamedTuple
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Callable, NamedTuple, cast
 
 from motesim.events import RuleFired
 from motesim.kernel.core import Priority
@@ -91,6 +92,11 @@ class ReceivePlan(NamedTuple):
     rules: list[CompiledRule]
 
 
+# A rule instance that is not running holds no bindings: the last firing's locals (a dictionary of 200 bytes or
+# so per rule, ~800 bytes per mote in a flood) are dropped when it ends. Read-only, so a write fails loudly.
+_NO_LOCALS = cast("dict[str, Any]", MappingProxyType({}))
+
+
 class _Instance:
     __slots__ = ("rule", "gen", "pc", "locals", "running", "waiting", "quiet")
 
@@ -98,7 +104,7 @@ class _Instance:
         self.rule = rule
         self.gen = 0
         self.pc = 0
-        self.locals: dict = {}
+        self.locals: dict[str, Any] = _NO_LOCALS
         self.running = False
         self.waiting: str | None = None
         self.quiet = 0
@@ -303,6 +309,7 @@ class RuleEngineC(Component):
         actions = inst.rule.actions
         if not actions:  # ``do nothing``: the most common firing of a flood (Ignore)
             inst.running = False
+            inst.locals = _NO_LOCALS
             return
         bit = 1 << inst.rule.index
         self._executing |= bit
@@ -321,6 +328,7 @@ class RuleEngineC(Component):
                     self._suspend(inst, request)
                     return
             inst.running = False
+            inst.locals = _NO_LOCALS
         finally:
             self._executing &= ~bit
 
