@@ -217,3 +217,28 @@ def test_moving_a_mote_redraws_its_links_both_ways() -> None:
         assert all(channel.link_ber(i, 100) <= 0.5 for i in expected)
     src, dst, _, _ = channel.links()
     assert np.count_nonzero(dst == 100) == len(expected) and np.count_nonzero(src == 100) == len(expected)
+
+
+def test_prr_links_reads_the_drawn_arrays_until_a_link_changes_and_agrees_with_links() -> None:
+    """The link graph for the measures is the channel's own arrays (read-only) while no link has changed since
+    the draw, and the same links as :meth:`links` before and after a link is set or a mote moves."""
+    sim = Simulation(seed=3, channel=EmpiricalChannel(k=1.0))
+    for node_id, x, y in grid(8, 8):
+        sim.add_mote(node_id, x, y)
+    sim.start()
+    channel = sim.channel
+
+    def agree() -> np.ndarray:
+        src, dst, prr = channel.prr_links()
+        all_src, all_dst, all_prr, _ = channel.links()
+        assert src.dtype == dst.dtype == np.int32
+        assert src.tolist() == all_src.tolist() and dst.tolist() == all_dst.tolist()
+        assert prr.tolist() == all_prr.tolist()
+        return dst
+
+    dst = agree()
+    assert not dst.flags.writeable and dst.base is channel.audible(0)[0].base
+    channel.set_link(0, 63, 0.01)  # a new link: the arrays no longer hold every link
+    assert agree().flags.writeable
+    sim.move(5, 33.0, 41.0)
+    agree()

@@ -171,6 +171,7 @@ class EmpiricalChannel:
         self._receivers: list[np.ndarray] = []
         self._ber: list[np.ndarray] = []
         self._prr: list[np.ndarray] = []
+        self._flat: tuple[np.ndarray, np.ndarray] | None = None  # (receivers, PRRs) whose slices the above are
         self._tree: cKDTree | None = None
         self._mobile: set[int] = set()
         self._to_mobile: dict[int, dict[int, tuple[float, float]]] = {}
@@ -208,6 +209,7 @@ class EmpiricalChannel:
         self._receivers = [dst[bounds[i] : bounds[i + 1]] for i in range(count)]
         self._ber = [ber[bounds[i] : bounds[i + 1]] for i in range(count)]
         self._prr = [prr[bounds[i] : bounds[i + 1]] for i in range(count)]
+        self._flat = (dst, prr)
 
     def _draw(self, src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         assert self._rng is not None
@@ -269,6 +271,15 @@ class EmpiricalChannel:
         """All directed links as arrays (src, dst as int32, prr), grouped by sender in index order: the link graph
         without the bit-error rates, a third less memory than :meth:`links` for the measures of a large run."""
         count = len(self._receivers)
+        flat = self._flat
+        if flat is not None and not self._to_mobile and all(
+                r.base is flat[0] and p.base is flat[1] for r, p in zip(self._receivers, self._prr)):
+            # no link changed since the draw: the senders' arrays are still the slices of these, in order, so
+            # they are the answer, without a copy (at 65 000 motes the copies were 13 bytes a link at the peak)
+            sizes = np.fromiter(map(len, self._receivers), dtype=np.int64, count=count)
+            dst, prr = flat[0].view(), flat[1].view()
+            dst.flags.writeable = prr.flags.writeable = False
+            return np.repeat(np.arange(count, dtype=np.int32), sizes), dst, prr
         parts = [self._links_of(i) for i in range(count)]
         sizes = np.fromiter((len(r) for r, _, _ in parts), dtype=np.int64, count=count)
         src = np.repeat(np.arange(count, dtype=np.int32), sizes)
