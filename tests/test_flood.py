@@ -89,3 +89,24 @@ def test_flood_measures_agree_with_a_plain_breadth_first_search_of_the_link_grap
     exact = sum(1 for m, h in bfs_hops(sim, 143).items() if result.hopcounts[m] == h)
     assert result.bfs_match == exact / len(bfs_hops(sim, 143))
     assert sum(len(v) for v in heard.values()) > sum(len(v) for v in strong.values())
+
+
+def test_rule_flood_motes_keep_no_bindings_of_finished_rules_and_share_port_classes() -> None:
+    """After a rule flood no finished rule instance keeps its last firing's bindings (they are a shared read-only
+    empty mapping), and all motes' ports of one name are instances of one slot class with no dictionary."""
+    import pytest
+
+    from motesim.firmware.rule_sensor import RuleSensorAppC
+    from motesim.lang.runtime import RuleEngineC
+
+    program = RuleSensorAppC.paper().program
+    sim = build_flood(grid(6, 6, 20.0), lambda: RuleSensorAppC(program), k=1.0, seed=2)
+    assert run_flood(sim, owner=0).coverage == 1.0
+    engines = [c for m in sim.motes.values() if m.wiring for c in m.wiring.components if isinstance(c, RuleEngineC)]
+    finished = [i for e in engines for i in e._instances if not i.running]
+    assert len(finished) == len(engines) * len(program.rules)
+    assert len({id(i.locals) for i in finished}) == 1 and not finished[0].locals
+    with pytest.raises(TypeError):
+        finished[0].locals["x"] = 1  # type: ignore[index]
+    ports = [e.Boot for e in engines]
+    assert len({type(p) for p in ports}) == 1 and not hasattr(ports[0], "__dict__")
