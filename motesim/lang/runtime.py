@@ -14,7 +14,8 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, NamedTuple
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Callable, NamedTuple, cast
 
 from motesim.events import RuleFired
 from motesim.kernel.core import Priority
@@ -97,6 +98,11 @@ class ReceivePlan(NamedTuple):
     rules: list[CompiledRule]
 
 
+# A rule instance that is not running holds no bindings: the last firing's locals (a dictionary of 200 bytes or
+# so per rule, ~800 bytes per mote in a flood) are dropped when it ends. Read-only, so a write fails loudly.
+_NO_LOCALS = cast("dict[str, Any]", MappingProxyType({}))
+
+
 class _Instance:
     __slots__ = ("rule", "gen", "pc", "locals", "running", "waiting", "quiet")
 
@@ -104,7 +110,7 @@ class _Instance:
         self.rule = rule
         self.gen = 0
         self.pc = 0
-        self.locals: dict = {}
+        self.locals: dict[str, Any] = _NO_LOCALS
         self.running = False
         self.waiting: str | None = None
         self.quiet = 0
@@ -113,6 +119,12 @@ class _Instance:
 class RuleEngineC(Component):
     """Runs one compiled program on one mote. Ports are made per program by :func:`compile_program`."""
 
+    # Slots, not the instance dictionary: with its ports, an engine has over 30 attributes, past what a shared-key
+    # dictionary holds, and a private dictionary costs 1.5 KB per mote (docs/architecture.md, hot paths).
+    __slots__ = ("compiled", "program", "vars", "sensor_values", "_instances", "_executing", "_msgs", "_inflight",
+                 "_outbox", "_held", "_radio_ready", "_rng", "_fired", "_guard_truth", "_motor_waiter", "_cancels",
+                 "_heat_waiter", "_converging", "_sent_log", "_refused_log", "_outcome_log", "table_refused")
+
     def __init__(self, mote: Any, compiled: CompiledProgram) -> None:
         super().__init__(mote, "RuleEngineC")
         self.compiled = compiled
@@ -120,7 +132,7 @@ class RuleEngineC(Component):
         self.vars: dict[str, Any] = {}
         self.sensor_values: dict[str, Any] = {}
         self._instances = [_Instance(r) for r in compiled.rules]
-        self._executing: set[int] = set()
+        self._executing = 0  # the rules running now (on the call stack), one bit per rule: an empty set is 216 B
         self._msgs: dict[str, Message] = {}
         self._inflight: dict[str, _Pending | None] = {}  # per message type: the send its AMSenderC holds
         self._outbox: dict[str, list[_Pending]] = {}  # per message type: sends waiting for that sender (a list:
@@ -319,9 +331,10 @@ class RuleEngineC(Component):
         actions = inst.rule.actions
         if not actions:  # ``do nothing``: the most common firing of a flood (Ignore)
             inst.running = False
+            inst.locals = _NO_LOCALS
             return
-        index = inst.rule.index
-        self._executing.add(index)
+        bit = 1 << inst.rule.index
+        self._executing |= bit
         gen = inst.gen
         try:
             while inst.pc < len(actions):
@@ -337,8 +350,9 @@ class RuleEngineC(Component):
                     self._suspend(inst, request)
                     return
             inst.running = False
+            inst.locals = _NO_LOCALS
         finally:
-            self._executing.discard(index)
+            self._executing &= ~bit
 
     def _suspend(self, inst: _Instance, request: tuple[Any, ...]) -> None:
         kind = request[0]
@@ -411,7 +425,7 @@ class RuleEngineC(Component):
     # ---- effects ---------------------------------------------------------------------------------------
     def activate(self, name: str) -> None:
         inst = self._instances[self.compiled.by_name[name].index]
-        if inst.rule.index in self._executing:
+        if self._executing >> inst.rule.index & 1:
             self.mote.schedule(0, self._activate_now, inst, priority=Priority.TASK)
         else:
             self._activate_now(inst)
