@@ -10,6 +10,7 @@ from scipy.stats import norm
 
 from motesim import AM_BROADCAST_ADDR, SUCCESS, EmpiricalChannel, Simulation, UnitDiskChannel, disturbed_grid, grid
 from motesim.radio.channel import empirical_tables
+from motesim.radio.profiles import CC2420, MICA
 
 from probe import ProbeAppC, probe
 
@@ -260,3 +261,17 @@ def test_prr_links_reads_the_drawn_arrays_until_a_link_changes_and_agrees_with_l
     assert agree().flags.writeable
     sim.move(5, 33.0, 41.0)
     agree()
+
+
+@pytest.mark.parametrize("profile", [MICA, CC2420], ids=["mica", "cc2420"])
+def test_gathered_error_rates_are_the_columns_of_the_full_matrix(profile) -> None:
+    """What the medium gathers per frame from a sender's BER and codeword rates equals error_rates(ber)[:, positions]
+    bit for bit, for float64 and float32 BER arrays alike."""
+    rng = np.random.default_rng(5)
+    for dtype in (np.float64, np.float32):
+        ber = rng.uniform(0.0, 0.5, size=70).astype(dtype)
+        positions = sorted(rng.choice(70, size=12, replace=False).tolist())
+        gathered = profile.gather_rates(ber, profile.codeword_rates(ber), positions)
+        full = profile.error_rates(ber)[:, positions]
+        assert gathered.dtype == full.dtype and gathered.shape == full.shape
+        assert gathered.tobytes() == full.tobytes()

@@ -91,14 +91,15 @@ class _SenderLinks:
         self.receivers = receivers
         self.ber = ber
         self._mote_ids: list[int] | None = None
-        self._rates: tuple[RadioProfile, np.ndarray] | None = None
+        self._rates: tuple[RadioProfile, np.ndarray | None] | None = None
 
-    def error_rates(self, profile: RadioProfile) -> np.ndarray:
-        """``profile.error_rates`` of every link (made on first use, again only if the profile changes)."""
+    def error_rates(self, profile: RadioProfile, positions: list[int]) -> np.ndarray:
+        """``profile.error_rates`` of the links at ``positions``; the codeword rates of every link are made on
+        first use (again only if the profile changes), the BER row is read from the links' own array."""
         rates = self._rates
         if rates is None or rates[0] is not profile:
-            rates = self._rates = (profile, profile.error_rates(self.ber))
-        return rates[1]
+            rates = self._rates = (profile, profile.codeword_rates(self.ber))
+        return profile.gather_rates(self.ber, rates[1], positions)
 
     def mote_ids(self, radios: list["Radio"]) -> list[int]:
         """The receivers' mote ids (made on first use: only a traced run needs them)."""
@@ -262,7 +263,7 @@ class Medium:
         deliveries: list[tuple[int, bytes, int]] = []
         if pending:
             profile = self.profile
-            received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile).take(pending, axis=1))
+            received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile, pending))
             radios = self.radios
             ber = tx.ber_list
             for i, (data, errors) in zip(pending, received):

@@ -90,9 +90,31 @@ class RadioProfile:
         ber = np.asarray(ber, dtype=float)
         if self.error_model == "raw":
             return ber.reshape(1, -1)
-        q = 1.0 - ber
-        p_bad = 1.0 - q**8 - 8 * ber * q**12
+        p_bad = self.codeword_rates(ber)
+        assert p_bad is not None
         return np.stack((ber, p_bad)) if self.start_symbol_bits else p_bad.reshape(1, -1)
+
+    def codeword_rates(self, ber: np.ndarray) -> np.ndarray | None:
+        """The row :meth:`error_rates` adds to the BER itself: secded's chance of a corrupted 21:8 codeword per link,
+        or None for the raw model. A medium keeps this per sender's links, not the whole :meth:`error_rates`
+        (whose BER row would copy the links' own BER array)."""
+        if self.error_model == "raw":
+            return None
+        ber = np.asarray(ber, dtype=float)
+        q = 1.0 - ber
+        return 1.0 - q**8 - 8 * ber * q**12
+
+    def gather_rates(self, ber: np.ndarray, codeword: np.ndarray | None, positions: list[int]) -> np.ndarray:
+        """``error_rates(ber)[:, positions]``, from the links' BER and their :meth:`codeword_rates`, without making
+        the whole matrix: the same numbers."""
+        if codeword is None:
+            return np.asarray(ber, dtype=float).take(positions)[None, :]
+        if not self.start_symbol_bits:
+            return codeword.take(positions)[None, :]
+        rates = np.empty((2, len(positions)))
+        rates[0] = ber.take(positions)  # an assignment converts a BER array of another float type, as asarray did
+        codeword.take(positions, out=rates[1])
+        return rates
 
     def corrupt(self, frame: bytes, ber: np.ndarray | None, rng: np.random.Generator,
                 rates: np.ndarray | None = None) -> list[tuple[bytes | None, int]]:
