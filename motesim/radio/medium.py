@@ -14,14 +14,13 @@ and a CCA poll one, sizes at which numpy's per-call overhead costs more than a P
 
 from __future__ import annotations
 
-from heapq import heappush
 from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from motesim.events import PacketReception, PacketSent
 from motesim.kernel.bus import Columns
-from motesim.kernel.core import Event, Kernel, Priority
+from motesim.kernel.core import Kernel, Priority
 from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.profiles import RadioProfile
 
@@ -125,17 +124,16 @@ class Medium:
         self.transmissions = 0
         self._tx_topic = kernel.bus.topic("radio.tx", PacketSent)
         self._rx_topic = kernel.bus.topic("radio.rx", PacketReception)
+        self.n_active: list[int] = []
+        self.sole_tx: list[int] = []
+        self.sole_pos: list[int] = []
+        self.transmitting: list[bool] = []
+        self.radio_on: list[bool] = []
+        self.quiet_since: list[int] = []
         self._allocate(0)
 
     def _allocate(self, count: int) -> None:
         # Refilled in place, never replaced: radios keep references to the lists their carrier sense reads.
-        if not hasattr(self, "n_active"):
-            self.n_active: list[int] = []
-            self.sole_tx: list[int] = []
-            self.sole_pos: list[int] = []
-            self.transmitting: list[bool] = []
-            self.radio_on: list[bool] = []
-            self.quiet_since: list[int] = []
         self.n_active[:] = [0] * count
         self.sole_tx[:] = [-1] * count
         self.sole_pos[:] = [0] * count
@@ -185,7 +183,6 @@ class Medium:
         # the one it hears alone.
         codes = tx.codes
         noise = NOISE_BER
-        active = self._active
         for pos, receiver, ber in zip(range(len(codes)), tx.receiver_list, tx.ber_list):
             busy = n_active[receiver]
             if ber >= noise:
@@ -197,25 +194,15 @@ class Medium:
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
-            else:
-                heard = sole_tx[receiver]
-                if heard >= 0:  # self._spoil(receiver, COLLISION), inlined: a dozen per frame
-                    other = active.get(heard)
-                    if other is not None:
-                        other_codes = other.codes
-                        if other_codes[sole_pos[receiver]] == PENDING:
-                            other_codes[sole_pos[receiver]] = COLLISION
-                    sole_tx[receiver] = -1
+            elif sole_tx[receiver] >= 0:
+                self._spoil(receiver, COLLISION)
             n_active[receiver] = busy + 1
-        active[seq] = tx
+        self._active[seq] = tx
         if self._tx_topic.active:
             end = min(len(frame) - 2, frame[0] + 1 - 2)
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, tx.am_type,
                                               bytes(frame[12:end]), len(frame), air_time, seq))
-        kernel = self.kernel  # Kernel.schedule_at inlined (the end is an int, not in the past)
-        event_seq = kernel._seq
-        kernel._seq = event_seq + 1
-        heappush(kernel._heap, Event((tx.end, _RADIO, event_seq, self._end, (tx,))))
+        self.kernel._push(tx.end, _RADIO, self._end, (tx,))
         return tx
 
     def _spoil(self, receiver: int, outcome: int) -> None:

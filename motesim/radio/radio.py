@@ -201,9 +201,8 @@ class Radio:
     def deliver(self, data: bytes, tx: "Transmission", ber: float) -> bool:
         """A frame arrived (possibly with bit errors); returns the CRC verdict and hands good frames upward."""
         profile = self.profile
-        if data is tx.frame:  # the same for every receiver the frame reached unharmed: computed once
-            intact = tx._intact
-            compact = intact[1] if intact is not None and intact[0] is profile else tx.intact_reception(profile)
+        if data is tx.frame:
+            compact = tx.intact_reception(profile)  # the same for every receiver the frame reached unharmed
         else:
             compact = profile.from_air(data) if profile.check(data) else None
         if compact is None:
@@ -216,11 +215,8 @@ class Radio:
         self.last_aoa = aoa
         handler = self.on_receive
         if handler is not None:
-            # Mote.schedule(0, handler, ..., priority=RADIO) and Kernel._push inlined: one per good reception
+            # Mote.schedule(0, handler, ..., priority=RADIO), inlined: one delivery per good reception
             mote = self.mote
             kernel = self._kernel
-            seq = kernel._seq
-            kernel._seq = seq + 1
-            heappush(kernel._heap, Event((kernel.now, _RADIO, seq, mote._guard,
-                                          (mote._epoch, handler, (compact, tx.sender, ber, aoa)))))
+            kernel._push(kernel.now, _RADIO, mote._guard, (mote._epoch, handler, (compact, tx.sender, ber, aoa)))
         return True
