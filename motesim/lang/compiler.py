@@ -207,7 +207,6 @@ class _Compiler:
         entry = self.expr(a.item, rule)
         return lambda eng, loc: eng.store(table, dict(entry(eng, loc)), evict, loc)
 
-
     def _sensed(self, e: A.Sensed, rule: CompiledRule) -> Fn:
         s = e.sensor
         if e.op == "nonzero" or e.value is None:

@@ -414,7 +414,7 @@ class _ToAst(Transformer[Token, Any]):
 
     @v_args(meta=True)
     def let(self, meta: Any, c: list[Any]) -> A.Let:
-        return A.Let(str(c[-2]), c[-1], self._span(meta), c[0] if len(c) == 3 else None)
+        return A.Let(str(c[-2]), c[-1], self._span(meta), str(c[0]) if len(c) == 3 else None)
 
     @v_args(meta=True)
     def if_then(self, meta: Any, c: list[Any]) -> A.If:

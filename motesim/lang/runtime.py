@@ -122,7 +122,7 @@ class RuleEngineC(Component):
     # Slots, not the instance dictionary: with its ports, an engine has over 30 attributes, past what a shared-key
     # dictionary holds, and a private dictionary costs 1.5 KB per mote (docs/architecture.md, hot paths).
     __slots__ = ("compiled", "program", "vars", "sensor_values", "_instances", "_executing", "_msgs", "_inflight",
-                 "_outbox", "_held", "_radio_ready", "_rng", "_fired", "_guard_truth", "_motor_waiter", "_cancels",
+                 "_outbox", "_holding", "_held", "_radio_ready", "_rng", "_fired", "_guard_truth", "_motor_waiter", "_cancels",
                  "_heat_waiter", "_converging", "_sent_log", "_refused_log", "_outcome_log", "table_refused")
 
     def __init__(self, mote: Any, compiled: CompiledProgram) -> None:
