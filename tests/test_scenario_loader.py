@@ -49,16 +49,16 @@ def test_unknown_scenario_lists_the_known_ones():
 
 
 def test_file_errors_carry_line_and_column(tmp_path):
-    """TOML syntax errors give file:line:col; unknown keys give the file, line and key name."""
+    """TOML syntax errors, unknown keys (with the closest known one) and bad values all give file:line:col."""
     bad = tmp_path / "bad.toml"
     bad.write_text('[robot]\nstep = 10\nspeed = = 2\n')
     with pytest.raises(ScenarioError, match=r"bad\.toml:3:\d+: TOML syntax error"):
         load(bad)
     unknown = tmp_path / "unknown.toml"
     unknown.write_text('[robot]\nstep = 10\n\n[radio]\nkay = 1.3\n')
-    with pytest.raises(ScenarioError, match=r"unknown\.toml:5: unknown key 'radio\.kay'"):
+    with pytest.raises(ScenarioError, match=r"unknown\.toml:5:1: unknown key 'radio\.kay' \(did you mean 'radio\.k'\?\)"):
         load(unknown)
     typed = tmp_path / "typed.toml"
     typed.write_text('[robot]\nalert = "hot"\n')
-    with pytest.raises(ScenarioError, match=r"typed\.toml:2: robot\.alert must be a number"):
+    with pytest.raises(ScenarioError, match=r"typed\.toml:2:1: robot\.alert must be a number"):
         load(typed)

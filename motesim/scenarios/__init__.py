@@ -1,16 +1,18 @@
 """Scenarios: TOML files describing a field, its sensors, the world, the robot and the mission.
 
 ``load("fire-building")`` reads a packaged scenario (``motesim/scenarios/<name>.toml``) or a path to a ``.toml``
-file, fills every missing parameter from :data:`DEFAULTS`, applies ``--set a.b=value`` overrides and checks every
-key and type. Errors are :class:`ScenarioError` with ``file:line:col`` for TOML syntax (from ``tomllib``'s
-message) and the offending key's name (and line, when it can be found) for unknown keys and bad values.
+file, fills every missing parameter from its default, applies ``--set a.b=value`` overrides and checks every key
+and value against the schema (:data:`motesim.scenarios.schema.PARAMS`: one typed row per parameter). Errors are
+:class:`ScenarioError` with ``file:line:col`` for TOML syntax (from ``tomllib``'s message), unknown keys (with the
+closest known key) and bad values (the key, what it must be, the value given).
 
-See ``docs/scenarios.md`` for every parameter.
+``docs/scenarios.md``'s parameter reference is generated from the schema (``python -m motesim.scenarios --doc``).
 """
 
 from __future__ import annotations
 
 import copy
+import difflib
 import math
 import re
 import tomllib
@@ -20,82 +22,10 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from motesim.errors import MotesimError
-from motesim.radio.models import POSITION_MODELS
-from motesim.radio.profiles import PROFILES
 from motesim.safeio import InputFileError, exists, read_text
+from motesim.scenarios.schema import (ABSOLUTE_ZERO, BY_KEY, DEFAULTS, FEET, ITEM_DEFAULTS, MAX_MOTES, PARAMS, SECONDS,
+                                      Param)
 
-DEFAULTS: dict[str, Any] = {
-    "scenario": {"name": "", "description": "", "figure": ""},
-    "run": {"seed": 1, "max_time": 900.0, "flood_start": 1.0},
-    "field": {"width": 100.0, "height": 100.0},
-    "topology": {"kind": "grid", "columns": 10, "rows": 10, "spacing": 10.0, "disturbance": 0.3, "file": "",
-                 "positions": "", "exclude": []},
-    "radio": {"model": "auto", "k": 1.0, "profile": "mica", "doi": 0.0, "radius": 15.0},
-    "sensors": {"firmware": "rules", "window_ms": 128, "pull": True},
-    "phenomenon": {"x": 95.0, "y": 95.0, "owner": -1},
-    "robot": {"id": -1, "x": 1.0, "y": 1.0, "heading": 45.0, "firmware": "auto", "step": 10.0,
-              "escape_step": 10.0, "alert": 80.0, "speed": 2.0, "increment": 0.5, "link_step": 5.0, "aoa_error": 5.0,
-              "detector_error": 15.0, "thermometer_error": 0.0, "gradient": 2, "converge": 3.0, "collection": "quiet", "collect": 1.0,
-              "sample": 0.1, "max_steps": 200, "guide_range": 0.0, "stray_step": 0, "stray_x": 0.0,
-              "stray_y": 0.0},
-    "navigation": {"guide": "field", "band_width": 15.0},
-    "world": {"ambient": 20.0, "impassable": 100.0, "fires": [], "obstacles": [], "walls": []},
-}
-
-ITEM_DEFAULTS: dict[str, dict[str, Any]] = {
-    "world.fires": {"x": 0.0, "y": 0.0, "peak": 500.0, "scale": 8.0, "name": "fire"},
-    "world.obstacles": {"shape": "rect", "x0": 0.0, "y0": 0.0, "x1": 0.0, "y1": 0.0, "x": 0.0, "y": 0.0, "r": 0.0,
-                        "points": [], "motes": "off", "temperature": 0.0, "scale": 4.0, "solid": True,
-                        "name": "obstacle", "blocks_radio": False},
-    "world.walls": {"x0": 0.0, "y0": 0.0, "x1": 0.0, "y1": 0.0},
-}
-
-CHOICES: dict[str, tuple[Any, ...]] = {
-    "topology.kind": ("grid", "disturbed", "random", "file", "nss"),
-    "radio.model": ("auto", *POSITION_MODELS),
-    "radio.profile": tuple(PROFILES),
-    "sensors.firmware": ("reference", "rules"),
-    "robot.firmware": ("auto", "rules", "reference"),
-    "robot.gradient": (1, 2),
-    "robot.collection": ("quiet", "fixed"),
-    "navigation.guide": ("field", "band"),
-}
-
-POSITIVE = {"field.width", "field.height", "topology.spacing", "radio.k", "radio.radius", "robot.step",
-            "robot.escape_step", "robot.speed", "robot.increment", "robot.converge", "robot.collect",
-            "robot.sample", "robot.link_step", "run.max_time", "navigation.band_width", "topology.columns", "topology.rows",
-            "robot.max_steps", "sensors.window_ms"}
-
-
-FEET = 1e5  # 19 miles: beyond any sensor field
-SECONDS = 1e7  # 116 days of simulated time
-ABSOLUTE_ZERO = -273.15  # degrees Celsius
-MAX_MOTES = 65534  # 16-bit AM addresses, 0xFFFF being broadcast
-RANGES: dict[str, tuple[float, float]] = {  # inclusive bounds of numeric keys (list items by their generic key)
-    "run.max_time": (0.0, SECONDS), "run.flood_start": (0.0, SECONDS), "run.seed": (0, 2**63 - 1),
-    "field.width": (0.0, FEET), "field.height": (0.0, FEET),
-    "topology.columns": (1, MAX_MOTES), "topology.rows": (1, MAX_MOTES), "topology.spacing": (0.0, FEET),
-    "radio.k": (1e-3, 1e3), "radio.radius": (0.0, FEET), "radio.doi": (0.0, 0.999),
-    "sensors.window_ms": (1, 2**16 - 1),
-    "phenomenon.x": (-FEET, FEET), "phenomenon.y": (-FEET, FEET), "phenomenon.owner": (-1, MAX_MOTES),
-    "robot.id": (-1, MAX_MOTES), "robot.x": (-FEET, FEET), "robot.y": (-FEET, FEET),
-    "robot.heading": (-36000.0, 36000.0), "robot.step": (1e-3, FEET), "robot.escape_step": (1e-3, FEET),
-    "robot.alert": (ABSOLUTE_ZERO, 1e6), "robot.speed": (1e-3, FEET), "robot.increment": (1e-3, FEET),
-    "robot.link_step": (1e-3, FEET), "robot.aoa_error": (0.0, 360.0), "robot.detector_error": (0.0, 360.0),
-    "robot.thermometer_error": (0.0, 1e6), "robot.converge": (1e-3, SECONDS), "robot.collect": (1e-3, SECONDS),
-    "robot.sample": (1e-3, SECONDS), "robot.max_steps": (1, 10**6), "robot.stray_step": (0, 10**6),
-    "robot.stray_x": (-FEET, FEET), "robot.stray_y": (-FEET, FEET), "robot.guide_range": (0.0, FEET),
-    "navigation.band_width": (0.0, FEET),
-    "world.ambient": (ABSOLUTE_ZERO, 1e6), "world.impassable": (ABSOLUTE_ZERO, 1e6),
-    "world.fires.x": (-FEET, FEET), "world.fires.y": (-FEET, FEET), "world.fires.peak": (ABSOLUTE_ZERO, 1e6),
-    "world.fires.scale": (1e-3, FEET),
-    "world.obstacles.x0": (-FEET, FEET), "world.obstacles.y0": (-FEET, FEET), "world.obstacles.x1": (-FEET, FEET),
-    "world.obstacles.y1": (-FEET, FEET), "world.obstacles.x": (-FEET, FEET), "world.obstacles.y": (-FEET, FEET),
-    "world.obstacles.r": (0.0, FEET), "world.obstacles.temperature": (ABSOLUTE_ZERO, 1e6),
-    "world.obstacles.scale": (1e-3, FEET),
-    "world.walls.x0": (-FEET, FEET), "world.walls.y0": (-FEET, FEET), "world.walls.x1": (-FEET, FEET),
-    "world.walls.y1": (-FEET, FEET),
-}
 NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+\-]{0,99}")  # a scenario name is a file stem in --out
 
 
@@ -171,23 +101,48 @@ def parse_text(text: str, source: str = "<string>") -> dict[str, Any]:
         raise ScenarioError(f"{source}: unreadable value: {str(exc)[:120]}") from None
 
 
-def _line_of(text: str, key: str) -> int | None:
+def _position_of(text: str, key: str) -> tuple[int, int] | None:
+    """(line, column) of where ``key`` is given in the TOML ``text``, both from 1, or None when not found."""
     pattern = re.compile(rf"^\s*(\[\[?\s*)?([\w.\-\"]*\.)?\"?{re.escape(key)}\"?\s*(=|\]|\.)", re.M)
     match = pattern.search(text)
-    return text.count("\n", 0, match.start()) + 1 if match else None
+    if not match:
+        return None
+    line_start = text.rfind("\n", 0, match.start()) + 1
+    column = text.find(key, match.start()) - line_start + 1
+    return text.count("\n", 0, match.start()) + 1, max(1, column)
 
 
-def _type_name(value: Any) -> str:
+def _where(source: str, text: str, key: str) -> str:
+    """``file:line:column`` of ``key`` in the scenario ``text`` (just ``file`` when it cannot be found)."""
+    position = _position_of(text, key)
+    return f"{source}:{position[0]}:{position[1]}" if position else source
+
+
+def generic_key(path: str) -> str:
+    """A value's key without list indices: ``world.fires.0.x`` -> ``world.fires.x``."""
+    return re.sub(r"\.\d+(?=\.|$)", "", path)
+
+
+def suggest(key: str, known: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the known key closest to a mistyped ``key``, or nothing."""
+    close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.7)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _type_name(kind: type) -> str:
     return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "a list",
-            dict: "a table"}.get(type(value), type(value).__name__)
+            dict: "a table"}.get(kind, kind.__name__)
 
 
-def _check_value(path: str, default: Any, value: Any) -> Any:
-    if isinstance(default, bool):
+def _check_value(path: str, value: Any) -> Any:
+    """``value`` checked against the parameter ``path`` names (list items by index) and converted to its type."""
+    param = BY_KEY[generic_key(path)]
+    kind = param.type
+    if kind is bool:
         ok = isinstance(value, bool)
-    elif isinstance(default, int):
+    elif kind is int:
         ok = isinstance(value, int) and not isinstance(value, bool)
-    elif isinstance(default, float):
+    elif kind is float:
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
         if ok:
             try:
@@ -197,27 +152,22 @@ def _check_value(path: str, default: Any, value: Any) -> Any:
                     from None
             if not math.isfinite(value):
                 raise ScenarioError(f"{path} must be a finite number, got {value!r}")
-    elif isinstance(default, str):
-        ok = isinstance(value, str)
-    elif isinstance(default, list):
-        ok = isinstance(value, list)
     else:
-        ok = True
+        ok = isinstance(value, kind)
     if not ok:
-        raise ScenarioError(f"{path} must be {_type_name(default)}, got {value!r}")
-    if path in CHOICES and value not in CHOICES[path]:
-        raise ScenarioError(f"{path} must be one of {', '.join(map(str, CHOICES[path]))}, got {value!r}")
-    if path in POSITIVE and isinstance(value, (int, float)) and value <= 0:
+        raise ScenarioError(f"{path} must be {_type_name(kind)}, got {value!r}")
+    if param.choices and value not in param.choices:
+        raise ScenarioError(f"{path} must be one of {', '.join(map(str, param.choices))}, got {value!r}")
+    if param.positive and isinstance(value, (int, float)) and value <= 0:
         raise ScenarioError(f"{path} must be positive, got {value!r}")
-    bounds = RANGES.get(re.sub(r"\.\d+(?=\.|$)", "", path))
-    if bounds is not None and not isinstance(value, bool) and isinstance(value, (int, float)):
-        low, high = bounds
+    if param.range is not None and isinstance(value, (int, float)):
+        low, high = param.range
         if not low <= value <= high:
             unit = " (°C: not below absolute zero)" if low == ABSOLUTE_ZERO else ""
             raise ScenarioError(f"{path} must be from {low:g} to {high:g}{unit}, got {value!r}")
-    if path == "topology.exclude":
+    if param.key == "topology.exclude":
         _check_exclude(value)
-    elif re.fullmatch(r"world\.obstacles\.\d+\.points", path):
+    elif param.key == "world.obstacles.points":
         value = _check_points(path, value)
     return value
 
@@ -248,11 +198,10 @@ def _merge(path: str, defaults: dict[str, Any], given: Any, text: str, source: s
     for key, value in given.items():
         full = f"{path}.{key}" if path else key
         if key not in defaults:
-            line = _line_of(text, key)
-            where = f"{source}:{line}" if line else source
             known = ", ".join(defaults)
-            raise ScenarioError(f"{where}: unknown key {full!r} (known keys{' in [' + path + ']' if path else ''}: "
-                                f"{known})")
+            hint = suggest(full, (f"{path}.{k}" if path else k for k in defaults))
+            raise ScenarioError(f"{_where(source, text, key)}: unknown key {full!r}{hint} (known keys"
+                                f"{' in [' + generic_key(path) + ']' if path else ''}: {known})")
         default = defaults[key]
         try:
             if isinstance(default, dict):
@@ -263,12 +212,11 @@ def _merge(path: str, defaults: dict[str, Any], given: Any, text: str, source: s
                 out[key] = [_merge(f"{full}.{i}", ITEM_DEFAULTS[full], item, text, source)
                             for i, item in enumerate(value)]
             else:
-                out[key] = _check_value(full, default, value)
+                out[key] = _check_value(full, value)
         except ScenarioError as exc:
             if str(exc).startswith(source):
                 raise
-            line = _line_of(text, key)
-            raise ScenarioError(f"{source}{':' + str(line) if line else ''}: {exc}") from None
+            raise ScenarioError(f"{_where(source, text, key)}: {exc}") from None
     return out
 
 
@@ -294,7 +242,6 @@ def _parse_override(item: str) -> tuple[str, Any]:
 def _apply_override(data: dict[str, Any], key: str, value: Any) -> None:
     parts = key.split(".")
     node: Any = data
-    defaults: Any = DEFAULTS
     walked: list[str] = []
     for part in parts[:-1]:
         walked.append(part)
@@ -303,34 +250,36 @@ def _apply_override(data: dict[str, Any], key: str, value: Any) -> None:
                 raise ScenarioError(f"--set {key}: {'.'.join(walked[:-1])} has {len(node)} item(s); "
                                     f"{part!r} is not one of their indices")
             node = node[int(part)]
-            defaults = ITEM_DEFAULTS[".".join(walked[:-1])]
             continue
         if not isinstance(node, dict) or part not in node:
-            known = ", ".join(node) if isinstance(node, dict) else ""
-            raise ScenarioError(f"--set {key}: unknown key {'.'.join(walked)!r}" + (f" (known: {known})" if known else ""))
+            raise _unknown(key, ".".join(walked), node)
         node = node[part]
-        defaults = defaults.get(part, {}) if isinstance(defaults, dict) else {}
     last = parts[-1]
     full = ".".join(parts)
     if isinstance(node, list):
         raise ScenarioError(f"--set {key}: give an index, e.g. --set {'.'.join(parts[:-1])}.0.{last}=...")
     if not isinstance(node, dict) or last not in node:
-        known = ", ".join(node) if isinstance(node, dict) else ""
-        raise ScenarioError(f"--set {key}: unknown key {full!r}" + (f" (known: {known})" if known else ""))
+        raise _unknown(key, full, node)
     current = node[last]
-    list_key = re.sub(r"\.\d+\.", ".", full)
     try:
         if isinstance(current, dict):
             raise ScenarioError(f"{full} is a table; set one of its keys ({', '.join(current)})")
-        generic = re.sub(r"\.\d+$", "", re.sub(r"\.\d+\.", ".", full))
+        generic = generic_key(full)
         if generic in ITEM_DEFAULTS and isinstance(value, list):
             node[last] = [_merge(f"{generic}.{i}", ITEM_DEFAULTS[generic], item, "", "--set")
                           for i, item in enumerate(value)]
             return
-        node[last] = _check_value(list_key if list_key in CHOICES else full, current, value)
+        node[last] = _check_value(full, value)
     except ScenarioError as exc:
         message = str(exc)
         raise ScenarioError(message if message.startswith("--set") else f"--set {key}: {message}") from None
+
+
+def _unknown(key: str, walked: str, node: Any) -> ScenarioError:
+    """The error of ``--set key=...`` whose prefix ``walked`` names no parameter (``node``: the table above it)."""
+    known = ", ".join(node) if isinstance(node, dict) else ""
+    hint = suggest(generic_key(walked), (p.key for p in PARAMS))
+    return ScenarioError(f"--set {key}: unknown key {walked!r}{hint}" + (f" (known: {known})" if known else ""))
 
 
 def from_dict(raw: dict[str, Any], name: str = "custom", source: str = "<dict>", text: str = "",
@@ -388,11 +337,6 @@ def _cross_check(data: dict[str, Any]) -> None:
     world = data["world"]
     if world["impassable"] <= world["ambient"]:
         raise ScenarioError("world.impassable must exceed world.ambient")
-    for i, obstacle in enumerate(world["obstacles"]):
-        if obstacle["shape"] not in ("rect", "circle", "polygon"):
-            raise ScenarioError(f"world.obstacles.{i}.shape must be rect, circle or polygon, got {obstacle['shape']!r}")
-        if obstacle["motes"] not in ("off", "on"):
-            raise ScenarioError(f"world.obstacles.{i}.motes must be 'off' or 'on', got {obstacle['motes']!r}")
 
 
 def load(name_or_path: str | Path = "fire-building", overrides: Iterable[str] = ()) -> Scenario:
@@ -402,4 +346,5 @@ def load(name_or_path: str | Path = "fire-building", overrides: Iterable[str] = 
     return from_dict(raw, name, source, text, overrides)
 
 
-__all__ = ["DEFAULTS", "Scenario", "ScenarioError", "from_dict", "load", "packaged", "parse_text"]
+__all__ = ["ABSOLUTE_ZERO", "DEFAULTS", "FEET", "ITEM_DEFAULTS", "MAX_MOTES", "PARAMS", "SECONDS", "Param", "Scenario",
+           "ScenarioError", "from_dict", "generic_key", "load", "packaged", "parse_text", "suggest"]

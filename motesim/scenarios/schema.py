@@ -1,0 +1,257 @@
+"""The scenario schema: one table of typed parameter specs, the only place a scenario parameter is declared.
+
+Every key of a scenario is one :class:`Param` row of :data:`PARAMS` (its dotted name, type, default, inclusive
+range, allowed values and a one-line doc). The loader (:mod:`motesim.scenarios`), its error messages, ``--set
+KEY=VALUE`` on every command and the parameter reference of ``docs/scenarios.md`` (``python -m motesim.scenarios
+--doc``) are all read from it. Adding a parameter is one line here, plus the code that uses it::
+
+    P("robot.step", float, 10.0, "step size (ft)", (1e-3, FEET), positive=True),
+
+A list of tables (``[[world.fires]]``) is a row with ``items=True``; the rows under its key (``world.fires.x``)
+are the fields of each item, addressed as ``world.fires.0.x``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from motesim.radio.models import POSITION_MODELS
+from motesim.radio.profiles import PROFILES
+
+FEET = 1e5  # 19 miles: beyond any sensor field
+SECONDS = 1e7  # 116 days of simulated time
+ABSOLUTE_ZERO = -273.15  # degrees Celsius
+MAX_MOTES = 65534  # 16-bit AM addresses, 0xFFFF being broadcast
+HOT = (ABSOLUTE_ZERO, 1e6)  # a temperature (°C)
+PLACE = (-FEET, FEET)  # a coordinate (ft)
+LENGTH = (0.0, FEET)  # a length (ft)
+SMALL = (1e-3, FEET)  # a length that must be more than nothing (ft)
+
+
+@dataclass(frozen=True)
+class Param:
+    """One scenario parameter: ``key`` (dotted; a list item's field without its index), ``type`` (bool, int,
+    float, str or list), ``default``, ``range`` (inclusive bounds of a number), ``choices`` (the allowed values,
+    empty for any), ``doc`` (one line of docs/scenarios.md), ``positive`` (a number above 0) and ``items`` (a list
+    of tables whose fields are the rows under this key)."""
+
+    key: str
+    type: type
+    default: Any
+    doc: str
+    range: tuple[float, float] | None = None
+    choices: tuple[Any, ...] = ()
+    positive: bool = False
+    items: bool = False
+
+    def __post_init__(self) -> None:
+        assert "." in self.key, self.key
+        if self.items:
+            assert self.type is list and self.default == [], self.key
+        elif self.type is float:
+            assert isinstance(self.default, float), self.key
+        else:
+            assert type(self.default) is self.type, self.key
+        assert not self.choices or self.default in self.choices, self.key
+
+    @property
+    def section(self) -> str:
+        return self.key.split(".", 1)[0]
+
+    @property
+    def name(self) -> str:
+        return self.key.rsplit(".", 1)[1]
+
+
+P = Param
+
+PARAMS: tuple[Param, ...] = (
+    P("scenario.name", str, "", "label and output file stem (default: the file's stem); letters, digits, `_ - . +`"),
+    P("scenario.description", str, "", "one line saying what the scenario is"),
+    P("scenario.figure", str, "", "the paper's figure it reproduces"),
+    P("run.seed", int, 1, "seed (`--seed` wins)", (0, 2**63 - 1)),
+    P("run.max_time", float, 900.0, "simulated seconds before giving up", (0.0, SECONDS), positive=True),
+    P("run.flood_start", float, 1.0, "when the owner is told about the event (s)", (0.0, SECONDS)),
+    P("field.width", float, 100.0, "the region's width (ft)", LENGTH, positive=True),
+    P("field.height", float, 100.0, "the region's height (ft)", LENGTH, positive=True),
+    P("topology.kind", str, "grid", "`grid`, `disturbed` (every sensor moved by up to `disturbance` x spacing), "
+      "`random` (uniform over the field), `file` (an `id x y` file), `nss` (a TOSSIM 1.x lossy topology, below)",
+      choices=("grid", "disturbed", "random", "file", "nss")),
+    P("topology.columns", int, 10, "grid columns; ids row by row from the bottom-left", (1, MAX_MOTES),
+      positive=True),
+    P("topology.rows", int, 10, "grid rows", (1, MAX_MOTES), positive=True),
+    P("topology.spacing", float, 10.0, "grid spacing (ft)", LENGTH, positive=True),
+    P("topology.disturbance", float, 0.3, "disturbed grid: max offset in x and y, as a fraction of the spacing "
+      "(< 0.5)"),
+    P("topology.file", str, "", "`id x y` file (relative to the scenario file) for `kind = \"file\"`; the `.nss` "
+      "file for `kind = \"nss\"`"),
+    P("topology.positions", str, "", "`kind = \"nss\"` only: an `id x y` file placing its motes (default: "
+      "LossyBuilder's grid rule)"),
+    P("topology.exclude", list, [], "mote ids to leave out"),
+    P("radio.model", str, "auto", "`auto` (the profile's own: `empirical` for `mica`, `cc2420` for `cc2420`), "
+      "`empirical` (TOSSIM 1.x's empirical bit-error model), `cc2420` (the CC2420 link model, "
+      "[radio.md](radio.md#the-cc2420-link-model-motesimradiocc2420py); needs `radio.profile = \"cc2420\"`) or "
+      "`unit-disk`", choices=("auto", *POSITION_MODELS)),
+    P("radio.k", float, 1.0, "range scaling factor (the paper's k: 1, 1.15, 1.3; larger is shorter)", (1e-3, 1e3),
+      positive=True),
+    P("radio.profile", str, "mica", "`mica` (TOSSIM 1.x as `make pc` builds it, the paper), `cc2420` (802.15.4 "
+      "timing; its own link model unless `radio.model` says otherwise) or `mica-padded` (docs/radio.md)",
+      choices=tuple(PROFILES)),
+    P("radio.doi", float, 0.0, "degree of irregularity (direction-dependent range)", (0.0, 0.999)),
+    P("radio.radius", float, 15.0, "unit-disk radius (ft, divided by k)", LENGTH, positive=True),
+    P("sensors.firmware", str, "rules", "`rules` (wavefront.rules + pull.rules) or `reference` "
+      "(`motesim.firmware.flood.FloodAppC`)", choices=("reference", "rules")),
+    P("sensors.window_ms", int, 128, "Propagate's backoff window (TinyOS ms)", (1, 2**16 - 1), positive=True),
+    P("sensors.pull", bool, True, "run Table II's Pull rule on the static sensors (false: Table I alone, Fig. 3(a))"),
+    P("phenomenon.x", float, 95.0, "where the event is (ft): the owner is the nearest static sensor that is on and "
+      "passable", PLACE),
+    P("phenomenon.y", float, 95.0, "where the event is (ft)", PLACE),
+    P("phenomenon.owner", int, -1, "a mote id to force the owner (-1: nearest)", (-1, MAX_MOTES)),
+    P("robot.id", int, -1, "robot's mote id (-1: largest static id + 1)", (-1, MAX_MOTES)),
+    P("robot.x", float, 1.0, "start position (ft)", PLACE),
+    P("robot.y", float, 1.0, "start position (ft)", PLACE),
+    P("robot.heading", float, 45.0, "start heading (degrees counter-clockwise from +x)", (-36000.0, 36000.0)),
+    P("robot.firmware", str, "auto", "`rules` (robot.rules + escape.rules), `reference` "
+      "(`firmware/robot_reference.py`), or `auto`: rules unless Eq. (1) or the band is asked for",
+      choices=("auto", "rules", "reference")),
+    P("robot.step", float, 10.0, "step size (ft)", SMALL, positive=True),
+    P("robot.escape_step", float, 10.0, "Escape's step size (ft)", SMALL, positive=True),
+    P("robot.alert", float, 80.0, "alert threshold (°C): 80 predicts the collision, 100 collides then escapes "
+      "(Fig. 6a)", HOT),
+    P("robot.speed", float, 2.0, "motor speed (ft/s): a 10-ft step takes 5 s", SMALL, positive=True),
+    P("robot.increment", float, 0.5, "motion increment (ft): the pose (thermometer, collisions) is updated this "
+      "often", SMALL, positive=True),
+    P("robot.link_step", float, 5.0, "the robot's radio links are redrawn every this many feet and at the end of "
+      "each step", SMALL, positive=True),
+    P("robot.aoa_error", float, 5.0, "AoA error, standard deviation (degrees)", (0.0, 360.0)),
+    P("robot.detector_error", float, 15.0, "heat-source detector's angular error, standard deviation (degrees)",
+      (0.0, 360.0)),
+    P("robot.thermometer_error", float, 0.0, "thermometer noise, standard deviation (°C)", (0.0, 1e6)),
+    P("robot.gradient", int, 2, "Eq. (2) (the paper's experiments) or Eq. (1)", choices=(1, 2)),
+    P("robot.converge", float, 3.0, "StartMission's wait for the flood to converge (s)", (1e-3, SECONDS),
+      positive=True),
+    P("robot.collection", str, "quiet", "the guides collection after each step: `quiet` collects until no frame "
+      "was heard for 2 W + 2 (T_air + B_max), for 4 W + 52 T_air at most (W = `sensors.window_ms`, T_air and B_max "
+      "the radio's frame air time and largest CSMA backoff; docs/reproduction.md), `fixed` for `robot.collect`",
+      choices=("quiet", "fixed")),
+    P("robot.collect", float, 1.0, "the fixed collection period (s), with `robot.collection = \"fixed\"`",
+      (1e-3, SECONDS), positive=True),
+    P("robot.sample", float, 0.1, "thermometer sampling period (s; reference firmware, the rule files sample every "
+      "250 ms)", (1e-3, SECONDS), positive=True),
+    P("robot.max_steps", int, 200, "the reference firmware gives up after this many steps", (1, 10**6),
+      positive=True),
+    P("robot.guide_range", float, 0.0, "ablation only (an oracle, reference firmware): the robot hears only "
+      "sensors within this many feet; 0 = all", LENGTH),
+    P("robot.stray_step", int, 0, "after step `stray_step` (> 0) the robot is carried to (stray_x, stray_y) "
+      "(Fig. 6b)", (0, 10**6)),
+    P("robot.stray_x", float, 0.0, "where the robot is carried (ft)", PLACE),
+    P("robot.stray_y", float, 0.0, "where the robot is carried (ft)", PLACE),
+    P("navigation.guide", str, "field", "`field` (every sensor guides: the DH-APF) or `band` (only sensors near "
+      "the planned path: the baseline of [5])", choices=("field", "band")),
+    P("navigation.band_width", float, 15.0, "half-width of the navigation band (ft)", LENGTH, positive=True),
+    P("world.ambient", float, 20.0, "ambient temperature (°C)", HOT),
+    P("world.impassable", float, 100.0, "impassable threshold (°C; above `world.ambient`)", HOT),
+    P("world.fires", list, [], "`[[world.fires]]`: heat sources", items=True),
+    P("world.fires.x", float, 0.0, "centre (ft)", PLACE),
+    P("world.fires.y", float, 0.0, "centre (ft)", PLACE),
+    P("world.fires.peak", float, 500.0, "peak temperature (°C)", HOT),
+    P("world.fires.scale", float, 8.0, "decay length (ft)", SMALL),
+    P("world.fires.name", str, "fire", "label"),
+    P("world.obstacles", list, [], "`[[world.obstacles]]`: blocks, discs and polygons", items=True),
+    P("world.obstacles.shape", str, "rect", "`rect` (`x0 y0 x1 y1`), `circle` (`x y r`) or `polygon` (`points`)",
+      choices=("rect", "circle", "polygon")),
+    P("world.obstacles.x0", float, 0.0, "rect corner (ft)", PLACE),
+    P("world.obstacles.y0", float, 0.0, "rect corner (ft)", PLACE),
+    P("world.obstacles.x1", float, 0.0, "rect opposite corner (ft)", PLACE),
+    P("world.obstacles.y1", float, 0.0, "rect opposite corner (ft)", PLACE),
+    P("world.obstacles.x", float, 0.0, "circle centre (ft)", PLACE),
+    P("world.obstacles.y", float, 0.0, "circle centre (ft)", PLACE),
+    P("world.obstacles.r", float, 0.0, "circle radius (ft)", LENGTH),
+    P("world.obstacles.points", list, [], "polygon corners: at least three `[x, y]` pairs (ft)"),
+    P("world.obstacles.motes", str, "off", "sensors inside: `off` or `on`", choices=("off", "on")),
+    P("world.obstacles.temperature", float, 0.0, "its temperature (°C; 0 = not hot)", HOT),
+    P("world.obstacles.scale", float, 4.0, "how far its heat reaches (ft)", SMALL),
+    P("world.obstacles.solid", bool, True, "the robot cannot enter it"),
+    P("world.obstacles.name", str, "obstacle", "label"),
+    P("world.obstacles.blocks_radio", bool, False, "no radio link crosses it"),
+    P("world.walls", list, [], "`[[world.walls]]`: segments the robot cannot cross", items=True),
+    P("world.walls.x0", float, 0.0, "one end (ft)", PLACE),
+    P("world.walls.y0", float, 0.0, "one end (ft)", PLACE),
+    P("world.walls.x1", float, 0.0, "the other end (ft)", PLACE),
+    P("world.walls.y1", float, 0.0, "the other end (ft)", PLACE),
+)
+"""Every scenario parameter, in the order of the files and the docs."""
+
+BY_KEY: dict[str, Param] = {p.key: p for p in PARAMS}
+assert len(BY_KEY) == len(PARAMS), "a parameter is declared twice"
+ITEM_KEYS: tuple[str, ...] = tuple(p.key for p in PARAMS if p.items)
+
+
+def item_of(key: str) -> str | None:
+    """The list-of-tables key a generic key is a field of (``world.fires.x`` -> ``world.fires``), or None."""
+    parent = key.rsplit(".", 1)[0]
+    return parent if parent in ITEM_KEYS else None
+
+
+def _defaults() -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    sections: dict[str, Any] = {}
+    items: dict[str, dict[str, Any]] = {key: {} for key in ITEM_KEYS}
+    for p in PARAMS:
+        parent = item_of(p.key)
+        if parent is not None:
+            items[parent][p.name] = p.default
+        else:
+            sections.setdefault(p.section, {})[p.key.split(".", 1)[1]] = p.default
+    return sections, items
+
+
+DEFAULTS, ITEM_DEFAULTS = _defaults()
+"""Views of :data:`PARAMS`: every section's keys and defaults, and each list item's fields and defaults."""
+
+
+__all__ = ["ABSOLUTE_ZERO", "BY_KEY", "DEFAULTS", "FEET", "ITEM_DEFAULTS", "ITEM_KEYS", "MAX_MOTES", "PARAMS",
+           "Param", "SECONDS", "item_of"]
+
+
+DOC_BEGIN = "<!-- parameters: generated by `python -m motesim.scenarios --doc`; edit motesim/scenarios/schema.py -->"
+DOC_END = "<!-- end of parameters -->"
+
+
+def _number(value: float) -> str:
+    if value == 2**63 - 1:
+        return "2^63 - 1"
+    return str(value) if isinstance(value, int) and abs(value) < 10**7 else f"{value:g}"
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, bool):
+        return "`true`" if value else "`false`"
+    if isinstance(value, (int, float)):
+        return f"`{_number(value)}`"
+    if isinstance(value, str):
+        return f'`"{value}"`'
+    return f"`{value!r}`"
+
+
+def _allowed(p: Param) -> str:
+    if p.choices:
+        return ", ".join(f"`{c}`" for c in p.choices)
+    if p.range is not None:
+        low, high = p.range
+        if p.positive and low <= 0:
+            return f"above 0, at most {_number(high)}"
+        return f"{_number(low)} to {_number(high)}"
+    return "above 0" if p.positive else ""
+
+
+def reference() -> str:
+    """The parameter reference of docs/scenarios.md (between :data:`DOC_BEGIN` and :data:`DOC_END`)."""
+    rows = [DOC_BEGIN, "", "| key | type | default | allowed | meaning |", "|---|---|---|---|---|"]
+    for p in PARAMS:
+        parent = item_of(p.key)
+        key = f"{parent}.N.{p.name}" if parent else p.key
+        kind = "tables" if p.items else p.type.__name__
+        default = "—" if p.items else _show(p.default)
+        rows.append(f"| `{key}` | {kind} | {default} | {_allowed(p)} | {p.doc} |")
+    return "\n".join([*rows, "", DOC_END])
