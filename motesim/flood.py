@@ -21,30 +21,49 @@ from motesim.kernel.clock import seconds_to_ticks, ticks_to_seconds
 from motesim.nesc.component import Configuration
 from motesim.radio.models import profile_model, radio_model
 from motesim.simulation import Simulation
-from motesim.topology import Topology, TopologyError, disturbed_grid, grid, load, square_side, uniform_random
+from motesim.topology import Topology, TopologyError, square_side
 
 INFINITY = 0x7FFF
-TOPOLOGY_KINDS = ("grid", "disturbed-grid", "random")
+TOPOLOGIES = {"grid": "grid", "disturbed": "disturbed", "random": "random", "disturbed-grid": "disturbed"}
+"""Topology names of ``motesim flood`` and :func:`make_topology`: the scenario's ``topology.kind`` vocabulary, and
+``disturbed-grid``, the documented alias of ``disturbed`` drawn from the legacy flood stream (``topology.draw =
+"legacy"``): the draw ``motesim flood``, the benchmarks and ``benchmarks/check_identical.py`` have always made,
+kept so that a seed's results stay as they were."""
+TOPOLOGY_KINDS = tuple(TOPOLOGIES)
+
+
+def topology_overrides(kind: str, motes: int = 100, spacing: float = 10.0) -> list[str]:
+    """The scenario keys of a flood topology: ``motes`` on the smallest square grid at ``spacing`` (the first
+    ``motes`` ids), disturbed, or uniform over the square the grid fills; or ``kind`` a path to an ``id x y`` file."""
+    import json
+
+    side = square_side(motes)
+    items = [f"topology.spacing={float(spacing)!r}", f"field.width={side * spacing!r}",
+             f"field.height={side * spacing!r}"]
+    scenario_kind = TOPOLOGIES.get(kind)
+    if scenario_kind is None:
+        path = Path(kind)
+        if not path.exists() and "/" not in kind and "." not in kind:
+            raise TopologyError(f"Unknown topology {kind!r}: use one of {', '.join(TOPOLOGY_KINDS)} or a file of "
+                                "'id x y' lines")
+        return [*items, 'topology.kind="file"', f"topology.file={json.dumps(kind)}"]
+    items += [f"topology.kind={json.dumps(scenario_kind)}", f"topology.motes={motes}", f"topology.columns={side}",
+              f"topology.rows={side}"]
+    return items + ['topology.draw="legacy"'] if kind == "disturbed-grid" else items
 
 
 def make_topology(kind: str, motes: int = 100, spacing: float = 10.0, seed: int = 0) -> Topology:
-    """``grid``, ``disturbed-grid`` and ``random`` (over the square a grid would fill), or a path to an id x y file."""
-    side = square_side(motes)
-    rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(0x70F0,)))
-    if kind == "grid":
-        topo = grid(side, side, spacing)
-    elif kind == "disturbed-grid":
-        topo = disturbed_grid(side, side, spacing, rng=rng)
-    elif kind == "random":
-        return uniform_random(motes, side * spacing, side * spacing, rng=rng)
-    else:
-        path = Path(kind)
-        if not path.exists() and "/" not in kind and "." not in kind:
-            raise TopologyError(f"Unknown topology {kind!r}: use one of {', '.join(TOPOLOGY_KINDS)} or a file of 'id x y' lines")
-        return load(path)
-    if motes != len(topo):
-        topo = Topology(topo.ids[:motes], topo.positions[:motes])
-    return topo
+    """The positions of :func:`topology_overrides`, as the scenario builder draws them for ``seed``."""
+    from motesim.mission.build import build_topology
+    from motesim.scenarios import ScenarioError, from_dict
+
+    try:
+        scenario = from_dict({}, "flood", "make_topology", overrides=[*topology_overrides(kind, motes, spacing),
+                                                                      "robot.x=0", "robot.y=0", "phenomenon.x=0",
+                                                                      "phenomenon.y=0"])
+    except ScenarioError as exc:
+        raise TopologyError(str(exc)) from None
+    return build_topology(scenario, seed=seed)
 
 
 @dataclass

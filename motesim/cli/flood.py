@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -11,13 +12,11 @@ from typing import Any, Callable, Iterator
 from motesim.cli.arguments import at_most, positive_float, positive_int, seed
 from motesim.scenarios import MAX_MOTES
 from motesim.cli.errors import UsageError
-from motesim.radio.channel import EmpiricalChannel
-from motesim.radio.models import POSITION_MODELS, profile_model, radio_model
+from motesim.radio.models import POSITION_MODELS
 from motesim.radio.profiles import PROFILES
-from motesim.radio.lossybuilder import square_grid_positions
-from motesim.radio.lossychannel import LossyChannel
-from motesim.radio.nss import read_nss
-from motesim.topology import Topology, TopologyError
+from motesim.radio.nss import NssError, read_nss
+from motesim.flood import TOPOLOGIES, topology_overrides
+from motesim.topology import TopologyError
 from motesim.trace.cli import add_trace_argument, start_trace
 
 
@@ -83,7 +82,8 @@ SET_KEYS: dict[str, tuple[str, str]] = {
     "sensors.window_ms": ("window", "Propagate's backoff window, default 128 or the rule files' own"),
     "sensors.pull": ("pull", "Table II's Pull rule, default true"),
 }
-"""``--set`` keys of ``motesim flood``: the scenario keys of the same meaning, and the option each sets."""
+"""``--set`` keys of ``motesim flood`` that an option of its own also sets (and the option); every other scenario
+key goes to the scenario the network is built from (:func:`scenario_overrides`)."""
 
 
 def apply_set(args: argparse.Namespace) -> None:
@@ -104,9 +104,9 @@ def apply_set(args: argparse.Namespace) -> None:
             args.param.append(f"{key.removeprefix('rules.')}={value}")
             args.set_params = [*getattr(args, "set_params", []), args.param[-1]]
             continue
-        if key not in SET_KEYS:
-            raise UsageError(f"motesim flood: --set {key}: unknown key; the flood's keys are "
-                             f"{', '.join(SET_KEYS)} and rules.NAME (a rule-file parameter)")
+        if key not in SET_KEYS:  # any other scenario key: checked by the scenario loader
+            args.scenario_sets = [*getattr(args, "scenario_sets", []), f"{key}={value}"]
+            continue
         option = SET_KEYS[key][0]
         try:
             setattr(args, option, parse[option](value))
@@ -128,8 +128,56 @@ def _boolean(text: str) -> bool:
     raise ValueError(f"expected true or false, got {text!r}")
 
 
+def scenario_overrides(args: argparse.Namespace) -> list[str]:
+    """``motesim flood``'s options as scenario keys (``--set`` style overrides of the empty scenario): the network
+    the scenario builder makes from them is the one the options describe. The ``--set`` keys the options do not
+    cover come last, so they win."""
+    import json
+
+    spacing = float(args.spacing)
+    items = [f"topology.spacing={spacing!r}", "run.boot_spread=0.1", "run.flood_start=0.5",
+             f"run.max_time={float(args.limit)!r}", f"radio.k={float(args.k)!r}", f"radio.doi={float(args.doi)!r}",
+             f"radio.profile={json.dumps(args.profile)}", f"radio.model={json.dumps(args.model)}",
+             f"radio.radius={float(args.radius)!r}", "robot.x=0", "robot.y=0"]
+    if args.nss is not None:
+        count = read_nss(args.nss).n if args.motes is None else args.motes
+        side = max(1, math.isqrt(count - 1) + 1) if count > 0 else 1
+        items += ["topology.kind=\"nss\"", f"topology.file={json.dumps(str(args.nss))}", f"topology.motes={count}",
+                  f"topology.columns={-(-count // side)}", f"topology.rows={side}", "radio.unnamed=\"none\""]
+        if args.topology != "grid":
+            if args.topology in TOPOLOGIES:
+                raise UsageError(f"motesim flood: --nss places its motes on LossyBuilder's grid or where --topology "
+                                 f"FILE says, not on a {args.topology} topology")
+            items.append(f"topology.positions={json.dumps(str(args.topology))}")
+        width = height = max(1.0, (10 + (side - 1) * spacing) + 10)
+    else:
+        try:
+            items += topology_overrides(args.topology, 100 if args.motes is None else args.motes, spacing)
+        except TopologyError as exc:
+            raise UsageError(f"motesim flood: {exc}") from None
+        return items + ["phenomenon.x=0", "phenomenon.y=0", *getattr(args, "scenario_sets", [])]
+    items += [f"field.width={width!r}", f"field.height={height!r}", f"phenomenon.x={width!r}",
+              f"phenomenon.y={height!r}"]
+    return items + list(getattr(args, "scenario_sets", []))
+
+
+def flood_scenario(args: argparse.Namespace) -> Any:
+    """The scenario of a ``motesim flood`` command line (:func:`scenario_overrides` on the empty scenario)."""
+    from motesim.scenarios import ScenarioError, from_dict
+
+    try:
+        return from_dict({}, "flood", "motesim flood", overrides=scenario_overrides(args))
+    except ScenarioError as exc:
+        message = str(exc).removeprefix("motesim flood: ")
+        if "unknown key" in message:
+            message += "; motesim flood also takes rules.NAME=VALUE (a rule-file parameter)"
+        raise UsageError(f"motesim flood: {message}") from None
+
+
 def run(args: argparse.Namespace) -> int:
-    from motesim.flood import build_flood, default_owner, make_topology, run_flood
+    from motesim.flood import default_owner, run_flood
+    from motesim.mission.build import build_network
+    from motesim.scenarios import ScenarioError
 
     apply_set(args)
 
@@ -140,27 +188,21 @@ def run(args: argparse.Namespace) -> int:
     if args.doi and args.profile == "cc2420":
         raise UsageError("motesim flood: --doi (radio irregularity) is an option of the mica profile's empirical "
                          "model, not of the cc2420 model")
-    channel: EmpiricalChannel
+    if args.nss is not None and (args.k != 1.0 or args.doi != 0.0):
+        raise UsageError("motesim flood: --nss fixes every link's bit-error rate; --k and --doi do not apply")
     try:
-        if args.nss is not None:
-            topology, channel = _lossy(args)
-        else:
-            topology = make_topology(args.topology, 100 if args.motes is None else args.motes, args.spacing,
-                                     seed=args.seed)
-            model = profile_model(args.profile) if args.model == "auto" else args.model
-            try:
-                made = radio_model(model, k=args.k, doi=args.doi, radius=args.radius).channel
-            except ValueError as exc:
-                raise UsageError(f"motesim flood: {exc}") from None
-            assert isinstance(made, EmpiricalChannel)  # the position models all are
-            channel = made
-    except TopologyError as exc:
+        scenario = flood_scenario(args)
+    except NssError as exc:
         raise UsageError(f"motesim flood: {exc}") from None
+    firmware, rule_files, state = _firmware(args)
+    try:
+        network = build_network(scenario, args.seed, firmware)
+    except ScenarioError as exc:
+        raise UsageError(f"motesim flood: {str(exc).removeprefix('motesim flood: ')}") from None
+    topology, sim = network.topology, network.sim
     owner = default_owner(topology) if args.owner is None else args.owner
     if owner not in topology.ids:
         raise UsageError(f"motesim flood: --owner {owner} is not a mote of the topology")
-    firmware, rule_files, state = _firmware(args)
-    sim = build_flood(topology, firmware, seed=args.seed, profile=args.profile, channel=channel)
     recorder = _start_trace(sim, args, rule_files)
     with _progress_bar(len(topology), not args.no_progress) as progress:
         result = run_flood(sim, owner, limit=args.limit, progress=progress, state=state)
@@ -181,26 +223,6 @@ def run(args: argparse.Namespace) -> int:
     _print_table(f"flood on {len(topology)} motes ({where}, {args.profile})",
                  [("firmware", kind)] + result.table(), result.NOTE if result.bfs_match is not None else None)
     return 0
-
-
-def _lossy(args: argparse.Namespace) -> tuple[Topology, LossyChannel]:
-    """The topology and channel of ``--nss FILE``: the file's links among the run's motes (--motes, default the
-    file's); positions from --topology FILE or LossyBuilder's
-    square grid at --spacing. --k and --doi would redraw links the file fixes, so they are refused."""
-    from motesim.flood import make_topology
-
-    if args.k != 1.0 or args.doi != 0.0:
-        raise UsageError("motesim flood: --nss fixes every link's bit-error rate; --k and --doi do not apply")
-    lossy = read_nss(args.nss)
-    count = lossy.n if args.motes is None else args.motes  # as in TOSSIM, links of motes past the run's are unused
-    if args.topology != "grid":
-        topology = make_topology(args.topology, count, args.spacing, seed=args.seed)
-        if topology.ids != tuple(range(count)):
-            raise UsageError(f"motesim flood: --topology {args.topology} must place motes 0..{count - 1} in id order "
-                             f"(one per mote of the run on {args.nss})")
-    else:
-        topology = Topology(tuple(range(count)), square_grid_positions(count, args.spacing))
-    return topology, LossyChannel(lossy)
 
 
 def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path], str]:

@@ -10,11 +10,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from motesim.kernel.rng import RandomStreams
+from motesim.nesc.component import Configuration
 from motesim.mission.firmware import robot_firmware, sensor_firmware
 from motesim.radio.channel import EmpiricalChannel
 from motesim.radio.lossybuilder import grid_positions
@@ -44,27 +45,49 @@ class Built:
     switched_off: list[int]
 
 
-def build_topology(scn: Scenario, sim: Simulation | None = None, seed: int | None = None) -> Topology:
-    """The scenario's static motes; the random kinds draw from the simulation's ``topology`` stream (or, without a
-    simulation, from that stream of ``seed``: the same positions)."""
-    topo = scn.section("topology")
+LEGACY_DRAW = 0x70F0
+"""The spawn key of ``topology.draw = "legacy"``: ``SeedSequence(entropy=seed, spawn_key=(0x70F0,))``, the stream
+``motesim flood --topology disturbed-grid`` has always drawn its positions from."""
+
+
+def topology_rng(scn: Scenario, sim: Simulation | None = None, seed: int | None = None) -> np.random.Generator:
+    """The stream the random topology kinds draw from: the run's ``topology`` stream (``topology.draw =
+    "kernel"``), or the legacy flood stream of the same seed."""
+    root = int(scn["run.seed"] if seed is None else seed) if sim is None else sim.kernel.random.seed
+    if scn["topology.draw"] == "legacy":
+        return np.random.default_rng(np.random.SeedSequence(entropy=root, spawn_key=(LEGACY_DRAW,)))
     if sim is not None:
-        rng = sim.kernel.random.for_model("topology")
-    else:
-        rng = RandomStreams(int(scn["run.seed"] if seed is None else seed)).for_model("topology")
+        return sim.kernel.random.for_model("topology")
+    return RandomStreams(root).for_model("topology")
+
+
+def build_topology(scn: Scenario, sim: Simulation | None = None, seed: int | None = None) -> Topology:
+    """The scenario's static motes; the random kinds draw from :func:`topology_rng` (without a simulation, from
+    that stream of ``seed``: the same positions)."""
+    topo = scn.section("topology")
+    rng = topology_rng(scn, sim, seed)
     kind = topo["kind"]
+    count = topo["motes"]
     if kind == "grid":
         result = grid(topo["columns"], topo["rows"], topo["spacing"])
     elif kind == "disturbed":
         result = disturbed_grid(topo["columns"], topo["rows"], topo["spacing"], topo["disturbance"], rng=rng)
     elif kind == "random":
         fld = scn.section("field")
-        result = uniform_random(topo["columns"] * topo["rows"], fld["width"], fld["height"], rng=rng)
+        return _excluded(scn, uniform_random(count or topo["columns"] * topo["rows"], fld["width"], fld["height"],
+                                             rng=rng))
     elif kind == "nss":
-        result = _nss_topology(scn)
+        return _excluded(scn, _nss_topology(scn))
     else:
-        result = load_topology(_relative(scn, topo["file"]))
-    exclude = set(int(i) for i in topo["exclude"])
+        return _excluded(scn, load_topology(_relative(scn, topo["file"])))
+    if count and count != len(result):
+        result = Topology(result.ids[:count], result.positions[:count])
+    return _excluded(scn, result)
+
+
+def _excluded(scn: Scenario, result: Topology) -> Topology:
+    """``result`` without the motes of ``topology.exclude``."""
+    exclude = set(int(i) for i in scn["topology.exclude"])
     if exclude:
         keep = [i for i, node in enumerate(result.ids) if node not in exclude]
         result = Topology(tuple(result.ids[i] for i in keep), result.positions[keep])
@@ -83,16 +106,21 @@ def _nss_topology(scn: Scenario) -> Topology:
     """``topology.kind = "nss"``: the motes of the .nss file, at ``topology.positions`` (an ``id x y`` file) or on
     LossyBuilder's grid (``columns`` x ``rows`` at ``spacing``: mote ``i * rows + j`` at ``(10 + i*s, 10 + j*s)``)."""
     topo = scn.section("topology")
+    count = topo["motes"]
     if topo["positions"]:
         placed = load_topology(_relative(scn, topo["positions"]))
         order = np.argsort(placed.ids, kind="stable")
         result = Topology(tuple(placed.ids[i] for i in order), placed.positions[order])
+        if count and result.ids != tuple(range(count)):
+            raise TopologyError(f"{topo['positions']} must place motes 0..{count - 1} (topology.motes = {count}), "
+                                "one line each")
     else:
-        count = topo["columns"] * topo["rows"]
-        result = Topology(tuple(range(count)), grid_positions(topo["columns"], topo["rows"], topo["spacing"]))
+        positions = grid_positions(topo["columns"], topo["rows"], topo["spacing"])
+        count = count or len(positions)
+        result = Topology(tuple(range(count)), positions[:count])
     lossy = lossy_topology(scn)
     named = max(result.ids) + 1
-    if lossy.n > named:
+    if lossy.n > named and not topo["motes"]:  # with topology.motes, links of motes past the run's are unused
         raise TopologyError(f"{topo['file']} names mote {lossy.n - 1}, but the topology places motes up to "
                             f"{named - 1} only")
     return result
@@ -134,7 +162,7 @@ def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
             raise ScenarioError("topology.kind = 'nss' takes its links from the file: radio.model must be "
                                 "'empirical' or 'auto' with the mica profile (for the motes it does not name, such "
                                 "as the robot) and radio.doi 0")
-        return LossyChannel(lossy_topology(scn), others="empirical", k=radio["k"])
+        return LossyChannel(lossy_topology(scn), others=radio["unnamed"], k=radio["k"])
     if model == "cc2420":
         if radio["profile"] != "cc2420":
             raise ScenarioError(f"radio.model = 'cc2420' is the CC2420's link model: it needs radio.profile = "
@@ -207,29 +235,53 @@ def validate(scenario: Scenario, seed: int | None = None) -> None:
         raise _physics_error(scenario, exc) from None
 
 
-def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation, int]:
-    """The scenario's static field alone, no robot (the flood experiments): the simulation and the owner."""
+@dataclass
+class Network:
+    """What :func:`build_network` made: the static field, its world and the event owner (no robot)."""
+
+    sim: Simulation
+    world: World
+    topology: Topology
+    owner: int
+    switched_off: list[int]
+
+
+Firmware = Callable[[], Configuration]
+"""A factory of one static mote's firmware."""
+
+
+def build_network(scenario: Scenario, seed: int | None = None, firmware: Firmware | None = None) -> Network:
+    """The scenario's static field alone, no robot: the network every command builds (``motesim flood``, flood
+    sweeps, the Tython loader). ``firmware``: what every static mote runs instead of the scenario's
+    ``sensors.firmware`` (rule files a command was given)."""
     try:
-        _, sim, world, topology, _ = _static_field(scenario, seed)
+        _, sim, world, topology, _ = _static_field(scenario, seed, firmware)
         switched_off = list(world.install(sim, list(topology.ids)))
-        return sim, choose_owner(scenario, topology, world, switched_off)
+        return Network(sim, world, topology, choose_owner(scenario, topology, world, switched_off), switched_off)
     except ScenarioError:
         raise
     except (TopologyError, WorldError, ValueError) as exc:
         raise _physics_error(scenario, exc) from None
 
 
-def _static_field(scenario: Scenario, seed: int | None
+def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation, int]:
+    """The scenario's static field alone, no robot (the flood experiments): the simulation and the owner."""
+    network = build_network(scenario, seed)
+    return network.sim, network.owner
+
+
+def _static_field(scenario: Scenario, seed: int | None, firmware: Firmware | None = None
                   ) -> tuple[int, Simulation, World, Topology, dict[str, Any]]:
     """The world, the simulation and the static sensors with their firmware (and its cache, which the robot's
-    rule firmware shares): the part of a mission that :func:`build_field` builds alone."""
+    rule firmware shares): the part of a mission that :func:`build_network` builds alone."""
     seed = int(scenario["run.seed"] if seed is None else seed)
     world = build_world(scenario)
-    sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"])
+    sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"],
+                     boot_spread=scenario["run.boot_spread"])
     topology = build_topology(scenario, sim)
     cache: dict[str, Any] = {}
     for node_id, x, y in topology:
-        sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache))
+        sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache) if firmware is None else firmware())
     _bind_ids(sim)
     return seed, sim, world, topology, cache
 

@@ -277,7 +277,8 @@ def _apply_override(data: dict[str, Any], key: str, value: Any) -> None:
 
 def _unknown(key: str, walked: str, node: Any) -> ScenarioError:
     """The error of ``--set key=...`` whose prefix ``walked`` names no parameter (``node``: the table above it)."""
-    known = ", ".join(node) if isinstance(node, dict) else ""
+    parent = walked.rpartition(".")[0]
+    known = ", ".join(f"{parent}.{k}" if parent else k for k in node) if isinstance(node, dict) else ""
     hint = suggest(generic_key(walked), (p.key for p in PARAMS))
     return ScenarioError(f"--set {key}: unknown key {walked!r}{hint}" + (f" (known: {known})" if known else ""))
 
@@ -325,9 +326,14 @@ def _cross_check(data: dict[str, Any]) -> None:
         raise ScenarioError("robot.aoa_error, robot.detector_error and robot.thermometer_error must be >= 0")
     if data["run"]["seed"] < 0:
         raise ScenarioError(f"run.seed must be a non-negative integer, got {data['run']['seed']!r}")
-    if (topo["kind"] != "file" and not topo["positions"]) and topo["columns"] * topo["rows"] > MAX_MOTES:
+    if (topo["kind"] != "file" and not topo["positions"] and not topo["motes"]
+            and topo["columns"] * topo["rows"] > MAX_MOTES):
         raise ScenarioError(f"topology.columns x topology.rows = {topo['columns'] * topo['rows']} motes: at most "
-                            f"{MAX_MOTES} (16-bit addresses)")
+                            f"{MAX_MOTES} (16-bit addresses); give topology.motes for fewer")
+    if topo["kind"] in ("grid", "disturbed", "nss") and not topo["positions"] \
+            and topo["motes"] > topo["columns"] * topo["rows"]:
+        raise ScenarioError(f"topology.motes = {topo['motes']} is more than the {topo['columns']} x {topo['rows']} "
+                            f"grid holds")
     field_ = data["field"]
     for what in ("robot", "phenomenon"):
         x, y = data[what]["x"], data[what]["y"]

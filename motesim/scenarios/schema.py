@@ -73,6 +73,8 @@ PARAMS: tuple[Param, ...] = (
     P("run.seed", int, 1, "seed (`--seed` wins)", (0, 2**63 - 1)),
     P("run.max_time", float, 900.0, "simulated seconds before giving up", (0.0, SECONDS), positive=True),
     P("run.flood_start", float, 1.0, "when the owner is told about the event (s)", (0.0, SECONDS)),
+    P("run.boot_spread", float, 0.0, "the motes boot at uniform random times over the first this many seconds",
+      (0.0, SECONDS)),
     P("field.width", float, 100.0, "the region's width (ft)", LENGTH, positive=True),
     P("field.height", float, 100.0, "the region's height (ft)", LENGTH, positive=True),
     P("topology.kind", str, "grid", "`grid`, `disturbed` (every sensor moved by up to `disturbance` x spacing), "
@@ -82,6 +84,12 @@ PARAMS: tuple[Param, ...] = (
       positive=True),
     P("topology.rows", int, 10, "grid rows", (1, MAX_MOTES), positive=True),
     P("topology.spacing", float, 10.0, "grid spacing (ft)", LENGTH, positive=True),
+    P("topology.motes", int, 0, "how many motes (0: columns x rows): the first this many of the grid kinds' ids, "
+      "this many `random` motes, the run's motes of an `nss` file (links of motes past them are unused)",
+      (0, MAX_MOTES)),
+    P("topology.draw", str, "kernel", "where `disturbed` and `random` draw positions: `kernel` (the run's "
+      "`topology` stream) or `legacy` (the stream `motesim flood --topology disturbed-grid` draws from, kept so "
+      "its seeds give the positions they always gave)", choices=("kernel", "legacy")),
     P("topology.disturbance", float, 0.3, "disturbed grid: max offset in x and y, as a fraction of the spacing "
       "(< 0.5)"),
     P("topology.file", str, "", "`id x y` file (relative to the scenario file) for `kind = \"file\"`; the `.nss` "
@@ -100,6 +108,9 @@ PARAMS: tuple[Param, ...] = (
       choices=tuple(PROFILES)),
     P("radio.doi", float, 0.0, "degree of irregularity (direction-dependent range)", (0.0, 0.999)),
     P("radio.radius", float, 15.0, "unit-disk radius (ft, divided by k)", LENGTH, positive=True),
+    P("radio.unnamed", str, "empirical", "`kind = \"nss\"`: the links of motes the file does not name (the "
+      "robot's): `empirical` (drawn from positions) or `none` (they hear nothing, as in TOSSIM 1.x)",
+      choices=("empirical", "none")),
     P("sensors.firmware", str, "rules", "`rules` (wavefront.rules + pull.rules) or `reference` "
       "(`motesim.firmware.flood.FloodAppC`)", choices=("reference", "rules")),
     P("sensors.window_ms", int, 128, "Propagate's backoff window (TinyOS ms)", (1, 2**16 - 1), positive=True),
