@@ -355,3 +355,104 @@ def default_owner(topology: Topology) -> int:
     """The mote farthest from the bottom-left corner (where the paper's robot starts)."""
     distance = np.hypot(topology.positions[:, 0], topology.positions[:, 1])
     return int(topology.ids[int(np.argmax(distance))])
+
+
+class FloodFirmwareError(MotesimError, ValueError):
+    """The static sensors' firmware of a flood cannot be built from the scenario's ``sensors`` keys."""
+
+
+SPELLED = {"sensors.rules": "sensors.rules", "sensors.params": "sensors.params", "sensors.state": "sensors.state",
+           "sensors.firmware": "sensors.firmware = 'reference'"}
+"""How :func:`flood_firmware`'s errors name the keys (a command passes its own option names)."""
+
+
+def flood_firmware(scn: Any, spelled: dict[str, str] = SPELLED) -> tuple[Callable[[], Any], list[Path], str]:
+    """The flood's sensor firmware from the scenario's ``sensors`` keys: a factory, the rule files it runs (none for
+    the hand-written ``reference``) and the state variable that holds the hop count. ``sensors.rules`` (one's own
+    rule files, which keep their own window) or the paper's (``sensors.pull``, window ``sensors.window_ms``);
+    ``sensors.params`` (``NAME=VALUE``) then override rule-file parameters; ``sensors.state`` names the hop count
+    (empty: :func:`hop_count_state` infers it). ``spelled`` names the keys in errors."""
+    s = scn.section("sensors")
+    if s["firmware"] == "reference":
+        if s["rules"] or s["params"] or s["state"]:
+            raise FloodFirmwareError(f"{spelled['sensors.firmware']} runs the hand-written firmware; it takes no "
+                                     f"{spelled['sensors.rules']}, {spelled['sensors.params']} or "
+                                     f"{spelled['sensors.state']}")
+        from motesim.firmware.flood import FloodAppC
+
+        window, pull = int(s["window_ms"]), bool(s["pull"])
+        return (lambda: FloodAppC(window_ms=window, pull=pull)), [], "hopcount"
+    from motesim.firmware.rule_sensor import RuleSensorAppC
+    from motesim.lang import RuleErrors, load_program, paper_rules
+
+    if s["rules"]:
+        from motesim.lang.program import rule_file_name_problem
+
+        rule_files = [_relative_to(scn, str(name)) for name in s["rules"]]
+        for path in rule_files:
+            problem = rule_file_name_problem(str(path))
+            if problem is not None:
+                raise FloodFirmwareError(f"{spelled['sensors.rules']} {str(path)[:80]!r}: {problem}")
+            if not path.is_file():
+                raise FloodFirmwareError(f"rule file {path} does not exist")
+    else:
+        rule_files = paper_rules("wavefront", "pull") if s["pull"] else paper_rules("wavefront")
+    try:
+        program = load_program(rule_files)
+    except RuleErrors as exc:
+        raise FloodFirmwareError(f"the rule files have problems:\n{exc}") from None
+    if not s["rules"]:  # the shipped files run at sensors.window_ms; one's own keep theirs unless a param sets it
+        program = _override(program, {"window": f"{s['window_ms']} ms"}, "sensors.window_ms")
+    params: dict[str, Any] = {}
+    for item in s["params"]:
+        name, sep, value = str(item).partition("=")
+        if not sep or not name.strip():
+            raise FloodFirmwareError(f"{spelled['sensors.params']} expects NAME=VALUE, got {item!r}")
+        params[name.strip()] = value.strip()
+    program = _override(program, params, spelled["sensors.params"])
+    window = program.params.get("window")
+    if window is not None and (isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 65535):
+        given = next((f"{spelled['sensors.params']} {item}" for item in reversed(s["params"])
+                      if str(item).partition("=")[0].strip() == "window"), "the rule files' parameter window")
+        raise FloodFirmwareError(f"{given}: Propagate's backoff window must be from 1 to 65535 ms, got {window!r}")
+    robot_only = _robot_actions(program)
+    if robot_only:
+        raise FloodFirmwareError(f"the rule files are robot firmware (rule {robot_only} moves or senses like the "
+                                 "robot); the flood runs static sensors: use motesim run for robots")
+    try:
+        state = hop_count_state(program, s["state"] or None, option=spelled["sensors.state"])
+    except HopCountStateError as exc:
+        raise FloodFirmwareError(str(exc)) from None
+    return (lambda: RuleSensorAppC(program)), rule_files, state
+
+
+def _relative_to(scn: Any, name: str) -> Path:
+    """A path the scenario names, relative to the scenario file (as its other files are)."""
+    path = Path(name)
+    if not path.is_absolute() and scn.source and Path(scn.source).is_file():
+        path = Path(scn.source).parent / path
+    return path
+
+
+def _override(program: Any, overrides: dict[str, Any], option: str) -> Any:
+    """``program`` with parameter ``overrides`` given by ``option`` (named in the error when they do not fit)."""
+    from motesim.lang import RuleErrors
+
+    if not overrides:
+        return program
+    try:
+        return program.with_overrides(overrides)
+    except RuleErrors as exc:
+        raise FloodFirmwareError(f"{option} does not fit the rule files:\n{exc}") from None
+
+
+def _robot_actions(program: Any) -> str | None:
+    """The first rule of ``program`` with an action only a robot can take (a motor, gradient or escape), or None."""
+    from motesim.lang import ast as A
+    from motesim.lang.program import _walk_actions
+
+    for spec in program.rules:
+        if any(isinstance(a, (A.MoveStep, A.StopMotor, A.Gradient, A.EscapeVector))
+               for a in _walk_actions(spec.rule.actions)):
+            return str(spec.name)
+    return None

@@ -22,25 +22,25 @@ from motesim.trace.replay import summarize
 def _seed(with_spec_of: str) -> list[Any]:
     for records in seed_records():
         for r in records:
-            if isinstance(r, Metadata) and r.name == "motesim.spec" and f'"command":"{with_spec_of}"' in \
+            if isinstance(r, Metadata) and r.name == "motesim.spec" and f'"kind":"{with_spec_of}"' in \
                     r.metadata["spec"].replace(" ", ""):
                 return list(records)
     raise AssertionError(f"no seed trace of motesim {with_spec_of}")
 
 
 def test_verify_of_a_spec_the_command_refuses_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """A run spec whose values pass the spec check but not the command (``limit`` 1e300) is exit 2 with the
-    command's own message, not exit 1 "DIFFERS"."""
+    """A run spec whose values pass the spec check but not the scenario loader (``run.max_time`` 1e300) is exit 2
+    with the loader's own message, not exit 1 "DIFFERS"."""
     records = _seed("flood")
     spec = json.loads(next(r for r in records if isinstance(r, Metadata) and r.name == "motesim.spec").metadata["spec"])
-    spec["options"]["limit"] = 1e300
+    spec["run"]["overrides"].append("run.max_time=1e300")
     records = [replace(r, metadata={"spec": json.dumps(spec)}) if isinstance(r, Metadata) and r.name == "motesim.spec"
                else r for r in records]
     path = tmp_path / "crafted.mcap"
     path.write_bytes(encode_records(records))
     assert main(["replay", "--verify", str(path)]) == 2
     err = capsys.readouterr().err
-    assert "crafted.mcap: the re-run of the trace's run spec was refused" in err and "--limit" in err
+    assert "crafted.mcap: the re-run of the trace's run spec was refused" in err and "run.max_time" in err
 
 
 @pytest.mark.parametrize("argv, blamed", [

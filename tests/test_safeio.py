@@ -97,7 +97,7 @@ def test_a_trace_cannot_make_verify_read_a_file_it_names(tmp_path: Path,
     from motesim.trace import open_trace
 
     spec = open_trace(path).spec
-    spec["options"]["overrides"] = ["topology.kind=file", "topology.file=/proc/self/environ"]
+    spec["run"]["overrides"] = ["topology.kind=file", "topology.file=/proc/self/environ"]
     crafted = tmp_path / "crafted.mcap"
     _retrace(path, crafted, spec)
     capsys.readouterr()

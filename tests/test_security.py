@@ -139,22 +139,29 @@ def test_verify_never_runs_the_stored_command_line(small_flood: Path, tmp_path: 
     assert list(target.iterdir()) == []
 
 
+def _run(**change: object) -> dict[str, object]:
+    """A run spec of ``motesim run fire-building`` with ``change`` made to its run."""
+    run = {"scenario": "fire-building", "overrides": [], "seed": 1, "kind": "mission"} | change
+    return {"run": run, "files": {}, "omit_noise": False}
+
+
 @pytest.mark.parametrize("spec", [
-    {"command": "shell", "options": {}},
     {"command": "flood", "options": {"out": "/tmp"}},
-    {"command": "run", "options": {"scenario": "../../etc/passwd", "seed": 1, "overrides": [],
-                                   "trace_omit_noise": False}},
-    {"command": "run", "options": {"scenario": "-h", "seed": 1, "overrides": [], "trace_omit_noise": False}},
-    {"command": "run", "options": {"scenario": "fire-building", "seed": "1; rm -rf /", "overrides": [],
-                                   "trace_omit_noise": False}},
-    {"command": "run", "options": {"scenario": "fire-building", "seed": 1, "overrides": ["a\nb"],
-                                   "trace_omit_noise": False}},
+    _run(kind="shell"),
+    _run(out="/tmp"),
+    _run(scenario="../../etc/passwd"),
+    _run(scenario="-h"),
+    _run(seed="1; rm -rf /"),
+    _run(overrides=["a\nb"]),
+    _run(overrides=["sensors.rules=['/etc/passwd']"]),
+    {"run": _run()["run"], "files": {"topology.file": "/etc/passwd"}},
     "not an object",
 ])
 def test_verify_refuses_an_unusable_spec(small_flood: Path, tmp_path: Path, spec: object,
                                          capsys: pytest.CaptureFixture[str]) -> None:
-    """Unknown commands or options, paths instead of names, non-integers and multi-line texts in the run spec make
-    --verify refuse the file (exit 2) before anything runs."""
+    """An older trace's command options, unknown kinds or fields, paths instead of names or attachments,
+    non-integers, multi-line texts and file keys in the overrides make --verify refuse the file (exit 2) before
+    anything runs."""
     crafted = tmp_path / "crafted.mcap"
     _retrace(small_flood, crafted, spec)
     assert main(["replay", "--verify", str(crafted)]) == 2

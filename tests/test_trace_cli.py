@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from motesim.firmware.flood import FloodAppC
-from motesim.cli.errors import UsageError
+from motesim.trace.cli import TraceOptionError
 from motesim.simulation import Simulation
 from motesim.trace import open_trace
 from motesim.trace.cli import add_trace_argument, start_trace
@@ -58,10 +58,11 @@ def test_start_trace_records_argv_inputs_and_metrics(tmp_path: Path) -> None:
 
 
 def test_bad_trace_targets_are_usage_errors(tmp_path: Path) -> None:
-    """A directory, a missing folder or a missing input file is a UsageError (exit 2), not a traceback."""
-    with pytest.raises(UsageError, match="is a directory"):
+    """A directory, a missing folder or a missing input file is a TraceOptionError (a MotesimError: exit 2), not a
+    traceback."""
+    with pytest.raises(TraceOptionError, match="is a directory"):
         start_trace(tiny_sim(), parse("--trace", str(tmp_path)))
-    with pytest.raises(UsageError, match="does not exist"):
+    with pytest.raises(TraceOptionError, match="does not exist"):
         start_trace(tiny_sim(), parse("--trace", str(tmp_path / "no" / "run.mcap")))
-    with pytest.raises(UsageError, match="input file"):
+    with pytest.raises(TraceOptionError, match="input file"):
         start_trace(tiny_sim(), parse("--trace", str(tmp_path / "x.mcap")), inputs=[tmp_path / "missing.rules"])

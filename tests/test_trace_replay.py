@@ -11,6 +11,7 @@ from mcap.writer import CompressionType, Writer
 from motesim.cli.main import main
 from motesim.trace import Trace, open_trace
 from motesim.trace.replay import field_from_trace, summarize
+from motesim.experiments.runner import record
 from motesim.trace.verify import compare, verify
 
 
@@ -130,7 +131,7 @@ def test_verify_reports_a_changed_input(flood_trace: Path, tmp_path: Path) -> No
                          for a in trace.attachments]
     edited = tmp_path / "edited.mcap"
     rewrite(trace, edited, -1)
-    result = verify(edited)
+    result = verify(edited, record)
     assert not result.ok and "differs" in result.report
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from motesim.trace import open_trace
+from motesim.experiments.runner import record
 from motesim.trace.verify import verify
 
 TRACES = Path(__file__).resolve().parents[1] / "traces"
@@ -31,5 +32,5 @@ def test_sample_replays_and_verifies(sample: Path) -> None:
     trace = open_trace(sample)
     assert trace.complete and trace.argv[0] == "flood"
     assert len({e["mote"] for e in trace.events(["mote.boot"])}) == 100
-    result = verify(sample)
+    result = verify(sample, record)
     assert result.ok, result.report

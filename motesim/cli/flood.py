@@ -135,7 +135,7 @@ def scenario_overrides(args: argparse.Namespace) -> list[str]:
     import json
 
     spacing = float(args.spacing)
-    items = [f"topology.spacing={spacing!r}", "run.boot_spread=0.1", "run.flood_start=0.5",
+    items = ["run.boot_spread=0.1", "run.flood_start=0.5",
              f"run.max_time={float(args.limit)!r}", f"radio.k={float(args.k)!r}", f"radio.doi={float(args.doi)!r}",
              f"radio.profile={json.dumps(args.profile)}", f"radio.model={json.dumps(args.model)}",
              f"radio.radius={float(args.radius)!r}", "robot.x=0", "robot.y=0"]
@@ -143,6 +143,7 @@ def scenario_overrides(args: argparse.Namespace) -> list[str]:
         count = read_nss(args.nss).n if args.motes is None else args.motes
         side = max(1, math.isqrt(count - 1) + 1) if count > 0 else 1
         items += ["topology.kind=\"nss\"", f"topology.file={json.dumps(str(args.nss))}", f"topology.motes={count}",
+                  f"topology.spacing={spacing!r}",
                   f"topology.columns={-(-count // side)}", f"topology.rows={side}", "radio.unnamed=\"none\""]
         if args.topology != "grid":
             if args.topology in TOPOLOGIES:
@@ -155,18 +156,20 @@ def scenario_overrides(args: argparse.Namespace) -> list[str]:
             items += topology_overrides(args.topology, 100 if args.motes is None else args.motes, spacing)
         except TopologyError as exc:
             raise UsageError(f"motesim flood: {exc}") from None
-        return items + ["phenomenon.x=0", "phenomenon.y=0", *getattr(args, "scenario_sets", [])]
+        return [*items, "phenomenon.x=0", "phenomenon.y=0", *firmware_overrides(args),
+                *getattr(args, "scenario_sets", [])]
     items += [f"field.width={width!r}", f"field.height={height!r}", f"phenomenon.x={width!r}",
               f"phenomenon.y={height!r}"]
-    return items + list(getattr(args, "scenario_sets", []))
+    return [*items, *firmware_overrides(args), *getattr(args, "scenario_sets", [])]
 
 
-def flood_scenario(args: argparse.Namespace) -> Any:
-    """The scenario of a ``motesim flood`` command line (:func:`scenario_overrides` on the empty scenario)."""
-    from motesim.scenarios import ScenarioError, from_dict
+def flood_scenario(args: argparse.Namespace, extra: list[str] | None = None) -> Any:
+    """The scenario of a ``motesim flood`` command line (:func:`scenario_overrides` on the ``defaults``
+    scenario, then ``extra``)."""
+    from motesim.scenarios import EMPTY, ScenarioError, load
 
     try:
-        return from_dict({}, "flood", "motesim flood", overrides=scenario_overrides(args))
+        return load(EMPTY, [*scenario_overrides(args), *(extra or [])])
     except ScenarioError as exc:
         message = str(exc).removeprefix("motesim flood: ")
         if "unknown key" in message:
@@ -175,9 +178,10 @@ def flood_scenario(args: argparse.Namespace) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    from motesim.flood import default_owner, run_flood
-    from motesim.mission.build import build_network
-    from motesim.scenarios import ScenarioError
+    from motesim.experiments.runner import flood_network, run_flood_spec
+    from motesim.flood import FloodFirmwareError, default_owner
+    from motesim.mission.build import build_topology
+    from motesim.scenarios import EMPTY, ScenarioError
 
     apply_set(args)
 
@@ -192,20 +196,21 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("motesim flood: --nss fixes every link's bit-error rate; --k and --doi do not apply")
     try:
         scenario = flood_scenario(args)
-    except NssError as exc:
+        topology = build_topology(scenario, seed=args.seed)
+        owner = default_owner(topology) if args.owner is None else args.owner
+        if owner not in topology.ids:
+            raise UsageError(f"motesim flood: --owner {owner} is not a mote of the topology")
+        scenario = flood_scenario(args, [f"phenomenon.owner={owner}"])
+        network, rule_files, state = flood_network(scenario, args.seed, FIRMWARE_OPTIONS)
+    except (NssError, TopologyError, FloodFirmwareError) as exc:
         raise UsageError(f"motesim flood: {exc}") from None
-    firmware, rule_files, state = _firmware(args)
-    try:
-        network = build_network(scenario, args.seed, firmware)
     except ScenarioError as exc:
-        raise UsageError(f"motesim flood: {str(exc).removeprefix('motesim flood: ')}") from None
-    topology, sim = network.topology, network.sim
-    owner = default_owner(topology) if args.owner is None else args.owner
-    if owner not in topology.ids:
-        raise UsageError(f"motesim flood: --owner {owner} is not a mote of the topology")
-    recorder = _start_trace(sim, args, rule_files)
+        raise UsageError(f"motesim flood: {str(exc).removeprefix(EMPTY + ': ')}") from None
+    sim = network.sim
+    run_spec = {"scenario": EMPTY, "overrides": list(scenario.overrides), "seed": args.seed, "kind": "flood"}
+    recorder = _start_trace(sim, args, rule_files, run_spec)
     with _progress_bar(len(topology), not args.no_progress) as progress:
-        result = run_flood(sim, owner, limit=args.limit, progress=progress, state=state)
+        result = run_flood_spec(scenario, network, state, progress)
     if recorder is not None:
         recorder.close(metrics=result.metrics())
     kind = "hand-written FloodAppC" if args.hand else f"rules: {', '.join(p.name for p in rule_files)}" + \
@@ -225,88 +230,30 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path], str]:
-    """The firmware factory, the rule files it runs (none for the hand-written flood) and the state variable that
-    holds the hop count."""
-    if args.hand:
-        if args.rules or args.param or args.state:
-            raise UsageError("motesim flood: --hand runs the hand-written firmware; it takes no --rules, --param or "
-                             "--state")
-        from motesim.firmware.flood import FloodAppC
+FIRMWARE_OPTIONS = {"sensors.rules": "--rules", "sensors.params": "--param", "sensors.state": "--state",
+                    "sensors.firmware": "--hand"}
+"""How :func:`motesim.flood.flood_firmware`'s errors name the keys on this command line."""
 
-        window = 128 if args.window is None else args.window
-        return (lambda: FloodAppC(window_ms=window, pull=args.pull)), [], "hopcount"
-    from motesim.firmware.rule_sensor import RuleSensorAppC
-    from motesim.lang import RuleErrors, load_program, paper_rules
 
+def firmware_overrides(args: argparse.Namespace) -> list[str]:
+    """The firmware options as scenario keys: ``--hand`` (``sensors.firmware``), ``--rules``, ``--param`` and
+    ``--set rules.NAME`` (``sensors.params``), ``--state``, ``--pull`` and ``--window``."""
+    import json
+
+    params = list(args.param)
+    items = ["sensors.firmware=" + json.dumps("reference" if args.hand else "rules"),
+             "sensors.pull=" + ("true" if args.pull else "false")]
     if args.rules:
-        rule_files = list(args.rules)
-        from motesim.lang.program import rule_file_name_problem
-
-        for path in rule_files:
-            problem = rule_file_name_problem(str(path))
-            if problem is not None:
-                raise UsageError(f"motesim flood: --rules {str(path)[:80]!r}: {problem}")
-            if not path.is_file():
-                raise UsageError(f"motesim flood: rule file {path} does not exist")
+        items.append(f"sensors.rules={json.dumps([str(p) for p in args.rules])}")
+        if args.window is not None:  # one's own rule files keep their window unless it is given
+            params.insert(0, f"window={args.window} ms")
     else:
-        rule_files = paper_rules("wavefront", "pull") if args.pull else paper_rules("wavefront")
-    try:
-        program = load_program(rule_files)
-    except RuleErrors as exc:
-        raise UsageError(f"motesim flood: the rule files have problems:\n{exc}") from None
-    # the shipped files' window is set to --window's default; a file of one's own keeps its window unless given
-    if args.window is not None or not args.rules:
-        program = _override(program, {"window": f"{128 if args.window is None else args.window} ms"}, "--window")
-    params: dict[str, Any] = {}
-    for item in args.param:
-        name, sep, value = item.partition("=")
-        if not sep or not name.strip():
-            raise UsageError(f"motesim flood: --param expects NAME=VALUE, got {item!r}")
-        params[name.strip()] = value.strip()
-    program = _override(program, params, "--param")
-    window = program.params.get("window")
-    if window is not None and (isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 65535):
-        given = next((f"--set rules.{item}" if item in getattr(args, "set_params", []) else f"--param {item}"
-                      for item in reversed(args.param) if item.partition("=")[0].strip() == "window"),
-                     "the rule files' parameter window")
-        raise UsageError(f"motesim flood: {given}: Propagate's backoff window must be from 1 to 65535 ms, got "
-                         f"{window!r}")
-    robot_only = _robot_actions(program)
-    if robot_only:
-        raise UsageError(f"motesim flood: the rule files are robot firmware (rule {robot_only} moves or senses like "
-                         "the robot); the flood runs static sensors: use motesim run for robots")
-    from motesim.flood import HopCountStateError, hop_count_state
-
-    try:
-        state = hop_count_state(program, args.state)
-    except HopCountStateError as exc:
-        raise UsageError(f"motesim flood: {exc}") from None
-    return (lambda: RuleSensorAppC(program)), rule_files, state
-
-
-def _override(program: Any, overrides: dict[str, Any], option: str) -> Any:
-    """``program`` with parameter ``overrides`` given by ``option`` (named in the error when they do not fit)."""
-    from motesim.lang import RuleErrors
-
-    if not overrides:
-        return program
-    try:
-        return program.with_overrides(overrides)
-    except RuleErrors as exc:
-        raise UsageError(f"motesim flood: {option} does not fit the rule files:\n{exc}") from None
-
-
-def _robot_actions(program: Any) -> str | None:
-    """The first rule of ``program`` with an action only a robot can take (a motor, gradient or escape), or None."""
-    from motesim.lang import ast as A
-    from motesim.lang.program import _walk_actions
-
-    for spec in program.rules:
-        if any(isinstance(a, (A.MoveStep, A.StopMotor, A.Gradient, A.EscapeVector))
-               for a in _walk_actions(spec.rule.actions)):
-            return str(spec.name)
-    return None
+        items.append(f"sensors.window_ms={128 if args.window is None else args.window}")
+    if params:
+        items.append(f"sensors.params={json.dumps(params)}")
+    if args.state:
+        items.append(f"sensors.state={json.dumps(args.state)}")
+    return items
 
 
 @contextmanager
@@ -338,10 +285,10 @@ def _progress_bar(motes: int, show: bool) -> Iterator[Callable[[float, int, int]
         yield update
 
 
-def _start_trace(sim: Any, args: argparse.Namespace, rule_files: list[Path]) -> Any:
+def _start_trace(sim: Any, args: argparse.Namespace, rule_files: list[Path], run_spec: dict[str, Any]) -> Any:
     inputs = [Path(args.topology)] if Path(args.topology).is_file() else []
     inputs += [args.nss] if args.nss is not None else []
-    return start_trace(sim, args, inputs=inputs + rule_files)
+    return start_trace(sim, args, inputs=inputs + rule_files, run=run_spec)
 
 
 def _print_table(title: str, rows: list[tuple[str, str]], note: str | None = None) -> None:

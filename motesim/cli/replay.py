@@ -111,9 +111,10 @@ def _show(trace: Any, args: argparse.Namespace) -> int:
 
 
 def _verify(args: argparse.Namespace) -> int:
+    from motesim.experiments.runner import record
     from motesim.trace.verify import verify
 
-    result = verify(args.file)
+    result = verify(args.file, record)
     original = result.original
     if original is not None and not original.complete:
         print(f"motesim replay: warning: {original.warning}", file=sys.stderr)

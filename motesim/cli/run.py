@@ -72,9 +72,12 @@ def run(args: argparse.Namespace) -> int:
     recorder = None
     if args.trace is not None and not args.no_trace:
         source = _scenario_file(scenario)
+        from motesim.experiments.runner import mission_metadata
+
+        run_spec = {"scenario": str(args.scenario), "overrides": list(scenario.overrides), "seed": mission.seed,
+                    "kind": "mission"}
         recorder = start_trace(mission.sim, args, inputs=[source] if source is not None else [],
-                               extra_metadata={"scenario": scenario.data, "world": mission.world.describe(),
-                                               "owner": mission.owner, "robot": mission.robot.id})
+                               extra_metadata=mission_metadata(mission), run=run_spec)
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 

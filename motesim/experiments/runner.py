@@ -14,7 +14,8 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
@@ -74,16 +75,36 @@ def symmetric_degree(channel: Any, count: int, min_prr: float = 0.5) -> np.ndarr
     return np.bincount(src[both], minlength=count)
 
 
+def flood_network(scenario: Any, seed: int, spelled: Mapping[str, str] | None = None) -> tuple[Any, list[Any], str]:
+    """The network of a flood run (:func:`motesim.mission.build.build_network` with the firmware of the scenario's
+    ``sensors`` keys, :func:`motesim.flood.flood_firmware`, whose errors name the keys as ``spelled``), the rule
+    files it runs and its hop-count variable."""
+    from motesim.flood import SPELLED, flood_firmware
+    from motesim.mission.build import build_network
+
+    firmware, rule_files, state = flood_firmware(scenario, dict(spelled or SPELLED))
+    return build_network(scenario, seed, firmware), rule_files, state
+
+
+def run_flood_spec(scenario: Any, network: Any, state: str, progress: Any = None) -> Any:
+    """Flood ``network`` from its owner at ``run.flood_start`` until quiet or ``run.max_time``: the
+    :class:`motesim.flood.FloodResult`."""
+    from motesim.flood import run_flood
+
+    return run_flood(network.sim, network.owner, start=scenario["run.flood_start"], limit=scenario["run.max_time"],
+                     progress=progress, state=state)
+
+
 def flood_row(spec: "RunSpec") -> dict[str, Any]:
-    from motesim.flood import backward_links, hopcount_report, run_flood
-    from motesim.mission.build import build_field
+    from motesim.flood import backward_links, hopcount_report
     from motesim.scenarios import load
 
     scenario = load(spec.scenario, list(spec.overrides))
-    sim, owner = build_field(scenario, spec.seed)
-    result = run_flood(sim, owner, start=scenario["run.flood_start"], limit=scenario["run.max_time"])
+    network, _, state = flood_network(scenario, spec.seed)
+    sim, owner = network.sim, network.owner
+    result = run_flood_spec(scenario, network, state)
     on = [m for m in sim.motes.values() if m.on]
-    report = hopcount_report(sim, owner)
+    report = hopcount_report(sim, owner, name=state)
     degree = np.asarray(getattr(sim.channel, "degree")(0.5))
     symmetric = symmetric_degree(sim.channel, len(degree))
     powered = [m.index for m in on]
@@ -92,7 +113,7 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
     return {
         "scenario": scenario.name, "seed": spec.seed, "motes": len(sim), "powered": len(on), "owner": owner,
         "coverage": report["coverage"], "bfs_match": report["bfs_match"],
-        "backward_links": len([i for i in backward_links(sim) if sim.motes[i].on]),
+        "backward_links": len([i for i in backward_links(sim, name=state) if sim.motes[i].on]),
         "mean_degree": float(degree[powered].mean()) if powered else 0.0,
         "mean_degree_interior": float(degree[interior].mean()) if interior else None,
         "mean_degree_symmetric": float(symmetric[powered].mean()) if symmetric is not None and powered else None,
@@ -102,3 +123,33 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
         "crc_losses": stats["crc"] + stats["sync"], "rejected": stats["rejected"],
         "convergence_time": result.convergence_time, "events": result.events, "sim_time": result.sim_time,
     }
+
+
+def mission_metadata(mission: Any) -> dict[str, Any]:
+    """What a mission's trace stores beside its messages: the scenario, the world, the owner and the robot."""
+    return {"scenario": mission.scenario.data, "world": mission.world.describe(), "owner": mission.owner,
+            "robot": mission.robot.id}
+
+
+def record(run: Mapping[str, Any], path: Path, omit_noise: bool = False) -> None:
+    """Run ``run`` (a trace's run spec: scenario, overrides, seed, kind, as :class:`RunSpec` takes them) recording
+    a trace at ``path``: what ``motesim replay --verify`` re-runs. The mission and the flood are built and run as
+    ``motesim run`` and ``motesim flood`` build and run them."""
+    from motesim.experiments.spec import RunSpec
+    from motesim.mission import Mission
+    from motesim.scenarios import load
+    from motesim.trace.recorder import Recorder
+
+    spec = RunSpec(str(run["scenario"]), tuple(run["overrides"]), run["seed"], str(run["kind"]))
+    scenario = load(spec.scenario, list(spec.overrides))
+    argv = ["record", spec.label()]
+    if spec.kind == "mission":
+        mission = Mission(scenario, spec.seed)
+        metadata = mission_metadata(mission)
+        recorder = Recorder(mission.sim, path, argv=argv, metadata=metadata, world=metadata["world"],
+                            omit_noise=omit_noise)
+        recorder.close(metrics=mission.run().as_dict())
+        return
+    network, _, state = flood_network(scenario, spec.seed)
+    recorder = Recorder(network.sim, path, argv=argv, omit_noise=omit_noise)
+    recorder.close(metrics=run_flood_spec(scenario, network, state).metrics())

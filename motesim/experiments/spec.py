@@ -26,7 +26,7 @@ from typing import Any, Iterable, Iterator, Mapping, Sequence
 from motesim._version import __version__
 from motesim.errors import MotesimError
 from motesim.safeio import InputFileError, exists, read_bytes, read_text
-from motesim.scenarios import ScenarioError, load
+from motesim.scenarios import EMPTY, ScenarioError, load
 
 KINDS = ("mission", "flood")
 """``mission``: flood then robot navigation; ``flood``: the static network's hop-count flood only."""
@@ -195,6 +195,8 @@ _TOPOLOGY: dict[str, tuple[str, Path | None]] = {}
 def _content_digest(scenario: str) -> str:
     """Digest of the scenario's text plus that of the topology file it names (the run reads both); an unreadable
     file digests as ``unreadable`` (the run itself reports why)."""
+    if scenario == EMPTY:
+        return "defaults"
     if _is_path(scenario):
         path = Path(scenario)
     else:

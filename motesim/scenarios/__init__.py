@@ -26,6 +26,8 @@ from motesim.safeio import InputFileError, exists, read_text
 from motesim.scenarios.schema import (ABSOLUTE_ZERO, BY_KEY, DEFAULTS, FEET, ITEM_DEFAULTS, MAX_MOTES, PARAMS, SECONDS,
                                       Param)
 
+EMPTY = "defaults"
+"""The scenario name that loads no file: every parameter at its default (what ``motesim flood`` starts from)."""
 NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+\-]{0,99}")  # a scenario name is a file stem in --out
 
 
@@ -65,6 +67,8 @@ def packaged() -> list[str]:
 def _read(name_or_path: str | Path) -> tuple[str, str, str]:
     """(name, source label, text) of a packaged scenario or a file."""
     text_name = str(name_or_path)
+    if text_name == EMPTY and not isinstance(name_or_path, Path):
+        return EMPTY, EMPTY, ""
     path = Path(text_name)
     if text_name.endswith(".toml") or exists(path) or "/" in text_name:
         try:
@@ -76,7 +80,7 @@ def _read(name_or_path: str | Path) -> tuple[str, str, str]:
     if not NAME.fullmatch(text_name) or not resource.is_file():
         known = ", ".join(packaged())
         raise ScenarioError(f"unknown scenario {text_name!r}: the packaged scenarios are {known} "
-                            f"(or give a path to a .toml file)")
+                            f"(or {EMPTY!r}, every parameter at its default, or a path to a .toml file)")
     return text_name, f"motesim/scenarios/{text_name}.toml", resource.read_text()
 
 
@@ -352,5 +356,5 @@ def load(name_or_path: str | Path = "fire-building", overrides: Iterable[str] = 
     return from_dict(raw, name, source, text, overrides)
 
 
-__all__ = ["ABSOLUTE_ZERO", "DEFAULTS", "FEET", "ITEM_DEFAULTS", "MAX_MOTES", "PARAMS", "SECONDS", "Param", "Scenario",
+__all__ = ["ABSOLUTE_ZERO", "DEFAULTS", "EMPTY", "FEET", "ITEM_DEFAULTS", "MAX_MOTES", "PARAMS", "SECONDS", "Param", "Scenario",
            "ScenarioError", "from_dict", "generic_key", "load", "packaged", "parse_text", "suggest"]

@@ -33,8 +33,9 @@ SMALL = (1e-3, FEET)  # a length that must be more than nothing (ft)
 class Param:
     """One scenario parameter: ``key`` (dotted; a list item's field without its index), ``type`` (bool, int,
     float, str or list), ``default``, ``range`` (inclusive bounds of a number), ``choices`` (the allowed values,
-    empty for any), ``doc`` (one line of docs/scenarios.md), ``positive`` (a number above 0) and ``items`` (a list
-    of tables whose fields are the rows under this key)."""
+    empty for any), ``doc`` (one line of docs/scenarios.md), ``positive`` (a number above 0), ``items`` (a list
+    of tables whose fields are the rows under this key) and ``file`` (the value names input files: a trace
+    attaches them and its run spec refers to the attachments)."""
 
     key: str
     type: type
@@ -44,6 +45,7 @@ class Param:
     choices: tuple[Any, ...] = ()
     positive: bool = False
     items: bool = False
+    file: bool = False
 
     def __post_init__(self) -> None:
         assert "." in self.key, self.key
@@ -93,9 +95,9 @@ PARAMS: tuple[Param, ...] = (
     P("topology.disturbance", float, 0.3, "disturbed grid: max offset in x and y, as a fraction of the spacing "
       "(< 0.5)"),
     P("topology.file", str, "", "`id x y` file (relative to the scenario file) for `kind = \"file\"`; the `.nss` "
-      "file for `kind = \"nss\"`"),
+      "file for `kind = \"nss\"`", file=True),
     P("topology.positions", str, "", "`kind = \"nss\"` only: an `id x y` file placing its motes (default: "
-      "LossyBuilder's grid rule)"),
+      "LossyBuilder's grid rule)", file=True),
     P("topology.exclude", list, [], "mote ids to leave out"),
     P("radio.model", str, "auto", "`auto` (the profile's own: `empirical` for `mica`, `cc2420` for `cc2420`), "
       "`empirical` (TOSSIM 1.x's empirical bit-error model), `cc2420` (the CC2420 link model, "
@@ -115,6 +117,11 @@ PARAMS: tuple[Param, ...] = (
       "(`motesim.firmware.flood.FloodAppC`)", choices=("reference", "rules")),
     P("sensors.window_ms", int, 128, "Propagate's backoff window (TinyOS ms)", (1, 2**16 - 1), positive=True),
     P("sensors.pull", bool, True, "run Table II's Pull rule on the static sensors (false: Table I alone, Fig. 3(a))"),
+    P("sensors.rules", list, [], "flood runs (`motesim flood --rules`, `kind = \"flood\"`): rule files every static "
+      "sensor runs instead of the paper's (relative to the scenario file; they keep their own window)", file=True),
+    P("sensors.params", list, [], "flood runs: rule-file parameters, `\"NAME=VALUE\"` strings (`--set rules.NAME=VALUE`)"),
+    P("sensors.state", str, "", "flood runs: the rule files' state variable holding the hop count (empty: the one "
+      "`leds display` shows, else the one a message carries, else `hopcount`)"),
     P("phenomenon.x", float, 95.0, "where the event is (ft): the owner is the nearest static sensor that is on and "
       "passable", PLACE),
     P("phenomenon.y", float, 95.0, "where the event is (ft)", PLACE),
@@ -197,6 +204,8 @@ PARAMS: tuple[Param, ...] = (
 BY_KEY: dict[str, Param] = {p.key: p for p in PARAMS}
 assert len(BY_KEY) == len(PARAMS), "a parameter is declared twice"
 ITEM_KEYS: tuple[str, ...] = tuple(p.key for p in PARAMS if p.items)
+FILE_KEYS: frozenset[str] = frozenset(p.key for p in PARAMS if p.file)
+"""Keys whose values name input files (a trace's run spec refers to its attachments for them)."""
 
 
 def item_of(key: str) -> str | None:
@@ -221,7 +230,7 @@ DEFAULTS, ITEM_DEFAULTS = _defaults()
 """Views of :data:`PARAMS`: every section's keys and defaults, and each list item's fields and defaults."""
 
 
-__all__ = ["ABSOLUTE_ZERO", "BY_KEY", "DEFAULTS", "FEET", "ITEM_DEFAULTS", "ITEM_KEYS", "MAX_MOTES", "PARAMS",
+__all__ = ["ABSOLUTE_ZERO", "BY_KEY", "DEFAULTS", "FEET", "FILE_KEYS", "ITEM_DEFAULTS", "ITEM_KEYS", "MAX_MOTES", "PARAMS",
            "Param", "SECONDS", "item_of"]
 
 

@@ -438,19 +438,14 @@ def mutate_trace(rng: random.Random) -> bytes:
     return bytes(data)
 
 
-@lru_cache(maxsize=1)
-def _cli_parser() -> Any:
-    from motesim.cli.main import build_parser
-
-    return build_parser()
-
-
 def check_trace(data: bytes, folder: Path) -> None:
-    """Target: read the bytes as a trace, decode every event, summarise it, and turn its run spec into the command
-    line ``replay --verify`` would run (inputs re-created in a scratch folder; the command is parsed, not run)."""
+    """Target: read the bytes as a trace, decode every event, summarise it, and check its run spec as ``replay
+    --verify`` would (inputs re-created in a scratch folder, every value checked, the scenario and overrides
+    loaded; nothing is run)."""
+    from motesim.scenarios import load
     from motesim.trace.reader import parse_trace
     from motesim.trace.replay import summarize
-    from motesim.trace.verify import rerun_argv
+    from motesim.trace.verify import rerun_spec
 
     trace = parse_trace(data, folder / "fuzz.mcap")
     for _ in trace.events():
@@ -459,9 +454,8 @@ def check_trace(data: bytes, folder: Path) -> None:
     if trace.spec is not None:
         work = folder / "verify"
         try:
-            argv = rerun_argv(trace, work, work / "rerun.mcap")
-            with contextlib.redirect_stderr(io.StringIO()):  # argparse prints the usage before it raises
-                _cli_parser().parse_args(argv)
+            run, _ = rerun_spec(trace, work)
+            load(run["scenario"], run["overrides"])
         finally:
             shutil.rmtree(work, ignore_errors=True)
 

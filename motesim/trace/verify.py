@@ -1,18 +1,19 @@
-"""``motesim replay --verify``: run the recorded command again from what the trace holds and compare.
+"""``motesim replay --verify``: run the recorded run spec again through the experiment runner and compare.
 
-The trace stores a run spec (the command and the options that decide the run, see :mod:`motesim.trace.cli`) and
-the bytes of every input file. Verification writes the inputs back into a temporary folder (keeping their relative
-layout), checks every value of the spec and builds the command line from it (inputs pointing at the copies,
-outputs and ``--trace`` in the temporary folder), runs ``motesim.cli.main.main(argv)`` in-process with that folder
-as the working directory, and compares the two traces message by message: topic, simulated log time and the exact
-JSON bytes. The first difference is reported with the record and the field that differ. The final metrics are
-compared too.
+The trace stores the run's spec (the experiment's ``RunSpec``: scenario, overrides, seed, kind; see
+:mod:`motesim.trace.cli`) and the bytes of every input file. Verification writes the inputs back into a temporary
+folder (keeping their relative layout), checks every value of the spec (:func:`motesim.trace.cli.read_spec`),
+points the file keys at the copies, hands the run to ``rerun`` (the experiment runner's
+``motesim.experiments.runner.record``, which the command passes in) with that folder as the working directory, and
+compares the two traces message by message: topic, simulated log time and the exact JSON bytes. The first
+difference is reported with the record and the field that differ. The final metrics are compared too.
 
-The stored command line (``argv``) is shown by ``replay`` but never run: a crafted trace can only choose values the
-commands accept for options that decide the run, never where anything is written. Its inputs come only from its
-attachments or known names: an override naming a file (``topology.file``) is refused, and the re-run reads files
-only inside the temporary folder and motesim's own package (:func:`motesim.safeio.confined`), so no value a trace
-holds makes motesim read ``/proc/self/environ``.
+The stored command line (``argv``) is shown by ``replay`` but never run: a crafted trace can only choose a
+scenario, overrides, a seed and a kind, never where anything is written. Its inputs come only from its attachments
+or packaged names: an override naming a file (``topology.file``) is refused, and the re-run reads files only inside
+the temporary folder and motesim's own package (:func:`motesim.safeio.confined`), so no value a trace holds makes
+motesim read ``/proc/self/environ``. A trace of an older motesim, whose spec lists a command's options instead of
+a run spec, is refused with a message saying so.
 """
 
 from __future__ import annotations
@@ -24,13 +25,15 @@ import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping
 
-from motesim.errors import EX_USAGE_OR_INPUT
+from motesim.errors import MotesimError
 from motesim.safeio import confined, write_bytes
 from motesim.trace.reader import CorruptTrace, Trace, TraceChannel, TraceError, open_trace
 
-Runner = Callable[[Sequence[str]], int]
+Rerun = Callable[[Mapping[str, Any], Path, bool], None]
+"""``rerun(run, trace_out, omit_noise)``: run ``run`` (scenario, overrides, seed, kind) recording a trace at
+``trace_out``; bad values raise a :class:`motesim.MotesimError`."""
 
 
 @dataclass
@@ -45,17 +48,11 @@ class VerifyResult:
     rerun: Trace | None = None
 
 
-def _default_runner(argv: Sequence[str]) -> int:
-    from motesim.cli.main import main
-
-    return main(list(argv))
-
-
-def rerun_argv(trace: Trace, folder: Path, trace_out: Path) -> list[str]:
-    """The command line that re-runs the trace's run spec, with its inputs re-created under ``folder``, its
-    outputs in ``folder`` and ``--trace`` set to ``trace_out``. The spec is checked value by value
-    (:func:`motesim.trace.cli.spec_argv`); the stored command line itself is never run."""
-    from motesim.trace.cli import spec_argv
+def rerun_spec(trace: Trace, folder: Path) -> tuple[dict[str, Any], bool]:
+    """The run (scenario, overrides, seed, kind) and omit-noise flag of the trace's run spec, with its inputs
+    re-created under ``folder`` and the file keys pointing at them. The spec is checked value by value
+    (:func:`motesim.trace.cli.read_spec`); the stored command line itself is never run."""
+    from motesim.trace.cli import read_spec
 
     spec = trace.spec
     if spec is None:
@@ -81,47 +78,39 @@ def rerun_argv(trace: Trace, folder: Path, trace_out: Path) -> list[str]:
             raise CorruptTrace(f"{trace.path}: cannot re-create the input {name[:80]!r}: {exc}") from None
         files[name] = target
     try:
-        argv = spec_argv(spec, files)
+        return read_spec(spec, files)
     except ValueError as exc:
         raise CorruptTrace(f"{trace.path}: {exc}; refusing to re-run it") from None
-    if argv[0] == "run":
-        argv += ["--out", str(folder / "out"), "--no-plot"]
-    return argv + ["--trace", str(trace_out)]
 
 
-def verify(path: str | os.PathLike[str], runner: Runner | None = None) -> VerifyResult:
-    """Re-run the command recorded in the trace at ``path`` and compare (see the module docstring)."""
+def verify(path: str | os.PathLike[str], rerun: Rerun) -> VerifyResult:
+    """Re-run the run spec recorded in the trace at ``path`` with ``rerun`` and compare (see the module
+    docstring)."""
     original = open_trace(path)
-    runner = runner or _default_runner
     with tempfile.TemporaryDirectory(prefix="motesim-verify-") as tmp:
         folder = Path(tmp)
         out = folder / "rerun.mcap"
-        argv = rerun_argv(original, folder, out)
+        run, omit_noise = rerun_spec(original, folder)
         stdout, stderr = io.StringIO(), io.StringIO()
         cwd = os.getcwd()
         try:
             os.chdir(folder)
             with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr), confined(folder):
-                try:
-                    status = runner(argv)
-                except SystemExit as exc:  # a command that exits by itself
-                    status = exc.code if isinstance(exc.code, int) else 1
+                rerun(run, out, omit_noise)
+        except MotesimError as exc:  # the spec held values a run refuses: bad input, not a difference
+            raise TraceError(f"{original.path}: the re-run of the trace's run spec was refused: {str(exc)[:300]}; "
+                             "nothing was compared") from None
+        except Exception as exc:  # noqa: BLE001 - an internal failure of the re-run is its result
+            return VerifyResult(False, f"the re-run failed: {type(exc).__name__}: {str(exc)[:300]}",
+                                original=original)
         finally:
             os.chdir(cwd)
-        if status == EX_USAGE_OR_INPUT:  # the spec held values the command refuses: bad input, not a difference
-            said = (stderr.getvalue() or stdout.getvalue()).strip().splitlines()
-            raise TraceError(f"{original.path}: the re-run of the trace's run spec was refused"
-                             + (f": {said[-1][:300]}" if said else "") + "; nothing was compared")
-        if status != 0:
-            tail = "\n".join((stderr.getvalue() or stdout.getvalue()).strip().splitlines()[-8:])
-            return VerifyResult(False, f"the re-run failed with exit status {status}" + (f":\n{tail}" if tail else ""),
-                                original=original)
         if not out.exists():
             return VerifyResult(False, "the re-run wrote no trace", original=original)
-        rerun = open_trace(out)
-        result = compare(original, rerun)
-        if result.ok and original.version != rerun.version:
-            result.report += f" (recorded with motesim {original.version}, re-run with {rerun.version})"
+        rerun_trace = open_trace(out)
+        result = compare(original, rerun_trace)
+        if result.ok and original.version != rerun_trace.version:
+            result.report += f" (recorded with motesim {original.version}, re-run with {rerun_trace.version})"
         return result
 
 
