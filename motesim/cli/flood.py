@@ -37,9 +37,10 @@ def register(subparsers: Any) -> None:
                              "at --spacing")
     parser.add_argument("--spacing", type=at_most(positive_float, 1e5, "ft"), default=10.0, help="grid spacing in feet (default 10)")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                        help="a parameter, as in run/sweep/shell (repeatable): " + ", ".join(
-                            f"{key} ({what})" for key, (_, what) in SET_KEYS.items()) +
-                        ", rules.NAME=VALUE (a rule-file parameter, e.g. rules.window=256ms)")
+                        help="a scenario parameter, as in run/sweep/shell (repeatable; every key of "
+                             "docs/scenarios.md, applied after the options, e.g. radio.k=1.3 or "
+                             "topology.disturbance=0.2), or rules.NAME=VALUE (a rule-file parameter, e.g. "
+                             "rules.window=256ms)")
     parser.add_argument("--k", type=at_most(positive_float, 1e3, "(range scaling)"), default=1.0,
                         help=argparse.SUPPRESS)  # --set radio.k=K
     parser.add_argument("--seed", type=seed, default=1, help="random seed fixing the whole run (default 1)")
