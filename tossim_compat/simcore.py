@@ -2,7 +2,7 @@
 ``sensor``, ``random`` (and their classes).
 
 They exist from the first import, before any simulation: ``sim.exec(firmware, nummotes, args)`` loads one (see
-:mod:`tossim_compat.loader`), or :func:`bind` attaches a simulation built with motesim's own API. Either way the
+:mod:`tossim_compat.sim_exec`), or :func:`bind` attaches a simulation built with motesim's own API. Either way the
 objects stay the same, so ``from tossim_compat.simcore import *`` at the top of a script works as in Tython.
 """
 

@@ -471,7 +471,7 @@ class Sim:
     def exec(self, firmware: Any, nummotes: int | None = None, args: str | None = None) -> None:
         """Load a firmware image and build ``nummotes`` motes (see docs/tython.md for the forms of ``firmware``:
         a motesim configuration, ``module:Class``, rule files, a scenario, or a TinyOS app path)."""
-        from tossim_compat.loader import load_image
+        from tossim_compat.sim_exec import load_image
 
         if self._t.simulation is not None and self._loader is not None and self._loader.get("exec_done"):
             raise TythonError("sim.exec: a simulation is already running (Tython: 'Process already running'); "
