@@ -15,7 +15,7 @@ import time
 import tracemalloc
 
 from motesim.firmware.flood import FloodAppC
-from motesim.flood import build_flood, default_owner, make_topology, run_flood
+from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 
 
 def bench(motes: int, profile: str, seed: int, trace_memory: bool) -> dict[str, float]:

@@ -87,7 +87,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
     from motesim.firmware.rule_sensor import RuleSensorAppC
-    from motesim.flood import build_flood, default_owner, make_topology, run_flood
+    from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
     from motesim.lang import load_program, paper_rules
     from motesim.radio.channel import EmpiricalChannel
 

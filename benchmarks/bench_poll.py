@@ -21,7 +21,7 @@ from heapq import heappop
 
 def bench(motes: int, active: int, polls: int) -> float:
     from motesim.firmware.rule_sensor import RuleSensorAppC
-    from motesim.flood import build_flood, make_topology
+    from motesim.experiments.flood import build_flood, make_topology
     from motesim.kernel.core import Priority
     from motesim.lang import load_program, paper_rules
     from motesim.radio.channel import EmpiricalChannel

@@ -20,7 +20,7 @@ import time
 
 def bench(motes: int, seed: int, limit: float) -> dict[str, float]:
     from motesim.firmware.rule_sensor import RuleSensorAppC
-    from motesim.flood import build_flood, default_owner, make_topology, run_flood
+    from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
     from motesim.lang import load_program, paper_rules
     from motesim.radio.channel import EmpiricalChannel
 

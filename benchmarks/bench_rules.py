@@ -56,7 +56,7 @@ def bench_flood(motes: int, firmware: str, seed: int, seconds: float) -> tuple[f
 
 def bench_bfs(seeds: int, seconds: float = 60.0) -> None:
     from motesim.firmware.rule_sensor import RuleSensorAppC, sensor_program
-    from motesim.flood import backward_links, hopcount_report
+    from motesim.experiments.flood import backward_links, hopcount_report
     from motesim.radio.channel import EmpiricalChannel
     from motesim.simulation import Simulation
     from motesim.topology import grid

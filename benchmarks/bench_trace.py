@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from motesim.firmware.flood import FloodAppC
-from motesim.flood import build_flood, default_owner, make_topology, run_flood
+from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 from motesim.trace import Recorder
 
 

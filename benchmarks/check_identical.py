@@ -26,7 +26,7 @@ from typing import Any, Callable
 
 from motesim.firmware.flood import FloodAppC
 from motesim.firmware.rule_sensor import RuleSensorAppC
-from motesim.flood import build_flood, default_owner, make_topology, run_flood
+from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 from motesim.simulation import Simulation
 
 

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from motesim.firmware.rule_sensor import RuleSensorAppC
-from motesim.flood import build_flood, default_owner, make_topology, run_flood
+from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 from motesim.radio.channel import EmpiricalChannel
 
 RADIOS = ("mica", "cc2420", "cc2420+table")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from motesim.firmware.flood import FloodAppC
-from motesim.flood import build_flood, make_topology, run_flood
+from motesim.experiments.flood import build_flood, make_topology, run_flood
 
 
 def record(seed: int) -> list[tuple[str, Any]]:

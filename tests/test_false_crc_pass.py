@@ -15,7 +15,7 @@ import pytest
 
 from motesim.firmware.flood import INFINITY, FloodAppC
 from motesim.firmware.rule_sensor import RuleSensorAppC
-from motesim.flood import build_flood, make_topology, run_flood
+from motesim.experiments.flood import build_flood, make_topology, run_flood
 from motesim.lang import load_program, paper_rules
 from motesim.radio.message import HEADER_LENGTH, Message
 

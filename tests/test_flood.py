@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from motesim.firmware.flood import INFINITY, FloodAppC
 from motesim import UnitDiskChannel, grid
-from motesim.flood import bfs_hops, build_flood, make_topology, run_flood
+from motesim.experiments.flood import bfs_hops, build_flood, make_topology, run_flood
 
 
 def test_flood_gives_every_reachable_mote_its_bfs_hop_count_on_a_perfect_channel() -> None:
@@ -70,7 +70,7 @@ def test_flood_measures_agree_with_a_plain_breadth_first_search_of_the_link_grap
     """run_flood's link-graph measures (read once as arrays) equal a dictionary BFS over link_graph on a lossy grid."""
     from collections import deque
 
-    from motesim.flood import link_graph
+    from motesim.experiments.flood import link_graph
 
     sim = build_flood(make_topology("disturbed-grid", 144, seed=2), FloodAppC, k=1.0, seed=2)
     result = run_flood(sim, owner=143)

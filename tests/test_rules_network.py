@@ -8,7 +8,7 @@ from motesim.firmware.flood import FloodAppC
 from motesim.firmware.rule_robot import RuleRobotAppC, robot_program
 from motesim.firmware.rule_sensor import RuleSensorAppC, sensor_program
 from motesim.lang import INFINITY
-from motesim.flood import backward_links, bfs_hops, hopcount_report
+from motesim.experiments.flood import backward_links, bfs_hops, hopcount_report
 from motesim.radio.channel import EmpiricalChannel
 from motesim.simulation import Simulation
 from motesim.topology import grid

@@ -129,7 +129,7 @@ def _boolean(text: str) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
-    from motesim.flood import build_flood, default_owner, make_topology, run_flood
+    from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 
     apply_set(args)
 
@@ -187,7 +187,7 @@ def _lossy(args: argparse.Namespace) -> tuple[Topology, LossyChannel]:
     """The topology and channel of ``--nss FILE``: the file's links among the run's motes (--motes, default the
     file's); positions from --topology FILE or LossyBuilder's
     square grid at --spacing. --k and --doi would redraw links the file fixes, so they are refused."""
-    from motesim.flood import make_topology
+    from motesim.experiments.flood import make_topology
 
     if args.k != 1.0 or args.doi != 0.0:
         raise UsageError("motesim flood: --nss fixes every link's bit-error rate; --k and --doi do not apply")
@@ -254,7 +254,7 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path], 
     if robot_only:
         raise UsageError(f"motesim flood: the rule files are robot firmware (rule {robot_only} moves or senses like "
                          "the robot); the flood runs static sensors: use motesim run for robots")
-    from motesim.flood import HopCountStateError, hop_count_state
+    from motesim.experiments.flood import HopCountStateError, hop_count_state
 
     try:
         state = hop_count_state(program, args.state)

@@ -75,7 +75,7 @@ def symmetric_degree(channel: Any, count: int, min_prr: float = 0.5) -> np.ndarr
 
 
 def flood_row(spec: "RunSpec") -> dict[str, Any]:
-    from motesim.flood import backward_links, hopcount_report, run_flood
+    from motesim.experiments.flood import backward_links, hopcount_report, run_flood
     from motesim.mission.build import build_field
     from motesim.scenarios import load
 

@@ -391,7 +391,7 @@ class RuleNetwork(_Observed):
     def hopcounts(self, state: str | None = None) -> dict[int, Any]:
         """Every mote's hop count, by mote id: state variable ``state``, by default the one the program's
         ``leds display`` shows, else the one a message carries, else ``hopcount`` (an error when none fits)."""
-        from motesim.flood import hop_count_state
+        from motesim.experiments.flood import hop_count_state
 
         name = hop_count_state(self.program, state, option="hopcounts(state=...)")
         return {m.id: m.state.get(name) for m in self.sim}
