@@ -14,7 +14,7 @@ import resource
 import time
 import tracemalloc
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 
 

@@ -33,7 +33,7 @@ def bench_compile(repeat: int = 20) -> float:
 
 
 def bench_flood(motes: int, firmware: str, seed: int, seconds: float) -> tuple[float, dict[str, int], int]:
-    from motesim.firmware.flood import FloodAppC
+    from motesim.firmware.wavefront import FloodAppC
     from motesim.firmware.rule_sensor import RuleSensorAppC, sensor_program
     from motesim.radio.channel import EmpiricalChannel
     from motesim.simulation import Simulation

@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 from motesim.trace import Recorder
 

@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.firmware.rule_sensor import RuleSensorAppC
 from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 from motesim.simulation import Simulation

@@ -1,7 +1,7 @@
 """The paper's robot (Tables III and IV) written directly as components: the reference and baseline for the
 rule-compiled robot firmware in ``rules/``.
 
-Behaviour, rule by rule (messages are :mod:`motesim.firmware.flood`'s hop-count messages):
+Behaviour, rule by rule (messages are :mod:`motesim.firmware.wavefront`'s hop-count messages):
 
 * CollectGuide: a received count ``h`` with ``h <= mine - 2`` makes ``mine := h + 1`` (parent: the sender); every
   received count is appended to the guides as ``(nbr, h, msg.aoa)``.
@@ -49,7 +49,7 @@ from motesim.tos import (
     TimerMilliC,
 )
 
-from motesim.firmware.flood import AM_HOPCOUNT, INFINITY
+from motesim.firmware.wavefront import AM_HOPCOUNT, INFINITY
 
 _HOPCOUNT = struct.Struct("<h")
 

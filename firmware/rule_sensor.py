@@ -2,7 +2,7 @@
 
     RuleSensorAppC(load_program(paper_rules("wavefront", "pull")))   # or RuleSensorAppC.paper(pull=False)
 
-Behaviourally the same as :class:`motesim.firmware.flood.FloodAppC` (same AM type 0x21, int16 payload, INFINITY 0x7FFF,
+Behaviourally the same as :class:`motesim.firmware.wavefront.FloodAppC` (same AM type 0x21, int16 payload, INFINITY 0x7FFF,
 same backoff draws from the mote's ``app`` stream).
 """
 

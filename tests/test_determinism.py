@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.experiments.flood import build_flood, make_topology, run_flood
 
 

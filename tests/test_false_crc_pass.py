@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from motesim.firmware.flood import INFINITY, FloodAppC
+from motesim.firmware.wavefront import INFINITY, FloodAppC
 from motesim.firmware.rule_sensor import RuleSensorAppC
 from motesim.experiments.flood import build_flood, make_topology, run_flood
 from motesim.lang import load_program, paper_rules

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from motesim.firmware.flood import INFINITY, FloodAppC
+from motesim.firmware.wavefront import INFINITY, FloodAppC
 from motesim import UnitDiskChannel, grid
 from motesim.experiments.flood import bfs_hops, build_flood, make_topology, run_flood
 

@@ -44,7 +44,7 @@ def test_motesim_rules_and_firmware_import_outside_the_checkout(tmp_path):
 import importlib.util, sys
 from importlib import resources
 from pathlib import Path
-import motesim.firmware.flood, motesim.firmware.rule_sensor, motesim.rules
+import motesim.firmware.wavefront, motesim.firmware.rule_sensor, motesim.rules
 from motesim.lang import paper_rules
 assert all(p.is_file() for p in paper_rules("wavefront", "pull", "robot", "escape"))
 assert (resources.files("motesim.rules") / "wavefront.rules").is_file()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.firmware.rule_robot import RuleRobotAppC, robot_program
 from motesim.firmware.rule_sensor import RuleSensorAppC, sensor_program
 from motesim.lang import INFINITY

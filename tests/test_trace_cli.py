@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.cli.errors import UsageError
 from motesim.simulation import Simulation
 from motesim.trace import open_trace

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from mcap.writer import Writer
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.cli.main import main
 from motesim.radio.channel import EmpiricalChannel
 from motesim.simulation import Simulation

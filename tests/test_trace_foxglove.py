@@ -9,7 +9,7 @@ import jsonschema
 import pytest
 
 from motesim.firmware.blink import BlinkAppC
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.radio.channel import EmpiricalChannel
 from motesim.simulation import Simulation
 from motesim.topology import grid

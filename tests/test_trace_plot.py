@@ -61,7 +61,7 @@ def test_field_figure_checks_its_lengths() -> None:
 
 def test_field_from_a_simulation() -> None:
     """field_from_simulation reads final hop counts and parents from the motes."""
-    from motesim.firmware.flood import FloodAppC
+    from motesim.firmware.wavefront import FloodAppC
     from motesim.radio.channel import EmpiricalChannel
     from motesim.simulation import Simulation
     from motesim.topology import grid

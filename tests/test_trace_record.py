@@ -15,7 +15,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.events import TOPICS, register_topic
 from motesim.radio.channel import EmpiricalChannel
 from motesim.simulation import Simulation

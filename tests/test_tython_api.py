@@ -209,7 +209,7 @@ def test_a_handler_exception_pauses_cleanly_and_the_run_resumes_identically():
 def test_motes_index_slice_and_print():
     """motes[-1] is the last mote, slices give lists, print(motes) lists booted/not booted motes, ∞ hop counts."""
     t = Tython()
-    t.sim.exec("motesim.firmware.flood:FloodAppC", 3, "-b=0 -grid=10")
+    t.sim.exec("motesim.firmware.wavefront:FloodAppC", 3, "-b=0 -grid=10")
     assert t.motes[-1].getID() == 2 and [m.getID() for m in t.motes[0:2]] == [0, 1]
     assert "Mote 0: [power=on, not booted]" in repr(t.motes)
     t.comm.waitFor(simtime.onesec // 10)

@@ -90,7 +90,7 @@ def test_motes_move_and_timers_fire():
 
 def test_radio_knobs_and_sent_events():
     """setLossRate/getLossRate round-trip, setScalingFactor redraws links, RadioMsgSentEvent sees frames."""
-    from motesim.firmware.flood import FloodAppC
+    from motesim.firmware.wavefront import FloodAppC
     from motesim.radio.channel import EmpiricalChannel
 
     sim = Simulation(seed=5, channel=EmpiricalChannel(k=1.0))

@@ -210,7 +210,7 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path], 
         if args.rules or args.param or args.state:
             raise UsageError("motesim flood: --hand runs the hand-written firmware; it takes no --rules, --param or "
                              "--state")
-        from motesim.firmware.flood import FloodAppC
+        from motesim.firmware.wavefront import FloodAppC
 
         window = 128 if args.window is None else args.window
         return (lambda: FloodAppC(window_ms=window, pull=args.pull)), [], "hopcount"

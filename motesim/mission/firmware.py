@@ -15,7 +15,7 @@ def _rules_error(what: str, exc: Exception) -> ScenarioError:
 
 
 def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Configuration:
-    """The static sensors' firmware: ``reference`` = :class:`motesim.firmware.flood.FloodAppC` (Tables I + II by hand),
+    """The static sensors' firmware: ``reference`` = :class:`motesim.firmware.wavefront.FloodAppC` (Tables I + II by hand),
     ``rules`` = the rule-compiled wavefront.rules + pull.rules (``sensors.pull = false``: Table I alone)."""
     s = scn.section("sensors")
     pull = bool(s["pull"])
@@ -35,7 +35,7 @@ def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Confi
             raise
         except Exception as exc:  # the rule language reports its own errors; say which firmware failed
             raise _rules_error("sensors", exc) from None
-    from motesim.firmware.flood import FloodAppC
+    from motesim.firmware.wavefront import FloodAppC
 
     return FloodAppC(pull=pull, window_ms=s["window_ms"])
 
