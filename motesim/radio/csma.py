@@ -2,7 +2,7 @@
 the upward interface the AM layer drives, and the counters.
 
 A MAC subclasses :class:`CsmaMac` and adds its backoff, carrier sense and transmission over its medium
-(:class:`~motesim.radio.contract.MacMedium`): :class:`~motesim.radio.radio.Radio` (bit-error media, mica and
+(:class:`~motesim.radio.contract.MacMedium`): :class:`~motesim.radio.csma_radio.CsmaRadio` (bit-error media, mica and
 CC2420 timing), :class:`~motesim.radio.tossim2.gain.GainRadio` (TOSSIM 2's ``TossimPacketModelC``) and
 :class:`~motesim.radio.mica.MicaRadio` (TOSSIM 1.x's ``MicaHighSpeedRadioM`` and ``ChannelMonC``).
 """

@@ -28,7 +28,7 @@ from motesim.radio.profiles import RadioProfile, acquisition_probability, effect
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
-    from motesim.radio.radio import Radio
+    from motesim.radio.csma_radio import CsmaRadio
 
 
 _RADIO = Priority.RADIO  # looked up once: an enum attribute costs a dictionary walk per access
@@ -129,7 +129,7 @@ class _SenderLinks:
             rates = self._rates = (profile, profile.codeword_rates(self.ber))
         return profile.gather_rates(self.ber, rates[1], positions)
 
-    def mote_ids(self, radios: list["Radio"]) -> list[int]:
+    def mote_ids(self, radios: list["CsmaRadio"]) -> list[int]:
         """The receivers' mote ids (made on first use: only a traced run needs them)."""
         ids = self._mote_ids
         if ids is None:
@@ -141,12 +141,12 @@ class Medium:
     """The air shared by all radios of one simulation."""
 
     def __init__(self, kernel: Kernel, channel: ChannelModel, profile: RadioProfile,
-                 mac: "Callable[[Mote, int, Medium], Radio] | None" = None) -> None:
+                 mac: "Callable[[Mote, int, Medium], CsmaRadio] | None" = None) -> None:
         self.kernel = kernel
         self.mac = mac
         self.channel = channel
         self.profile = profile
-        self.radios: list[Radio] = []
+        self.radios: list[CsmaRadio] = []
         self.rng = kernel.random.for_model("medium")
         self._active: dict[int, Transmission] = {}
         self._seq = 0
@@ -186,7 +186,7 @@ class Medium:
         self.deaf_until[:] = [0] * count
         self._links = [None] * count
 
-    def attach(self, radios: list["Radio"], positions: np.ndarray) -> None:
+    def attach(self, radios: list["CsmaRadio"], positions: np.ndarray) -> None:
         """Register every radio (index i = row i of ``positions``) and let the channel draw its links."""
         self.radios = radios
         self._allocate(len(radios))
@@ -461,23 +461,24 @@ class Medium:
         self._rx_topic.publish_many(Columns(PacketReception, n, same, each))
 
     # -- bookkeeping ---------------------------------------------------------------------------------------
-    def make_radio(self, mote: "Mote", index: int) -> "Radio":
+    def make_radio(self, mote: "Mote", index: int) -> "CsmaRadio":
         """The radio of a new mote (the medium contract, docs/radio.md): the MAC this medium was given, by default
-        :class:`~motesim.radio.radio.Radio` (CSMA with the profile's timing)."""
+        :class:`~motesim.radio.csma_radio.CsmaRadio` (CSMA with the profile's timing)."""
         if self.mac is None:
             if self.profile.mac == "tossim1":
                 from motesim.radio.mica import MicaRadio
 
                 self.mac = MicaRadio
             else:
-                from motesim.radio.radio import Radio
+                from motesim.radio.csma_radio import CsmaRadio
 
-                self.mac = Radio
+                self.mac = CsmaRadio
         return self.mac(mote, index, self)
 
     def clear(self, index: int) -> bool:
         """Carrier sense: nothing audible arriving, not transmitting, and the profile's idle bits of silence
-        (:meth:`Radio._cca <motesim.radio.radio.Radio._cca>` reads the same lists inline, it runs most often)."""
+        (:meth:`CsmaRadio._cca <motesim.radio.csma_radio.CsmaRadio._cca>` reads the same lists inline, it runs most
+        often)."""
         idle = self.profile.idle_bits_required * self.profile.bit_time
         return not (self.n_active[index] or self.transmitting[index]
                     or self.kernel.now - self.quiet_since[index] < idle)

@@ -23,12 +23,12 @@ from typing import TYPE_CHECKING
 from motesim.nesc import EBUSY, EOFF, SUCCESS, Status
 from motesim.radio.medium import ACK_AIR_TIME, ACK_FRAME
 from motesim.radio.message import AM_BROADCAST_ADDR
-from motesim.radio.radio import Radio
+from motesim.radio.csma_radio import CsmaRadio
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
     from motesim.radio.medium import Medium, Transmission
-    from motesim.radio.radio import SendDone
+    from motesim.radio.contract import SendDone
 
 ACK_BITS_CHECKED = 7
 """MicaHighSpeedRadioM's ``(data & 0x7f) == 0x55``: seven bits of the ack byte the sender reads must be right."""
@@ -54,7 +54,7 @@ class RandomLFSR:
         return shift ^ self.mask
 
 
-class MicaRadio(Radio):
+class MicaRadio(CsmaRadio):
     """The mica MAC on one mote (see the module docstring), over a bit-error :class:`~motesim.radio.medium.Medium`."""
 
     __slots__ = ("lfsr", "awaiting_ack_from")
@@ -118,7 +118,7 @@ class MicaRadio(Radio):
         self.awaiting_ack_from = -1
 
     def deliver(self, data: bytes, tx: "Transmission", ber: float) -> bool:
-        """As :meth:`Radio.deliver`; a good frame to this mote or to broadcast is acked on the air."""
+        """As :meth:`CsmaRadio.deliver`; a good frame to this mote or to broadcast is acked on the air."""
         good = super().deliver(data, tx, ber)
         if good and (tx.dest == self.mote.id or tx.dest == AM_BROADCAST_ADDR) and not self._transmitting[self.index]:
             listener = -1

@@ -54,7 +54,7 @@ class RadioProfile:
     tail_bits: int = 0
     """Bits on the air after the frame (TOSSIM 1.x's strength pulse)."""
     mac: str = "csma"
-    """The MAC a bit-error medium makes for this profile: ``csma`` (:class:`~motesim.radio.radio.Radio`) or
+    """The MAC a bit-error medium makes for this profile: ``csma`` (:class:`~motesim.radio.csma_radio.CsmaRadio`) or
     ``tossim1`` (:class:`~motesim.radio.mica.MicaRadio`)."""
 
     def air_time(self, frame_length: int) -> int:

@@ -1,7 +1,7 @@
 """One mote's radio chip and CSMA MAC: backoff, clear-channel assessment, transmit, acknowledgements, receive.
 
 The radio is platform code (TOSSIM's C models), not a nesC component: :class:`~motesim.tos.am.ActiveMessageC`
-drives it through :meth:`Radio.send` and gets ``send_done`` / ``receive`` callbacks. The MAC follows TOSSIM 2's
+drives it through :meth:`CsmaRadio.send` and gets ``send_done`` / ``receive`` callbacks. The MAC follows TOSSIM 2's
 ``TossimPacketModelC``: an initial backoff, then a CCA; a busy channel costs a congestion backoff and a new CCA
 (without limit, like ``SIM_CSMA_MAX_ITERATIONS = 0``); a clear one starts the transmission after the rx/tx
 turnaround. A unicast frame with the ack-request bit set waits the ack time; the ack arrives when the
@@ -30,7 +30,7 @@ ACK_FRAME_BITS = 5 * 8
 _RADIO = Priority.RADIO  # looked up once: an enum attribute costs a dictionary walk per access
 
 
-class Radio(CsmaMac):
+class CsmaRadio(CsmaMac):
     """A half-duplex radio with CSMA on one mote, over a :class:`~motesim.radio.medium.Medium`."""
 
     # The attributes of a clear-channel poll first: a poll touches one or two cache lines of the radio instead of
