@@ -10,7 +10,7 @@ import textwrap
 import pytest
 
 from motesim import Simulation, UnitDiskChannel, grid
-from tossim_compat.events import ADCDataReadyEvent
+from tossim_compat.tython_events import ADCDataReadyEvent
 from tossim_compat import (
     AttributeEvent,
     DebugMsgEvent,

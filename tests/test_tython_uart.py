@@ -26,7 +26,7 @@ from motesim.tos import (
 )
 from motesim.tos.uart import UART_SEND_DELAY
 from tossim_compat import TOSMsg, Tython, simtime
-from tossim_compat.events import ADCDataReadyEvent, RadioMsgSentEvent, UARTMsgSentEvent
+from tossim_compat.tython_events import ADCDataReadyEvent, RadioMsgSentEvent, UARTMsgSentEvent
 
 AM_PROBE = 9
 

@@ -13,7 +13,7 @@ from tossim_compat.tython import (
     SimObject,
     Tython,
 )
-from tossim_compat.events import (  # noqa: E402
+from tossim_compat.tython_events import (  # noqa: E402
     ADCDataReadyEvent,
     AttributeEvent,
     LedEvent,

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, Callable
 from motesim.kernel.core import Priority
 from tossim_compat.arguments import ScriptKeyError, ScriptTypeError, ScriptValueError
 from tossim_compat._base import TythonError, number, read_variable, to_bytes
-from tossim_compat.events import (
+from tossim_compat.tython_events import (
     TOSMsg,
     VariableRequestResponse,
     VariableResolveResponse,

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, Iterator
 import numpy as np
 
 from tossim_compat.arguments import ScriptTypeError, ScriptValueError
-from tossim_compat.events import RadioMsgSentEvent, TythonNotSupported
+from tossim_compat.tython_events import RadioMsgSentEvent, TythonNotSupported
 
 if TYPE_CHECKING:
     from motesim.simulation import Simulation

@@ -1,6 +1,6 @@
 """Tython's ``simtime``: TOSSIM 1.x time, in 4 MHz ticks (``onesec`` = 4,000,000), and conversions."""
 
-from tossim_compat.events import TOSSIM_TICKS_PER_SECOND
+from tossim_compat.tython_events import TOSSIM_TICKS_PER_SECOND
 
 onesec: int = TOSSIM_TICKS_PER_SECOND
 onemillisec: int = onesec // 1000

@@ -12,7 +12,7 @@ from typing import Any, Callable
 
 from tossim_compat.arguments import ScriptTypeError, ScriptValueError
 from tossim_compat import simcore, simtime
-from tossim_compat.events import InterruptEvent
+from tossim_compat.tython_events import InterruptEvent
 from tossim_compat.tython import Tython, _call
 
 

@@ -56,7 +56,7 @@ from tossim_compat._base import (
 )
 from tossim_compat.comm import Commands
 from tossim_compat.devices import Packets, Radio, Random, Sensor
-from tossim_compat.events import (
+from tossim_compat.tython_events import (
     ADCDataReadyEvent,
     AttributeEvent,
     DebugMsgEvent,
@@ -729,7 +729,7 @@ class SimObject:
         return math.hypot(self.getXCoord() - x, self.getYCoord() - y)
 
     def addAttribute(self, name: str, value: Any) -> None:
-        from tossim_compat.events import AttributeEvent
+        from tossim_compat.tython_events import AttributeEvent
 
         self.attributes[name] = value
         self._t.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_ADDED, self, name, value))
@@ -740,7 +740,7 @@ class SimObject:
         return self.attributes.get(name)
 
     def removeAttribute(self, name: str) -> None:
-        from tossim_compat.events import AttributeEvent
+        from tossim_compat.tython_events import AttributeEvent
 
         self.attributes.pop(name, None)
         self._t.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_REMOVED, self, name))

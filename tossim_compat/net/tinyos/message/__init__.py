@@ -2,7 +2,7 @@
 
 from typing import Any
 
-from tossim_compat.events import TOSMsg, TythonNotSupported
+from tossim_compat.tython_events import TOSMsg, TythonNotSupported
 
 
 class MoteIF:

@@ -1,9 +1,10 @@
 """``net.tinyos.sim``: TinyViz's Java classes. Those that exist only inside TinyViz's GUI and plug-ins (sensor
-models, attributes drawn by the GUI) raise :class:`~tossim_compat.events.TythonNotSupported` naming themselves."""
+models, attributes drawn by the GUI) raise :class:`~tossim_compat.tython_events.TythonNotSupported` naming
+themselves."""
 
 from typing import Any
 
-from tossim_compat.events import TythonNotSupported
+from tossim_compat.tython_events import TythonNotSupported
 
 
 def _tinyviz_only(name: str, why: str) -> type:

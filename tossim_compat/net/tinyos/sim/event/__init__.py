@@ -1,4 +1,4 @@
-"""``net.tinyos.sim.event``: Tython's event classes (see :mod:`tossim_compat.events`)."""
+"""``net.tinyos.sim.event``: Tython's event classes (see :mod:`tossim_compat.tython_events`)."""
 
-from tossim_compat.events import *  # noqa: F401,F403
-from tossim_compat.events import __all__  # noqa: F401
+from tossim_compat.tython_events import *  # noqa: F401,F403
+from tossim_compat.tython_events import __all__  # noqa: F401
