@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 _MODELS = {"disc10": 10.0, "disc100": 100.0, "disc1000": 1000.0}
 
 
-class Radio:
+class TythonRadio:
     """``radio``: the position-based radio model (empirical or disc) and its link table."""
 
     def __init__(self, session: Tython) -> None:
@@ -303,4 +303,4 @@ class Random:
         buffer[:] = self._rng.integers(0, 256, len(buffer)).astype(np.uint8).tobytes()
 
 
-__all__ = ["Packets", "Radio", "Random", "Sensor"]
+__all__ = ["Packets", "Random", "Sensor", "TythonRadio"]
