@@ -14,7 +14,7 @@ import resource
 import time
 from dataclasses import replace
 
-from motesim.radio.linkgain import generate, read_config
+from motesim.radio.tossim2.linkgain import generate, read_config
 from motesim.radio.tossim2.shipped import path, read_text
 from tossim_compat.TOSSIM import Tossim
 

@@ -107,7 +107,7 @@ def test_linkgain_tool_errors_exit_2_with_one_line(config: str | bytes, argv: li
                                                    tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Malformed configurations, an inf coordinate, --out under a file and a negative seed exit 2, naming the
     problem, without a traceback."""
-    from motesim.radio.linkgain import main
+    from motesim.radio.tossim2.linkgain import main
 
     path = tmp_path / "config.txt"
     path.write_bytes(config if isinstance(config, bytes) else config.encode())

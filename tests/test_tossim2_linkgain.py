@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from motesim.radio.linkgain import LinkGainConfigError, generate, main, read_config
+from motesim.radio.tossim2.linkgain import LinkGainConfigError, generate, main, read_config
 from motesim.radio.tossim2.gain import read_topology
 from motesim.radio.tossim2.shipped import path
 

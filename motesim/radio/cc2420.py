@@ -4,7 +4,7 @@ Per ordered pair of motes at distance d (feet, converted to metres):
 
 * received power ``P = P_tx - PL(d0) - 10 n log10(d / d0) + X`` dBm, with ``X ~ N(0, sigma)`` shared by the two
   directions of a pair: TOSSIM 2's LinkLayerModel (Zuniga and Krishnamachari's log-normal shadowing model,
-  ``motesim/radio/linkgain.py``) with its default parameters, ``PL(d0) = 55`` dB at ``d0 = 1`` m, ``n = 3``,
+  ``motesim/radio/tossim2/linkgain.py``) with its default parameters, ``PL(d0) = 55`` dB at ``d0 = 1`` m, ``n = 3``,
   ``sigma = 4`` dB, and the CC2420's largest output power, 0 dBm (PA_LEVEL 31, TinyOS's default);
 * SNR = P minus the noise floor. The floor is set from the CC2420 data sheet's sensitivity (-95 dBm for 1 % packet
   errors on a 20-byte PSDU, the 802.15.4 sensitivity test): the floor is -95 dBm less the SNR at which the curve

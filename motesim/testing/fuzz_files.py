@@ -8,7 +8,7 @@ files: the mutators and targets :mod:`motesim.testing.fuzz` registers as the for
   the recorded specs, a CSV export).
 * ``linkgain``: the mica2grid configuration with odd values, keys and punctuation, sometimes a ``TOPOLOGY_FILE``;
   the target reads and checks it and, for at most :data:`MAX_GENERATED` nodes, generates the topology (larger
-  ones are checked, not drawn: the generator's bound is :data:`motesim.radio.linkgain.MAX_LINKS`).
+  ones are checked, not drawn: the generator's bound is :data:`motesim.radio.tossim2.linkgain.MAX_LINKS`).
 * ``gain``: ``gain SRC DST DB`` / ``noise NODE MEAN RANGE`` files; the target reads one into a gain table.
 """
 
@@ -137,7 +137,7 @@ def mutate_linkgain(rng: random.Random) -> tuple[str, str]:
 
 def check_linkgain(case: tuple[str, str], folder: Path) -> None:
     """Target: read and check the configuration; draw its topology when it has at most MAX_GENERATED nodes."""
-    from motesim.radio.linkgain import check, generate, read_config
+    from motesim.radio.tossim2.linkgain import check, generate, read_config
 
     config_text, positions = case
     _write(folder / "topo.txt", positions)

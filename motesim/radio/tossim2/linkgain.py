@@ -15,7 +15,7 @@ decimals). The random draws come from numpy, not java.util.Random, so files diff
 tool's while following the same distributions. ``min_gain`` (not in the Java tool) drops links weaker than a
 bound, for networks of thousands of motes where the full N^2 table does not fit.
 
-    python -m motesim.radio.linkgain CONFIG [--seed S] [--out DIR] [--min-gain DB]
+    python -m motesim.radio.tossim2.linkgain CONFIG [--seed S] [--out DIR] [--min-gain DB]
 """
 
 from __future__ import annotations
@@ -309,7 +309,7 @@ def _gain(text: str) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     """The command line; exit status 0, or 2 with one line on stderr for bad input or an unusable --out."""
-    ap = argparse.ArgumentParser(prog="python -m motesim.radio.linkgain", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m motesim.radio.tossim2.linkgain", description=__doc__.split("\n")[0])
     ap.add_argument("config")
     ap.add_argument("--seed", type=_seed, default=0)
     ap.add_argument("--out", default=".", help="directory for linkgain.out and topology.out")
