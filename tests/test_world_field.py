@@ -87,7 +87,7 @@ def test_radio_blocking_obstacles_cut_links_also_after_moves():
     """A blocks_radio wall cuts every link crossing it, at attach time and when a mote moves."""
     import numpy as np
 
-    from motesim.world.channel import ObstructedUnitDiskChannel, segments_cross_rect
+    from motesim.radio.obstruction import ObstructedUnitDiskChannel, segments_cross_rect
 
     p = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 5.0]])
     q = np.array([[10.0, 0.0], [1.0, 0.0], [10.0, 5.0]])

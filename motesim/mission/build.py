@@ -26,7 +26,7 @@ from motesim.scenarios import Scenario, ScenarioError
 from motesim.simulation import Simulation
 from motesim.topology import Topology, TopologyError, disturbed_grid, grid, load as load_topology, uniform_random
 from motesim.world import World, WorldError
-from motesim.world.channel import ObstructedEmpiricalChannel, ObstructedUnitDiskChannel, blockers_of
+from motesim.radio.obstruction import ObstructedEmpiricalChannel, ObstructedUnitDiskChannel, blockers_of
 
 
 @dataclass

@@ -78,7 +78,7 @@ class Obstacle:
 
     ``motes = "off"`` switches off the static sensors inside; ``temperature`` (°C, optional) makes it hot with
     fall-off ``scale`` ft outside; ``solid`` makes its inside impassable whatever the temperature; ``blocks_radio``
-    (rect and circle only) cuts every radio link crossing it (walls of a building; see :mod:`motesim.world.channel`).
+    (rect and circle only) cuts every radio link crossing it (walls of a building; see :mod:`motesim.radio.obstruction`).
     """
 
     shape: str = "rect"
