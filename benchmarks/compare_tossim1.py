@@ -41,7 +41,7 @@ from motesim.radio.lossychannel import LossyChannel
 from motesim.radio.nss import LossyTopology, read_nss
 from motesim.radio.profiles import profile_named
 from motesim.simulation import Simulation
-from tossim_compat.apps import AM_INTMSG, CntToLedsAndRfmAppC
+from motesim.firmware.tinyos1 import AM_INTMSG, CntToLedsAndRfmAppC
 
 MARGIN_S = 0.5
 TOSSIM1_TICK_S = 1 / 4_000_000

@@ -54,9 +54,9 @@ class Image:
 
 def _apps() -> dict[str, Any]:
     from motesim.firmware.blink import BlinkAppC
-    from tossim_compat import apps
+    from motesim.firmware import tinyos1
 
-    return {"Blink": BlinkAppC, **apps.APPS}
+    return {"Blink": BlinkAppC, **tinyos1.APPS}
 
 
 _APP_PATH = re.compile(r"(?:^|/)apps/(?P<name>[A-Za-z0-9_]+)/build/pc/main\.exe$")
