@@ -9,7 +9,7 @@ A TOSSIM 2 driver script runs with only its import line changed::
 
 The application is the one TOSSIM users expect: ``Tossim(..., app=NAME)`` if given, else the environment variable
 ``MOTESIM_APP`` (``MOTESIM_APP=RadioCountToLeds``), else the name of the directory the driver runs in (as
-``make micaz sim`` builds the directory's app). Known apps: :data:`motesim.firmware.tinyos_main.APPS`.
+``make micaz sim`` builds the directory's app). Known apps: :data:`motesim.firmware.tinyos2.APPS`.
 
 Differences from the real TOSSIM 2, on purpose: the random seed defaults to ``MOTESIM_SEED`` or 0 (TOSSIM seeds
 from the clock), so one seed fixes a run; there is no ``TOSSIM_MAX_NODES`` cap; motes must all exist (by
@@ -44,7 +44,7 @@ class TossimError(MotesimError, RuntimeError):
 
 
 def _choose_app(app: str | None) -> tuple[str, Any]:
-    from motesim.firmware.tinyos_main import APPS
+    from motesim.firmware.tinyos2 import APPS
 
     name = app or os.environ.get("MOTESIM_APP") or os.path.basename(os.getcwd())
     if name not in APPS:
@@ -454,9 +454,9 @@ class Tossim:
         pass
 
     def _declares(self, component: str, attr: str) -> bool:
-        from motesim.firmware import tinyos_main
+        from motesim.firmware import tinyos2
 
-        cls = getattr(tinyos_main, component, None)
+        cls = getattr(tinyos2, component, None)
         return cls is not None and attr in getattr(cls, "__init__").__code__.co_names
 
     def _node(self, node: int) -> Mote:
