@@ -34,7 +34,7 @@ from scipy.stats import chi2
 
 from motesim.errors import MotesimError
 from motesim.events import PacketReception, PacketSent
-from motesim.firmware.linkprobe import AM_LINKPROBEMSG, LinkProbeAppC
+from motesim.firmware.tinyos1 import AM_LINKPROBEMSG, LinkProbeAppC
 from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.radio.lossybuilder import square_grid_positions
 from motesim.radio.lossychannel import LossyChannel
