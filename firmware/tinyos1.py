@@ -11,7 +11,8 @@ Each keeps its TinyOS 1.x component names and variables, so ``motes[i].getInt("C
   ``TOS_UART_ADDR``) as an OscopeMsg (AM type 10: ``sourceMoteID``, ``lastSampleNumber``, ``channel`` 1, ``data[10]``,
   little-endian 16-bit), the yellow LED toggling per message and the red one on while a reading is above 0x300; an
   OscopeResetMsg (AM type 32) arriving on the serial port resets the reading counter. The radio stays off.
-(Blink is :class:`motesim.firmware.blink.BlinkAppC`.)
+(Blink is the one Blink, TinyOS 2's :class:`motesim.firmware.tinyos2.BlinkAppC`: three LEDs at 250, 500 and 1000
+binary ms, where TinyOS 1.x's BlinkM toggles the red LED once a second.)
 
 And LinkProbe (not a TinyOS 1.x application, not in :data:`APPS`: the collision-free link probe of the TOSSIM 1.x
 comparison, ``benchmarks/compare_tossim1.py``, whose nesC twin ``LinkProbeM.nc`` runs on the real TOSSIM 1.x with

@@ -72,8 +72,8 @@ def test_driver_errors_are_in_the_family() -> None:
     assert issubclass(DriverArgumentError, ValueError) and issubclass(DriverArgumentError, TypeError)
 
 
-@pytest.mark.parametrize("args", [("/tmp/none.rules", 3), ("motesim.firmware.blink:BlinkAppC", 10**30),
-                                  ("motesim.firmware.blink:BlinkAppC", 3, "'unclosed"), (":", 3), ("", 3)])
+@pytest.mark.parametrize("args", [("/tmp/none.rules", 3), ("motesim.firmware.tinyos2:BlinkAppC", 10**30),
+                                  ("motesim.firmware.tinyos2:BlinkAppC", 3, "'unclosed"), (":", 3), ("", 3)])
 def test_sim_exec_refuses_bad_calls_with_the_family(args: tuple[Any, ...], tmp_path: Path) -> None:
     """A missing rule file, 10**30 motes (named at once, no memory spent), an unclosed quote, an empty module and an
     empty name are MotesimErrors from sim.exec."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from motesim.firmware.blink import BlinkAppC
+from motesim.firmware.tinyos2 import BlinkAppC
 from motesim import FAIL, SUCCESS, Component, Configuration, Simulation, UnitDiskChannel, Wiring, WiringError
 from motesim.tos import Boot, Leds, LedsC, MainC, Timer, TimerMilliC
 

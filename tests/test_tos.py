@@ -5,7 +5,7 @@ from __future__ import annotations
 import io
 from typing import Any
 
-from motesim.firmware.blink import BlinkAppC
+from motesim.firmware.tinyos2 import BlinkAppC
 from motesim import EBUSY, SUCCESS, Component, Configuration, Simulation, UnitDiskChannel, Wiring
 from motesim.tos import Boot, ExternalEventC, MainC, Notify, Read, SensorC
 
@@ -18,7 +18,7 @@ def test_dbg_prints_tossim_lines_only_on_enabled_channels() -> None:
     sim.add_channel("BlinkC", out)
     sim.run(0.3)
     lines = out.getvalue().splitlines()
-    assert lines == ["0:0:0.244140625 DEBUG (3): Timer 0 fired"]
+    assert lines == ["0:0:0.244140625 DEBUG (3): Timer 0 fired @ 0:0:0.244140625."]
     assert "Boot" not in out.getvalue()
 
 

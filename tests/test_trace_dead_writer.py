@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from motesim.firmware.blink import BlinkAppC
+from motesim.firmware.tinyos2 import BlinkAppC
 from motesim.simulation import Simulation
 from motesim.topology import grid
 from motesim.trace import Recorder, TraceWriteError, open_trace

@@ -8,7 +8,7 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from motesim.firmware.blink import BlinkAppC
+from motesim.firmware.tinyos2 import BlinkAppC
 from motesim.firmware.wavefront import FloodAppC
 from motesim.radio.channel import EmpiricalChannel
 from motesim.simulation import Simulation
@@ -101,7 +101,7 @@ def test_scene_shows_final_hop_counts_world_and_trajectory(visual_trace: Path) -
     (*_, last_path) = trace.events(["/mote/100/path"])
     assert len(last_path["poses"]) == 5
     logs = list(trace.events(["/log"]))
-    assert logs and logs[0]["name"] == "mote100" and logs[0]["message"] == "Blink booted"
+    assert logs and logs[0]["name"] == "mote100" and logs[0]["message"].startswith("Timer 0 fired @ ")
 
 
 @pytest.mark.parametrize("args", [

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 CHILD = textwrap.dedent("""
     import sys
-    from motesim.firmware.blink import BlinkAppC
+    from motesim.firmware.tinyos2 import BlinkAppC
     from motesim.simulation import Simulation
     from motesim.topology import grid
     from motesim.trace import Recorder
@@ -77,7 +77,7 @@ def test_sigkill_leaves_a_readable_prefix(tmp_path: Path) -> None:
 
 FORGETFUL = textwrap.dedent("""
     import sys
-    from motesim.firmware.blink import BlinkAppC
+    from motesim.firmware.tinyos2 import BlinkAppC
     from motesim.simulation import Simulation
     from motesim.topology import grid
     from motesim.trace import Recorder

@@ -58,7 +58,7 @@ def test_time_is_tossim_4mhz_and_simtime_converts():
 def test_exec_forms_and_their_errors(tmp_path):
     """sim.exec takes module:Class, rule files, a scenario or a ported TinyOS app; bad forms name the problem."""
     t = Tython()
-    t.sim.exec("motesim.firmware.blink:BlinkAppC", 3, "-b=0")
+    t.sim.exec("motesim.firmware.tinyos2:BlinkAppC", 3, "-b=0")
     assert len(t.motes) == 3 and t.motes[0].isOn()
     t.sim.stop(), t.sim.reset()
     t.sim.exec("rules/wavefront.rules rules/pull.rules", 5, "-grid=10")
@@ -246,7 +246,7 @@ def test_send_radio_message_reaches_the_firmware():
 
 def test_event_mask_and_dbg_modes_filter_events():
     """setEventMask keeps only the classes whose AM_TYPE bit is set; setDBG keeps only the chosen DBG modes."""
-    t = session("motesim.firmware.blink:BlinkAppC", 1)
+    t = session("motesim.firmware.tinyos2:BlinkAppC", 1)
     kinds = []
     t.interp.addEventHandler(lambda ev: kinds.append(type(ev)))
     t.comm.setEventMask(LedEvent.AM_TYPE)
@@ -298,13 +298,14 @@ def test_tinyviz_only_calls_raise_naming_the_call():
 
 def test_dump_dbg_writes_each_line(tmp_path):
     """sim.dumpDBG writes every dbg message to a new file, refusing an existing one."""
-    t = session("motesim.firmware.blink:BlinkAppC", 1)
+    t = session("motesim.firmware.tinyos2:BlinkAppC", 1)
     path = tmp_path / "dbg.txt"
     t.sim.dumpDBG(str(path))
     t.comm.waitFor(simtime.onesec)
     t.sim.stopDBGDump()
     lines = path.read_text().splitlines()
-    assert lines[0] == "Blink booted" and lines.count("Timer 0 fired") == 4
+    assert lines[:2] == ["Timer 0 fired @ 0:0:0.244140625.", "LEDS: Led0 on."]
+    assert sum(line.startswith("Timer 0 fired @ ") for line in lines) == 4
     with pytest.raises(FileExistsError, match="already exists"):
         t.sim.dumpDBG(str(path))
 

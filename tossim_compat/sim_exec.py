@@ -3,7 +3,7 @@
 ``firmware`` may be
 
 * a motesim firmware configuration: an instance or subclass of :class:`motesim.nesc.Configuration`, or the text
-  ``"module:Class"`` (``"motesim.firmware.blink:BlinkAppC"``), called without arguments;
+  ``"module:Class"`` (``"motesim.firmware.tinyos2:BlinkAppC"``), called without arguments;
 * rule files: a path ending in ``.rules``, several separated by spaces, or a list of them (compiled together,
   run with :class:`motesim.firmware.rule_sensor.RuleSensorAppC`);
 * a scenario: a packaged scenario name (``"fire-building"``) or a ``.toml`` path: the whole mission (its motes,
@@ -53,7 +53,7 @@ class Image:
 
 
 def _apps() -> dict[str, Any]:
-    from motesim.firmware.blink import BlinkAppC
+    from motesim.firmware.tinyos2 import BlinkAppC
     from motesim.firmware import tinyos1
 
     return {"Blink": BlinkAppC, **tinyos1.APPS}

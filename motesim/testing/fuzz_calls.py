@@ -122,7 +122,7 @@ def check_tossim(calls: list[tuple[str, tuple[Any, ...]]], folder: Path) -> None
             getattr(t, name)(*args)
 
 
-FIRMWARE = ["motesim.firmware.blink:BlinkAppC", "apps/CntToRfm/build/pc/main.exe", "rules/wavefront.rules",
+FIRMWARE = ["motesim.firmware.tinyos2:BlinkAppC", "apps/CntToRfm/build/pc/main.exe", "rules/wavefront.rules",
             "rect-grid", "apps/Nope/build/pc/main.exe", "motesim.nope:X", "os:system", "", "fuzz.rules",
             "fuzz.rules fuzz.rules", "/dev/zero", "../../etc/passwd", ":", "x" * 300, None, 3, ["fuzz.rules"]]
 NUMMOTES: list[Any] = [None, 0, 1, 3, 5, -1, 65535, 10**30, 2.5, "3", True]
