@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from motesim.lang import Program, load_program, paper_rules
-from motesim.lang.engine import wire_program
+from motesim.lang.wiring import wire_program
 from motesim.nesc import Configuration, Wiring
 
 

@@ -22,7 +22,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from motesim.lang import check_file
-    from motesim.lang.program import rule_file_name_problem
+    from motesim.lang.loader import rule_file_name_problem
 
     unreadable = []
     for name in args.files:

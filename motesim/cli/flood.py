@@ -219,7 +219,7 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path], 
 
     if args.rules:
         rule_files = list(args.rules)
-        from motesim.lang.program import rule_file_name_problem
+        from motesim.lang.loader import rule_file_name_problem
 
         for path in rule_files:
             problem = rule_file_name_problem(str(path))
@@ -250,7 +250,7 @@ def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path], 
                      "the rule files' parameter window")
         raise UsageError(f"motesim flood: {given}: Propagate's backoff window must be from 1 to 65535 ms, got "
                          f"{window!r}")
-    robot_only = _robot_actions(program)
+    robot_only = program.robot_rule()
     if robot_only:
         raise UsageError(f"motesim flood: the rule files are robot firmware (rule {robot_only} moves or senses like "
                          "the robot); the flood runs static sensors: use motesim run for robots")
@@ -273,18 +273,6 @@ def _override(program: Any, overrides: dict[str, Any], option: str) -> Any:
         return program.with_overrides(overrides)
     except RuleErrors as exc:
         raise UsageError(f"motesim flood: {option} does not fit the rule files:\n{exc}") from None
-
-
-def _robot_actions(program: Any) -> str | None:
-    """The first rule of ``program`` with an action only a robot can take (a motor, gradient or escape), or None."""
-    from motesim.lang import ast as A
-    from motesim.lang.program import _walk_actions
-
-    for spec in program.rules:
-        if any(isinstance(a, (A.MoveStep, A.StopMotor, A.Gradient, A.EscapeVector))
-               for a in _walk_actions(spec.rule.actions)):
-            return str(spec.name)
-    return None
 
 
 @contextmanager

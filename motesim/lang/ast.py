@@ -543,6 +543,8 @@ class StopTimer:
 Action = Union[Nothing, Assign, Let, Send, Activate, Wait, Gradient, EscapeVector, MoveStep, StopMotor, ClearList, Append,
                If, Block, SetLeds, ToggleLed, Dbg, Store, Remove, ForEach, StartTimer, StopTimer]
 WAITING_ACTIONS = (Wait, EscapeVector, MoveStep)
+ROBOT_ACTIONS = (MoveStep, StopMotor, Gradient, EscapeVector)
+"""The actions only a robot can take: its motor, the gradient and the escape vector."""
 
 
 # -- definitions -------------------------------------------------------------------------------------------

@@ -215,7 +215,7 @@ class RuleSpec:
 
 @dataclass
 class Program:
-    """A checked program: what the compiler (:mod:`motesim.lang.engine`) turns into a rule-engine component."""
+    """A checked program: what the compiler (:mod:`motesim.lang.compiler`) turns into a rule-engine component."""
 
     files: list[str]
     states: dict[str, StateVar]
@@ -240,6 +240,14 @@ class Program:
             if spec.name == name:
                 return spec
         raise KeyError(f"no rule {name!r} (rules: {', '.join(r.name for r in self.rules)})")
+
+    def robot_rule(self) -> str | None:
+        """The first rule with an action only a robot can take (:data:`~motesim.lang.ast.ROBOT_ACTIONS`, nested ones
+        included), or None: a program with one is robot firmware."""
+        for spec in self.rules:
+            if any(isinstance(a, A.ROBOT_ACTIONS) for a in A.walk_actions(spec.rule.actions)):
+                return str(spec.name)
+        return None
 
     @property
     def rule_names(self) -> list[str]:

@@ -124,7 +124,7 @@ class _Observed:
         self.sim.bus.subscribe("rule.fired", lambda record: self.fired.append(Fired.of(record)))
 
     def _engine(self, mote_id: int) -> Any:
-        from motesim.lang.engine import RuleEngineC
+        from motesim.lang.runtime import RuleEngineC
 
         mote = self.sim.mote(mote_id)
         for component in mote.wiring.components if mote.wiring else ():
