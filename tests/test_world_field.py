@@ -87,12 +87,15 @@ def test_radio_blocking_obstacles_cut_links_also_after_moves():
     """A blocks_radio wall cuts every link crossing it, at attach time and when a mote moves."""
     import numpy as np
 
-    from motesim.radio.obstruction import ObstructedUnitDiskChannel, segments_cross_rect
+    from motesim.radio.channel import UnitDiskChannel
+    from motesim.radio.obstruction import Obstruction, segments_cross_rect
 
     p = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 5.0]])
     q = np.array([[10.0, 0.0], [1.0, 0.0], [10.0, 5.0]])
     assert segments_cross_rect(p, q, (4, -1, 6, 1)).tolist() == [True, False, False]
-    sim = Simulation(seed=1, channel=ObstructedUnitDiskChannel([("rect", (4.0, -1.0, 6.0, 1.0))], radius=20))
+    channel = UnitDiskChannel(radius=20)
+    channel.add_effect(Obstruction((("rect", (4.0, -1.0, 6.0, 1.0)),)))
+    sim = Simulation(seed=1, channel=channel)
     for node_id, x, y in ((0, 0, 0), (1, 10, 0), (2, 10, 5)):
         sim.add_mote(node_id, x, y)
     sim.start()

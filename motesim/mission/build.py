@@ -21,12 +21,12 @@ from motesim.radio.lossybuilder import grid_positions
 from motesim.radio.lossychannel import LossyChannel
 from motesim.radio.models import profile_model, radio_model
 from motesim.radio.nss import LossyTopology, read_nss
+from motesim.radio.obstruction import Obstruction, blockers_of
 from motesim.robot.robot import Robot
 from motesim.scenarios import Scenario, ScenarioError
 from motesim.simulation import Simulation
 from motesim.topology import Topology, TopologyError, disturbed_grid, grid, load as load_topology, uniform_random
 from motesim.world import World, WorldError
-from motesim.radio.obstruction import ObstructedEmpiricalChannel, ObstructedUnitDiskChannel, blockers_of
 
 
 @dataclass
@@ -145,13 +145,11 @@ def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
         if radio["doi"]:
             raise ScenarioError("radio.doi (irregularity) is an option of the empirical model, not of the cc2420 "
                                 "model")
-    if not blockers:
-        channel = radio_model(model, k=radio["k"], doi=radio["doi"], radius=radio["radius"]).channel
-        assert isinstance(channel, EmpiricalChannel)  # scenarios offer the position-based models only
-        return channel
-    if model == "unit-disk":
-        return ObstructedUnitDiskChannel(blockers, radio["radius"] / radio["k"])
-    return ObstructedEmpiricalChannel(blockers, k=radio["k"], doi=radio["doi"])
+    channel = radio_model(model, k=radio["k"], doi=radio["doi"], radius=radio["radius"]).channel
+    assert isinstance(channel, EmpiricalChannel)  # scenarios offer the position-based models only
+    if blockers:
+        channel.add_effect(Obstruction(tuple(blockers)))
+    return channel
 
 
 def choose_owner(scn: Scenario, topology: Topology, world: World, switched_off: list[int]) -> int:

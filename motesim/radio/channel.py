@@ -62,6 +62,18 @@ class ChannelModel(Protocol):
         """Override one directed link's bit-error rate (Tython's ``radio.setLossRate``)."""
 
 
+
+class LinkEffect(Protocol):
+    """An effect on the links a position-based channel draws, applied after the channel's own model (as ns-3 chains
+    a PropagationLossModel after another with ``SetNext``): :class:`~motesim.radio.obstruction.Obstruction` cuts
+    the links that cross a wall. It draws no random numbers, so the channel's draws are the same with it or without.
+    """
+
+    def keep(self, positions: np.ndarray, src: np.ndarray, dst: np.ndarray, keep: np.ndarray) -> np.ndarray:
+        """Of the links ``src[i] -> dst[i]`` between radios at ``positions`` (N x 2 feet), which to keep, given
+        ``keep``, the ones the channel (and the effects before this one) kept."""
+
+
 @dataclass(frozen=True)
 class EmpiricalTables:
     """TOSSIM 1.x's two tables (see ``motesim/data/tossim1/SOURCES.md``)."""
@@ -177,12 +189,25 @@ class EmpiricalChannel:
         self._to_mobile: dict[int, dict[int, tuple[float, float]]] = {}
         self._merged: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._heard_by: dict[int, set[int]] = {}
+        self.effects: tuple[LinkEffect, ...] = ()
 
     # -- drawing -------------------------------------------------------------------------------------------
     @property
     def search_radius(self) -> float:
         """Largest real distance (feet) at which two radios can hear each other."""
         return self.interference_range
+
+    def add_effect(self, effect: LinkEffect) -> None:
+        """Apply ``effect`` to every link drawn from now on (at :meth:`attach`, :meth:`redraw` and each
+        :meth:`move`), after the effects already added."""
+        self.effects = (*self.effects, effect)
+
+    def _draw_with_effects(self, src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_draw` (the model's PRR, bit-error rate and kept links), then each effect on the kept links."""
+        prr, ber, keep = self._draw(src, dst)
+        for effect in self.effects:
+            keep = effect.keep(self.positions, src, dst, keep)
+        return prr, ber, keep
 
     def _reset(self, positions: np.ndarray, rng: np.random.Generator) -> tuple[int, cKDTree]:
         """Take ``positions`` (checked finite) and ``rng`` for a new draw: irregularity drawn, the search tree
@@ -208,7 +233,7 @@ class EmpiricalChannel:
         dst = np.concatenate([pairs[:, 1], pairs[:, 0]]).astype(np.int64)
         order = np.lexsort((dst, src))
         src, dst = src[order], dst[order]
-        prr, ber, keep = self._draw(src, dst)
+        prr, ber, keep = self._draw_with_effects(src, dst)
         src, dst, prr, ber = src[keep], dst[keep], prr[keep], ber[keep]
         bounds = np.searchsorted(src, np.arange(count + 1))
         dst = dst.astype(np.int32)  # mote indices (at most 65 534): 4 bytes a link less, kept all run
@@ -352,7 +377,7 @@ class EmpiricalChannel:
         if len(near):
             near = near[np.hypot(self.positions[near, 0] - x, self.positions[near, 1] - y) <= radius]
         # outgoing links of the moved radio: its own arrays, complete
-        prr, ber, keep = self._draw(np.full(len(near), index), near)
+        prr, ber, keep = self._draw_with_effects(np.full(len(near), index), near)
         self._receivers[index], self._ber[index], self._prr[index] = near[keep], ber[keep], prr[keep]
         # incoming links: forget the old ones, draw the new ones
         for other in self._heard_by.pop(index, set()):
@@ -361,7 +386,7 @@ class EmpiricalChannel:
             else:
                 self._to_mobile.get(other, {}).pop(index, None)
                 self._merged.pop(other, None)
-        prr_in, ber_in, keep_in = self._draw(near, np.full(len(near), index))
+        prr_in, ber_in, keep_in = self._draw_with_effects(near, np.full(len(near), index))
         heard_by: set[int] = set()
         for other, p, b in zip(near[keep_in].tolist(), prr_in[keep_in].tolist(), ber_in[keep_in].tolist()):
             heard_by.add(other)

@@ -68,7 +68,7 @@ class LossyChannel(EmpiricalChannel):
             pairs = pairs[~(self._named[pairs[:, 0]] & self._named[pairs[:, 1]])]
             o_src = np.concatenate([pairs[:, 0], pairs[:, 1]]).astype(np.int64)
             o_dst = np.concatenate([pairs[:, 1], pairs[:, 0]]).astype(np.int64)
-            o_prr, o_ber, o_keep = self._draw(o_src, o_dst)
+            o_prr, o_ber, o_keep = self._draw_with_effects(o_src, o_dst)
             src, dst = np.concatenate([src, o_src[o_keep]]), np.concatenate([dst, o_dst[o_keep]])
             ber, prr = np.concatenate([ber, o_ber[o_keep]]), np.concatenate([prr, o_prr[o_keep]])
         order = np.lexsort((dst, src))

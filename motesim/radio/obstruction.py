@@ -1,16 +1,17 @@
-"""Link models whose radio links are cut by obstacles that block radio (``blocks_radio = true``: walls of a building).
+"""Radio links cut by obstacles that block radio (``blocks_radio = true``: walls of a building).
 
-:func:`obstructed` wraps a channel class so that every link drawn (at attach time and whenever a mote moves) whose
-straight line crosses a blocking rectangle or circle is dropped: the two radios do not hear each other at all.
+:class:`Obstruction` is a :class:`~motesim.radio.channel.LinkEffect`: added to any position-based channel
+(``channel.add_effect(Obstruction(blockers))``, ``blockers`` a tuple of :data:`Blocker`), it drops every link drawn
+(at attach time and whenever a mote moves) whose straight line crosses a blocking rectangle or circle, so the two
+radios do not hear each other at all. The channel draws its links as it would without it.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
-
-from motesim.radio.channel import EmpiricalChannel, UnitDiskChannel
 
 
 def segments_cross_rect(p: np.ndarray, q: np.ndarray, rect: Sequence[float]) -> np.ndarray:
@@ -42,47 +43,33 @@ def segments_cross_circle(p: np.ndarray, q: np.ndarray, cx: float, cy: float, r:
     return np.hypot(nearest[:, 0] - cx, nearest[:, 1] - cy) <= r
 
 
-class _Blocking:
-    blockers: list[tuple[str, tuple[float, ...]]]
-
-    def _draw(self, src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        prr, ber, keep = super()._draw(src, dst)  # type: ignore[misc]
-        if len(src) and self.blockers:
-            p = self.positions[src]  # type: ignore[attr-defined]
-            q = self.positions[dst]  # type: ignore[attr-defined]
-            cut = np.zeros(len(src), dtype=bool)
-            for kind, shape in self.blockers:
-                if kind == "rect":
-                    cut |= segments_cross_rect(p, q, shape)
-                else:
-                    cut |= segments_cross_circle(p, q, *shape)
-            keep = keep & ~cut
-        return prr, ber, keep
+Blocker = tuple[str, tuple[float, ...]]
+"""A radio-blocking shape: ``("rect", (x0, y0, x1, y1))`` or ``("circle", (x, y, r))``, in feet."""
 
 
-class ObstructedEmpiricalChannel(_Blocking, EmpiricalChannel):
-    """:class:`EmpiricalChannel` with links cut by blocking obstacles."""
+@dataclass(frozen=True)
+class Obstruction:
+    """Links cut by radio-blocking shapes (a :class:`~motesim.radio.channel.LinkEffect`)."""
 
-    name = "empirical+walls"
+    blockers: tuple[Blocker, ...]
 
-    def __init__(self, blockers: list[tuple[str, tuple[float, ...]]], **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.blockers = list(blockers)
-
-
-class ObstructedUnitDiskChannel(_Blocking, UnitDiskChannel):
-    """:class:`UnitDiskChannel` with links cut by blocking obstacles."""
-
-    name = "unit-disk+walls"
-
-    def __init__(self, blockers: list[tuple[str, tuple[float, ...]]], radius: float = 15.0) -> None:
-        super().__init__(radius)
-        self.blockers = list(blockers)
+    def keep(self, positions: np.ndarray, src: np.ndarray, dst: np.ndarray, keep: np.ndarray) -> np.ndarray:
+        if not len(src) or not self.blockers:
+            return keep
+        p, q = positions[src], positions[dst]
+        cut = np.zeros(len(src), dtype=bool)
+        for kind, shape in self.blockers:
+            if kind == "rect":
+                cut |= segments_cross_rect(p, q, shape)
+            else:
+                cut |= segments_cross_circle(p, q, *shape)
+        return keep & ~cut
 
 
-def blockers_of(world: Any) -> list[tuple[str, tuple[float, ...]]]:
-    """The radio-blocking shapes of a world's obstacles (rectangles and circles)."""
-    out: list[tuple[str, tuple[float, ...]]] = []
+def blockers_of(world: Any) -> list[Blocker]:
+    """The radio-blocking shapes of a world's obstacles (rectangles and circles); ``world`` is a
+    :class:`motesim.world.World` (not imported: the radio sits below the world)."""
+    out: list[Blocker] = []
     for o in world.obstacles:
         if not getattr(o, "blocks_radio", False):
             continue
