@@ -255,7 +255,7 @@ class Sensor:
         raise TythonNotSupported("sensor.removeField", "it needs TinyViz's SensorModelPlugin")
 
 
-class Random:
+class TythonRandom:
     """``random``: the simulation's script random stream (seeded by the simulation's seed; java.util.Random's
     methods)."""
 
@@ -303,4 +303,4 @@ class Random:
         buffer[:] = self._rng.integers(0, 256, len(buffer)).astype(np.uint8).tobytes()
 
 
-__all__ = ["Packets", "Random", "Sensor", "TythonRadio"]
+__all__ = ["Packets", "Sensor", "TythonRadio", "TythonRandom"]

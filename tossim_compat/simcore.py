@@ -1,6 +1,7 @@
 """Tython's ``simcore``: the module-level objects ``sim``, ``motes``, ``interp``, ``comm``, ``radio``, ``packets``,
 ``sensor``, ``random`` (and their classes, under Tython's names: ``Mote`` is :class:`~tossim_compat.tython.MoteObject`,
-``Radio`` :class:`~tossim_compat.devices.TythonRadio`).
+``Radio`` :class:`~tossim_compat.devices.TythonRadio`, ``Random``
+:class:`~tossim_compat.devices.TythonRandom`).
 
 They exist from the first import, before any simulation: ``sim.exec(firmware, nummotes, args)`` loads one (see
 :mod:`tossim_compat.sim_exec`), or :func:`bind` attaches a simulation built with motesim's own API. Either way the
@@ -17,12 +18,12 @@ from tossim_compat.tython import (
     MoteObject as Mote,
     Motes,
     Packets,
-    Random,
     Sensor,
     Sim,
     SimObject,
     Tython,
     TythonRadio as Radio,
+    TythonRandom as Random,
 )
 
 current: Tython = Tython()

@@ -55,7 +55,7 @@ from tossim_compat._base import (
     to_bytes,
 )
 from tossim_compat.comm import Commands
-from tossim_compat.devices import Packets, Random, Sensor, TythonRadio
+from tossim_compat.devices import Packets, Sensor, TythonRadio, TythonRandom
 from tossim_compat.tython_events import (
     ADCDataReadyEvent,
     AttributeEvent,
@@ -138,7 +138,7 @@ class Tython:
         self.radio = TythonRadio(self)
         self.packets = Packets(self)
         self.sensor = Sensor(self)
-        self.random = Random(self)
+        self.random = TythonRandom(self)
         if simulation is not None:
             self.attach(simulation, world, mission)
 
@@ -981,6 +981,6 @@ class Interp:
         return f"<Tython interp: {len(self._t._handlers)} event handler(s)>"
 
 
-__all__ = ["INFINITY", "Commands", "MoteMovedEvent", "MoteObject", "Motes", "Packets", "Random", "Sensor",
-           "SimObject", "TOSSIM_TICKS_PER_SECOND", "Tython", "TythonError", "TythonRadio", "fmt_value", "from_tossim",
+__all__ = ["INFINITY", "Commands", "MoteMovedEvent", "MoteObject", "Motes", "Packets", "Sensor", "SimObject",
+           "TOSSIM_TICKS_PER_SECOND", "Tython", "TythonError", "TythonRadio", "TythonRandom", "fmt_value", "from_tossim",
            "is_internal", "number", "to_tossim"]

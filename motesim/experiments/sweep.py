@@ -39,7 +39,7 @@ Runner = Callable[[RunSpec], Mapping[str, Any]]
 
 
 @dataclass(frozen=True)
-class Outcome:
+class RunOutcome:
     """What a worker sends back for one run: the row, or the error message and traceback; the run's wall and CPU
     time."""
 
@@ -58,7 +58,7 @@ def _alarm(signum: int, frame: Any) -> None:
     raise RunTimeout("the run went on past its time limit")
 
 
-def execute(runner: Runner, spec: RunSpec, timeout: float | None = None) -> Outcome:
+def execute(runner: Runner, spec: RunSpec, timeout: float | None = None) -> RunOutcome:
     """Run ``runner(spec)`` and catch its failure; this is what runs in the worker. With ``timeout`` (seconds of
     wall time; POSIX, in a process's main thread) a run still going then is stopped with :class:`RunTimeout`."""
     timed = (timeout is not None and hasattr(signal, "setitimer")
@@ -81,15 +81,15 @@ def execute(runner: Runner, spec: RunSpec, timeout: float | None = None) -> Outc
             message = f"RunTimeout: stopped after {timeout:g} s of wall time"
         else:
             message = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-        return Outcome(None, message, traceback.format_exc(), time.perf_counter() - start,
+        return RunOutcome(None, message, traceback.format_exc(), time.perf_counter() - start,
                        time.process_time() - cpu)
     finally:
         if timed:
             signal.signal(signal.SIGALRM, previous)
-    return Outcome(cleaned, None, None, time.perf_counter() - start, time.process_time() - cpu)
+    return RunOutcome(cleaned, None, None, time.perf_counter() - start, time.process_time() - cpu)
 
 
-Task = Callable[[RunSpec], Outcome]
+Task = Callable[[RunSpec], RunOutcome]
 """``execute`` bound to a runner and a time limit: what the backends send to their workers."""
 
 
@@ -117,8 +117,8 @@ class _Backend:
     slots = 1
     executor: Executor | None = None
 
-    def submit(self, task: Task, spec: RunSpec) -> Future[Outcome]:
-        future: Future[Outcome] = Future()
+    def submit(self, task: Task, spec: RunSpec) -> Future[RunOutcome]:
+        future: Future[RunOutcome] = Future()
         future.set_result(task(spec))
         return future
 
@@ -164,12 +164,12 @@ class _LocalBackend(_Backend):
                              f"see the messages above, or run with jobs=1") from None
         return pool
 
-    def submit(self, task: Task, spec: RunSpec) -> Future[Outcome]:
+    def submit(self, task: Task, spec: RunSpec) -> Future[RunOutcome]:
         assert self.executor is not None
         try:
             return self.executor.submit(task, spec)
         except BrokenProcessPool as exc:  # broke since the last result was read: this spec is only a suspect
-            future: Future[Outcome] = Future()
+            future: Future[RunOutcome] = Future()
             future.set_exception(exc)
             return future
 
@@ -285,7 +285,7 @@ class _DaskBackend(_Backend):
         self.name = f"Dask cluster {address} ({len(workers)} workers, {self.slots} threads)"
         self.executor = self.client.get_executor(pure=False)
 
-    def submit(self, task: Task, spec: RunSpec) -> Future[Outcome]:
+    def submit(self, task: Task, spec: RunSpec) -> Future[RunOutcome]:
         assert self.executor is not None
         return self.executor.submit(task, spec)
 
@@ -420,10 +420,10 @@ def _drive(backend: _Backend, task: Task, pending: Mapping[str, RunSpec], store:
     queue = deque(pending.items())
     suspects: deque[tuple[str, RunSpec]] = deque()  # in flight when a pool broke: rerun one at a time
     crashes: dict[str, int] = {}
-    inflight: dict[Future[Outcome], tuple[str, RunSpec]] = {}
+    inflight: dict[Future[RunOutcome], tuple[str, RunSpec]] = {}
     window = 2 * backend.slots
 
-    def record(key: str, spec: RunSpec, outcome: Outcome, status: str | None = None) -> None:
+    def record(key: str, spec: RunSpec, outcome: RunOutcome, status: str | None = None) -> None:
         store.add(spec, outcome.row, outcome.error, outcome.wall, status=status, traceback=outcome.traceback,
                   key=key, cpu=outcome.cpu)
         bar.advance(outcome.error is not None)
@@ -458,7 +458,7 @@ def _drive(backend: _Backend, task: Task, pending: Mapping[str, RunSpec], store:
                 else:
                     message = (f"the run killed its worker {crashes[key]} times when run alone "
                                f"({type(exc).__name__}: {exc})")
-                    record(key, spec, Outcome(None, message, None, 0.0), status="crashed")
+                    record(key, spec, RunOutcome(None, message, None, 0.0), status="crashed")
                 continue
             record(key, spec, outcome)
         if broken:
@@ -475,4 +475,4 @@ def _drive(backend: _Backend, task: Task, pending: Mapping[str, RunSpec], store:
                 bar.resume()
 
 
-__all__ = ["Outcome", "RunTimeout", "default_jobs", "execute", "run_sweep"]
+__all__ = ["RunOutcome", "RunTimeout", "default_jobs", "execute", "run_sweep"]
