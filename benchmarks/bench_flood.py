@@ -14,8 +14,8 @@ import resource
 import time
 import tracemalloc
 
-from motesim.firmware.flood import FloodAppC
-from motesim.flood import build_flood, default_owner, make_topology, run_flood
+from motesim.firmware.wavefront import FloodAppC
+from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 
 
 def bench(motes: int, profile: str, seed: int, trace_memory: bool) -> dict[str, float]:

@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from motesim.firmware.flood import FloodAppC
-from motesim.flood import build_flood, default_owner, make_topology, run_flood
+from motesim.firmware.wavefront import FloodAppC
+from motesim.experiments.flood import build_flood, default_owner, make_topology, run_flood
 from motesim.trace import Recorder
 
 

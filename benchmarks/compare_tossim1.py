@@ -34,14 +34,14 @@ from scipy.stats import chi2
 
 from motesim.errors import MotesimError
 from motesim.events import PacketReception, PacketSent
-from motesim.firmware.linkprobe import AM_LINKPROBEMSG, LinkProbeAppC
+from motesim.firmware.tinyos1 import AM_LINKPROBEMSG, LinkProbeAppC
 from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.radio.lossybuilder import square_grid_positions
 from motesim.radio.lossychannel import LossyChannel
 from motesim.radio.nss import LossyTopology, read_nss
 from motesim.radio.profiles import profile_named
 from motesim.simulation import Simulation
-from tossim_compat.apps import AM_INTMSG, CntToLedsAndRfmAppC
+from motesim.firmware.tinyos1 import AM_INTMSG, CntToLedsAndRfmAppC
 
 MARGIN_S = 0.5
 TOSSIM1_TICK_S = 1 / 4_000_000

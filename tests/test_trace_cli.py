@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from motesim.firmware.flood import FloodAppC
+from motesim.firmware.wavefront import FloodAppC
 from motesim.trace.cli import TraceOptionError
 from motesim.simulation import Simulation
 from motesim.trace import open_trace

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, Iterator
 import numpy as np
 
 from tossim_compat.arguments import ScriptTypeError, ScriptValueError
-from tossim_compat.events import RadioMsgSentEvent, TythonNotSupported
+from tossim_compat.tython_events import RadioMsgSentEvent, TythonNotSupported
 
 if TYPE_CHECKING:
     from motesim.simulation import Simulation
@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 _MODELS = {"disc10": 10.0, "disc100": 100.0, "disc1000": 1000.0}
 
 
-class Radio:
+class TythonRadio:
     """``radio``: the position-based radio model (empirical or disc) and its link table."""
 
     def __init__(self, session: Tython) -> None:
@@ -255,7 +255,7 @@ class Sensor:
         raise TythonNotSupported("sensor.removeField", "it needs TinyViz's SensorModelPlugin")
 
 
-class Random:
+class TythonRandom:
     """``random``: the simulation's script random stream (seeded by the simulation's seed; java.util.Random's
     methods)."""
 
@@ -303,4 +303,4 @@ class Random:
         buffer[:] = self._rng.integers(0, 256, len(buffer)).astype(np.uint8).tobytes()
 
 
-__all__ = ["Packets", "Radio", "Random", "Sensor"]
+__all__ = ["Packets", "Sensor", "TythonRadio", "TythonRandom"]

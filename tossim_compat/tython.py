@@ -55,8 +55,8 @@ from tossim_compat._base import (
     to_bytes,
 )
 from tossim_compat.comm import Commands
-from tossim_compat.devices import Packets, Radio, Random, Sensor
-from tossim_compat.events import (
+from tossim_compat.devices import Packets, Sensor, TythonRadio, TythonRandom
+from tossim_compat.tython_events import (
     ADCDataReadyEvent,
     AttributeEvent,
     DebugMsgEvent,
@@ -135,10 +135,10 @@ class Tython:
         self.motes = Motes(self)
         self.interp = Interp(self)
         self.comm = Commands(self)
-        self.radio = Radio(self)
+        self.radio = TythonRadio(self)
         self.packets = Packets(self)
         self.sensor = Sensor(self)
-        self.random = Random(self)
+        self.random = TythonRandom(self)
         if simulation is not None:
             self.attach(simulation, world, mission)
 
@@ -471,7 +471,7 @@ class Sim:
     def exec(self, firmware: Any, nummotes: int | None = None, args: str | None = None) -> None:
         """Load a firmware image and build ``nummotes`` motes (see docs/tython.md for the forms of ``firmware``:
         a motesim configuration, ``module:Class``, rule files, a scenario, or a TinyOS app path)."""
-        from tossim_compat.loader import load_image
+        from tossim_compat.sim_exec import load_image
 
         if self._t.simulation is not None and self._loader is not None and self._loader.get("exec_done"):
             raise TythonError("sim.exec: a simulation is already running (Tython: 'Process already running'); "
@@ -729,7 +729,7 @@ class SimObject:
         return math.hypot(self.getXCoord() - x, self.getYCoord() - y)
 
     def addAttribute(self, name: str, value: Any) -> None:
-        from tossim_compat.events import AttributeEvent
+        from tossim_compat.tython_events import AttributeEvent
 
         self.attributes[name] = value
         self._t.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_ADDED, self, name, value))
@@ -740,7 +740,7 @@ class SimObject:
         return self.attributes.get(name)
 
     def removeAttribute(self, name: str) -> None:
-        from tossim_compat.events import AttributeEvent
+        from tossim_compat.tython_events import AttributeEvent
 
         self.attributes.pop(name, None)
         self._t.deliver(AttributeEvent(AttributeEvent.ATTRIBUTE_REMOVED, self, name))
@@ -981,6 +981,6 @@ class Interp:
         return f"<Tython interp: {len(self._t._handlers)} event handler(s)>"
 
 
-__all__ = ["INFINITY", "Commands", "MoteMovedEvent", "MoteObject", "Motes", "Packets", "Radio", "Random", "Sensor",
-           "SimObject", "TOSSIM_TICKS_PER_SECOND", "Tython", "TythonError", "fmt_value", "from_tossim", "is_internal",
-           "number", "to_tossim"]
+__all__ = ["INFINITY", "Commands", "MoteMovedEvent", "MoteObject", "Motes", "Packets", "Sensor", "SimObject",
+           "TOSSIM_TICKS_PER_SECOND", "Tython", "TythonError", "TythonRadio", "TythonRandom", "fmt_value", "from_tossim",
+           "is_internal", "number", "to_tossim"]

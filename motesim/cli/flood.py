@@ -15,7 +15,7 @@ from motesim.cli.errors import UsageError
 from motesim.radio.models import POSITION_MODELS
 from motesim.radio.profiles import PROFILES
 from motesim.radio.nss import NssError, read_nss
-from motesim.flood import TOPOLOGIES, topology_overrides
+from motesim.experiments.flood import TOPOLOGIES, topology_overrides
 from motesim.topology import TopologyError
 from motesim.trace.cli import add_trace_argument, start_trace
 
@@ -180,7 +180,7 @@ def flood_scenario(args: argparse.Namespace, extra: list[str] | None = None) -> 
 
 def run(args: argparse.Namespace) -> int:
     from motesim.experiments.runner import flood_network, run_flood_spec
-    from motesim.flood import FloodFirmwareError, default_owner
+    from motesim.experiments.flood import FloodFirmwareError, default_owner
     from motesim.mission.build import build_topology
     from motesim.scenarios import EMPTY, ScenarioError
 
@@ -233,7 +233,7 @@ def run(args: argparse.Namespace) -> int:
 
 FIRMWARE_OPTIONS = {"sensors.rules": "--rules", "sensors.params": "--param", "sensors.state": "--state",
                     "sensors.firmware": "--hand"}
-"""How :func:`motesim.flood.flood_firmware`'s errors name the keys on this command line."""
+"""How :func:`motesim.experiments.flood.flood_firmware`'s errors name the keys on this command line."""
 
 
 def firmware_overrides(args: argparse.Namespace) -> list[str]:

@@ -77,9 +77,9 @@ def symmetric_degree(channel: Any, count: int, min_prr: float = 0.5) -> np.ndarr
 
 def flood_network(scenario: Any, seed: int, spelled: Mapping[str, str] | None = None) -> tuple[Any, list[Any], str]:
     """The network of a flood run (:func:`motesim.mission.build.build_network` with the firmware of the scenario's
-    ``sensors`` keys, :func:`motesim.flood.flood_firmware`, whose errors name the keys as ``spelled``), the rule
+    ``sensors`` keys, :func:`motesim.experiments.flood.flood_firmware`, whose errors name the keys as ``spelled``), the rule
     files it runs and its hop-count variable."""
-    from motesim.flood import SPELLED, flood_firmware
+    from motesim.experiments.flood import SPELLED, flood_firmware
     from motesim.mission.build import build_network
 
     firmware, rule_files, state = flood_firmware(scenario, dict(spelled or SPELLED))
@@ -88,15 +88,15 @@ def flood_network(scenario: Any, seed: int, spelled: Mapping[str, str] | None = 
 
 def run_flood_spec(scenario: Any, network: Any, state: str, progress: Any = None) -> Any:
     """Flood ``network`` from its owner at ``run.flood_start`` until quiet or ``run.max_time``: the
-    :class:`motesim.flood.FloodResult`."""
-    from motesim.flood import run_flood
+    :class:`motesim.experiments.flood.FloodResult`."""
+    from motesim.experiments.flood import run_flood
 
     return run_flood(network.sim, network.owner, start=scenario["run.flood_start"], limit=scenario["run.max_time"],
                      progress=progress, state=state)
 
 
 def flood_row(spec: "RunSpec") -> dict[str, Any]:
-    from motesim.flood import backward_links, hopcount_report
+    from motesim.experiments.flood import backward_links, hopcount_report
     from motesim.scenarios import load
 
     scenario = load(spec.scenario, list(spec.overrides))

@@ -114,7 +114,7 @@ PARAMS: tuple[Param, ...] = (
       "robot's): `empirical` (drawn from positions) or `none` (they hear nothing, as in TOSSIM 1.x)",
       choices=("empirical", "none")),
     P("sensors.firmware", str, "rules", "`rules` (wavefront.rules + pull.rules) or `reference` "
-      "(`motesim.firmware.flood.FloodAppC`)", choices=("reference", "rules")),
+      "(`motesim.firmware.wavefront.FloodAppC`)", choices=("reference", "rules")),
     P("sensors.window_ms", int, 128, "Propagate's backoff window (TinyOS ms)", (1, 2**16 - 1), positive=True),
     P("sensors.pull", bool, True, "run Table II's Pull rule on the static sensors (false: Table I alone, Fig. 3(a))"),
     P("sensors.rules", list, [], "flood runs (`motesim flood --rules`, `kind = \"flood\"`): rule files every static "

@@ -124,7 +124,7 @@ class _Observed:
         self.sim.bus.subscribe("rule.fired", lambda record: self.fired.append(Fired.of(record)))
 
     def _engine(self, mote_id: int) -> Any:
-        from motesim.lang.engine import RuleEngineC
+        from motesim.lang.runtime import RuleEngineC
 
         mote = self.sim.mote(mote_id)
         for component in mote.wiring.components if mote.wiring else ():
@@ -391,7 +391,7 @@ class RuleNetwork(_Observed):
     def hopcounts(self, state: str | None = None) -> dict[int, Any]:
         """Every mote's hop count, by mote id: state variable ``state``, by default the one the program's
         ``leds display`` shows, else the one a message carries, else ``hopcount`` (an error when none fits)."""
-        from motesim.flood import hop_count_state
+        from motesim.experiments.flood import hop_count_state
 
         name = hop_count_state(self.program, state, option="hopcounts(state=...)")
         return {m.id: m.state.get(name) for m in self.sim}

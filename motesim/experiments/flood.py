@@ -378,7 +378,7 @@ def flood_firmware(scn: Any, spelled: dict[str, str] = SPELLED) -> tuple[Callabl
             raise FloodFirmwareError(f"{spelled['sensors.firmware']} runs the hand-written firmware; it takes no "
                                      f"{spelled['sensors.rules']}, {spelled['sensors.params']} or "
                                      f"{spelled['sensors.state']}")
-        from motesim.firmware.flood import FloodAppC
+        from motesim.firmware.wavefront import FloodAppC
 
         window, pull = int(s["window_ms"]), bool(s["pull"])
         return (lambda: FloodAppC(window_ms=window, pull=pull)), [], "hopcount"
@@ -386,7 +386,7 @@ def flood_firmware(scn: Any, spelled: dict[str, str] = SPELLED) -> tuple[Callabl
     from motesim.lang import RuleErrors, load_program, paper_rules
 
     if s["rules"]:
-        from motesim.lang.program import rule_file_name_problem
+        from motesim.lang.loader import rule_file_name_problem
 
         rule_files = [_relative_to(scn, str(name)) for name in s["rules"]]
         for path in rule_files:
@@ -415,7 +415,7 @@ def flood_firmware(scn: Any, spelled: dict[str, str] = SPELLED) -> tuple[Callabl
         given = next((f"{spelled['sensors.params']} {item}" for item in reversed(s["params"])
                       if str(item).partition("=")[0].strip() == "window"), "the rule files' parameter window")
         raise FloodFirmwareError(f"{given}: Propagate's backoff window must be from 1 to 65535 ms, got {window!r}")
-    robot_only = _robot_actions(program)
+    robot_only = program.robot_rule()
     if robot_only:
         raise FloodFirmwareError(f"the rule files are robot firmware (rule {robot_only} moves or senses like the "
                                  "robot); the flood runs static sensors: use motesim run for robots")
@@ -444,15 +444,3 @@ def _override(program: Any, overrides: dict[str, Any], option: str) -> Any:
         return program.with_overrides(overrides)
     except RuleErrors as exc:
         raise FloodFirmwareError(f"{option} does not fit the rule files:\n{exc}") from None
-
-
-def _robot_actions(program: Any) -> str | None:
-    """The first rule of ``program`` with an action only a robot can take (a motor, gradient or escape), or None."""
-    from motesim.lang import ast as A
-    from motesim.lang.program import _walk_actions
-
-    for spec in program.rules:
-        if any(isinstance(a, (A.MoveStep, A.StopMotor, A.Gradient, A.EscapeVector))
-               for a in _walk_actions(spec.rule.actions)):
-            return str(spec.name)
-    return None
