@@ -37,7 +37,7 @@ def bench(motes: int, active: int, polls: int) -> float:
     heap.clear()
     for radio in radios:
         sim.medium.n_active[radio.index] = 1  # the channel stays busy: every poll backs off and polls again
-        radio._event = kernel._push(rnd.randrange(10_000), Priority.RADIO, radio._cca, ())
+        radio._event = kernel.push(rnd.randrange(10_000), Priority.RADIO, radio._cca, ())
     gc.collect()
     start = time.process_time()
     for _ in range(polls):

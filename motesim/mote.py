@@ -85,14 +85,14 @@ class Mote:
         if delay < 0:
             raise SimulationError(f"Negative delay {delay}")
         kernel = self.kernel
-        return kernel._push(kernel.now + delay, priority, self._guard, (self._epoch, callback, args))
+        return kernel.push(kernel.now + delay, priority, self._guard, (self._epoch, callback, args))
 
     def schedule_at(self, time: int, callback: Callable[..., Any], *args: Any, priority: int = Priority.DEFAULT) -> Event:
         """:meth:`schedule` at absolute tick ``time`` (not before now)."""
         kernel = self.kernel
         if time < kernel.now:
             raise SimulationError(f"Time {time} is in the past (now is {kernel.now})")
-        return kernel._push(time, priority, self._guard, (self._epoch, callback, args))
+        return kernel.push(time, priority, self._guard, (self._epoch, callback, args))
 
     def _guarded(self, epoch: int, callback: Callable[..., Any], args: tuple[Any, ...]) -> None:
         if epoch == self._epoch:
@@ -148,11 +148,8 @@ class Mote:
         if self._topics.boot.active:
             self._topics.boot.publish(MoteBooted(self.kernel.now, self.id))
         if self.wiring is not None:
-            from motesim.tos.components import MainC
-
-            for component in self.wiring.components:
-                if isinstance(component, MainC):
-                    component.Boot.booted()
+            for component in self.wiring.booting:
+                component.signal_boot()
 
     def turn_off(self) -> None:
         """Cut the power: pending events, tasks and the radio's current frame are dropped."""
@@ -244,7 +241,7 @@ class Mote:
         to come) or ``off``."""
         if self.on:
             return "booted" if self.booted else "booting"
-        pending = (self.boot_at is not None and not self.sim._started) or self.sim.boot_pending(self.id)
+        pending = (self.boot_at is not None and not self.sim.started) or self.sim.boot_pending(self.id)
         return "not booted yet" if pending else "off"
 
 

@@ -16,6 +16,9 @@ import os
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence, TypeGuard
 
+from motesim.routing import mission_title
+from motesim.world.geometry import polygon_points
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -112,8 +115,6 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
         if kind == "circle":
             ax.add_patch(Circle((float(shape["x"]), float(shape["y"])), float(shape["r"]), **style))
         else:
-            from motesim.trace.foxglove import polygon_points
-
             ax.add_patch(Polygon(polygon_points(shape), closed=True, **style))
     for fire in figure.fires:
         radius = fire.get("radius")
@@ -209,3 +210,17 @@ def _deterministic_metadata(path: str) -> dict[str, Any]:
     if ext == ".png":
         return {"Software": None}
     return {}
+
+
+def write_figure(mission: Any, path: str | os.PathLike[str], condition: str | None = None) -> str:
+    """The paper-style figure of a finished mission (:class:`~motesim.mission.Mission`): sensors by hop count with
+    parent arrows, fires and obstacles, the robot's trajectory (red) and the reversed routing path (blue dotted),
+    written to ``path``; ``condition`` (``Figs. 9-10, rect-grid k=1.15``) leads the title. Returns the title."""
+    route = [(x, y) for _, x, y in mission.routing_path()]
+    trajectory = mission.trajectory()
+    metrics = mission.metrics()
+    title = mission_title(condition or mission.scenario.name, mission.seed, metrics.l_t, metrics.l_r)
+    figure = field_from_simulation(mission.sim, mission.world, trajectory=trajectory, routing=route, title=title,
+                                   robots=[mission.robot.id])
+    plot_field(figure, path, dpi=100)
+    return title

@@ -23,7 +23,7 @@ from motesim.kernel.core import Kernel, Priority, SimulationError
 from motesim.mote import Mote, MoteTopics, SensorSource
 from motesim.nesc.component import Configuration
 from motesim.radio.channel import ChannelModel, EmpiricalChannel
-from motesim.radio.medium import Medium
+from motesim.radio.models import bit_error_medium
 from motesim.radio.message import DEFAULT_AM_GROUP, TOSH_DATA_LENGTH
 from motesim.radio.profiles import RadioProfile, profile_named
 
@@ -45,7 +45,7 @@ class Simulation:
         self.profile = profile_named(profile) if isinstance(profile, str) else profile
         self.channel: ChannelModel = channel if channel is not None else EmpiricalChannel()
         # the radio seam (docs/radio.md): a medium makes each mote's radio; default TOSSIM 1.x's bit-error air
-        self.medium = (medium or Medium)(self.kernel, self.channel, self.profile)
+        self.medium = (medium or bit_error_medium)(self.kernel, self.channel, self.profile)
         self.data_length = data_length
         self.timer_tick = TICKS_PER_SECOND // timer_hz
         self.am_group = am_group
@@ -61,6 +61,11 @@ class Simulation:
         self._boot_events: dict[int, Any] = {}
         self._moved_topic = self.bus.topic("mote.moved", MoteMoved)
         self.metadata: dict[str, Any] = {}
+
+    @property
+    def started(self) -> bool:
+        """True once :meth:`start` has drawn the links and scheduled the boots (the first run starts it)."""
+        return self._started
 
     # -- building ------------------------------------------------------------------------------------------
     def add_mote(self, node_id: int, x: float, y: float, firmware: Configuration | None = None,

@@ -63,7 +63,7 @@ class Radio:
         else:
             raise ScriptValueError(f"radio.setCurModel: unknown model {name!r} (known: empirical, "
                                    f"{', '.join(_MODELS)})")
-        if not sim._started:
+        if not sim.started:
             sim.channel = sim.medium.channel = channel
             return
         positions = sim.positions.copy()
@@ -84,7 +84,7 @@ class Radio:
         if getattr(channel, "name", "") == "unit-disk":
             channel.interference_range = channel.interference_range * old / float(k)
         channel.k = float(k)
-        if sim._started:
+        if sim.started:
             if self._auto:
                 self.updateModel()
             else:
@@ -96,7 +96,7 @@ class Radio:
     def updateModel(self) -> None:
         """Draw every link again from the current positions (forgets setLossRate overrides)."""
         sim = self._t.require("radio.updateModel")
-        if sim._started:
+        if sim.started:
             sim.redraw_links()
         self._loss.clear()
 
@@ -124,7 +124,7 @@ class Radio:
         """Follow moves again; links are drawn again from the current positions."""
         if self._disabled:
             self._disabled = False
-            if self._t.simulation is not None and self._t.simulation._started:
+            if self._t.simulation is not None and self._t.simulation.started:
                 self.updateModel()
 
     def _index(self, node_id: int) -> int:

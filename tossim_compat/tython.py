@@ -778,10 +778,10 @@ class MoteObject(SimObject):
         return self.mote.id
 
     def getXCoord(self) -> float:
-        return self.mote.x if self._sim._started else self.mote._start_xy[0]
+        return self.mote.x if self._sim.started else self.mote._start_xy[0]
 
     def getYCoord(self) -> float:
-        return self.mote.y if self._sim._started else self.mote._start_xy[1]
+        return self.mote.y if self._sim.started else self.mote._start_xy[1]
 
     def moveTo(self, x: float, y: float) -> None:
         x = number(x, f"motes[{self.getID()}].moveTo: x")
@@ -806,7 +806,7 @@ class MoteObject(SimObject):
         m = self.mote
         if m.on:
             return False
-        if not self._sim._started:
+        if not self._sim.started:
             return m.boot_at is not None
         return self._sim.boot_pending(m.id)
 

@@ -19,6 +19,7 @@ from typing import Any
 
 from motesim.cli.errors import UsageError
 from motesim.cli.arguments import check_out_dir, seed
+from motesim.plot import write_figure
 from motesim.scenarios import ScenarioError, load, packaged
 from motesim.trace.cli import add_trace_argument, start_trace
 
@@ -172,22 +173,3 @@ def print_table(metrics: Any, wall: float, figure: Path | None, trace: Path | No
     extra = [("wall time", f"{wall:.2f} s"), *([("figure", str(figure))] if figure is not None else []),
              *([("trace", str(trace))] if trace is not None else [])]
     Console(file=sys.stdout, width=100).print(metrics_table(metrics, extra))
-
-
-def write_figure(mission: Any, path: Path, condition: str | None = None) -> str:
-    """The paper-style figure: sensors by hop count with parent arrows, fires and obstacles, the robot's trajectory
-    (red) and the reversed routing path (blue dotted), drawn by :func:`motesim.plot.plot_field`; ``condition``
-    (``Figs. 9-10, rect-grid k=1.15``) leads the title. Returns the title."""
-    from motesim.plot import field_from_simulation, plot_field
-    from motesim.routing import mission_title
-
-    route = [(x, y) for _, x, y in mission.routing_path()]
-    trajectory = mission.trajectory()
-    metrics = mission.metrics()
-    title = mission_title(condition or mission.scenario.name, mission.seed, metrics.l_t, metrics.l_r)
-    figure = field_from_simulation(mission.sim, mission.world, trajectory=trajectory, routing=route, title=title,
-                                   robots=[mission.robot.id])
-    plot_field(figure, path, dpi=100)
-    return title
-
-

@@ -596,7 +596,7 @@ def _figures(e: Experiment, data: Rows, out: Path, overrides: Sequence[str] = ()
     plt.close(fig)
     figures = [Figure(path, caption)]
     if next(iter(e.conditions.values()))[2] == "mission":
-        from motesim.cli.run import write_figure
+        from motesim.plot import write_figure
         from motesim.mission import Mission
         from motesim.scenarios import load
 

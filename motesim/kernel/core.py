@@ -145,15 +145,17 @@ class Kernel:
         """Run ``callback(*args)`` ``delay`` ticks from now."""
         if delay < 0:
             raise SimulationError(f"Negative delay {delay}")
-        return self._push(self.now + delay, priority, callback, args)
+        return self.push(self.now + delay, priority, callback, args)
 
     def schedule_at(self, time: int, callback: Callable[..., Any], *args: Any, priority: int = Priority.DEFAULT) -> Event:
         """Run ``callback(*args)`` at absolute tick ``time`` (not before now)."""
         if time < self.now:
             raise SimulationError(f"Time {time} is in the past (now is {self.now})")
-        return self._push(time, priority, callback, args)
+        return self.push(time, priority, callback, args)
 
-    def _push(self, time: int, priority: int, callback: Callable[..., Any], args: tuple[Any, ...]) -> Event:
+    def push(self, time: int, priority: int, callback: Callable[..., Any], args: tuple[Any, ...]) -> Event:
+        """:meth:`schedule_at` for the hot paths (radios, media, mote timers): priority and arguments positional,
+        and ``time`` not checked against now, so the caller guarantees ``time >= now``."""
         if type(time) is not int:
             raise SimulationError(f"Time must be an integer number of ticks, got {time!r}")
         seq = self._seq
@@ -161,6 +163,17 @@ class Kernel:
         event = Event((time, priority, seq, callback, args))
         heapq.heappush(self._heap, event)
         return event
+
+    def repush(self, event: Event, time: int, callback: Callable[..., Any]) -> None:
+        """Schedule an event that has just run again, in the same heap entry: ``callback`` with the same priority and
+        arguments at ``time`` (an int, not before now), after every event scheduled so far for that time and
+        priority (a fresh ``seq``). The radios' carrier-sense polls reuse their entry so: no new Event per poll."""
+        seq = self._seq
+        self._seq = seq + 1
+        event[0] = time
+        event[2] = seq
+        event[3] = callback
+        heapq.heappush(self._heap, event)
 
     # -- running --------------------------------------------------------------------------------------------
     def peek(self) -> int | None:

@@ -146,7 +146,7 @@ class Metrics:
 
 def xy(built: Built, node_id: int) -> tuple[float, float]:
     mote = built.sim.motes[node_id]
-    return mote.position if built.sim._started else mote._start_xy
+    return mote.position if built.sim.started else mote._start_xy
 
 
 def routing_path(built: Built, obs: MissionObserver) -> list[tuple[int, float, float]]:
@@ -170,7 +170,7 @@ def etx_path(built: Built, obs: MissionObserver, min_prr: float = 0.1) -> list[t
     fwd = np.zeros((n, n))
     fwd[src, dst] = prr
     motes = sorted(sim.motes.values(), key=lambda m: m.index)
-    powered = np.array([m.on or not sim._started for m in motes], dtype=np.bool_)
+    powered = np.array([m.on or not sim.started for m in motes], dtype=np.bool_)
     static = np.zeros(n, dtype=np.bool_)
     for node_id in built.static_ids:
         static[sim.motes[node_id].index] = True

@@ -214,7 +214,7 @@ class MissionObserver:
     def covered(self) -> bool:
         """Some powered static sensor has a link of drawn PRR >= 0.1 to the robot where it stands now."""
         sim = self.built.sim
-        if not sim._started:
+        if not sim.started:
             return True
         channel = sim.channel
         ri = self.built.robot.mote.index
@@ -227,7 +227,7 @@ class MissionObserver:
     def reliable_neighbours(self) -> tuple[int, ...]:
         """Powered static sensors with a finite hop count and a link of drawn PRR >= 0.5 to the robot now."""
         sim = self.built.sim
-        if not sim._started:
+        if not sim.started:
             return ()
         channel = sim.channel
         ri = self.built.robot.mote.index

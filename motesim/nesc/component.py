@@ -135,6 +135,9 @@ class Component:
     provides: ClassVar[dict[str, type[Interface]]] = {}
     uses: ClassVar[dict[str, type[Interface]]] = {}
     optional: ClassVar[frozenset[str]] = frozenset()
+    signals_boot: ClassVar[bool] = False
+    """True for a component that signals the mote's boot (TinyOS 2's MainC): its wiring lists it in
+    :attr:`Wiring.booting`, and the mote calls its :meth:`signal_boot` once every component's ``init`` has run."""
 
     def __init__(self, mote: "Mote", label: str | None = None) -> None:
         self.mote = mote
@@ -161,6 +164,10 @@ class Component:
 
     def init(self) -> None:
         """SoftwareInit: called once at boot, before ``Boot.booted``, in wiring order."""
+
+    def signal_boot(self) -> None:
+        """Signal that the mote has booted (components with :attr:`signals_boot` implement it)."""
+        raise NotImplementedError(f"{self.label} sets signals_boot but does not implement signal_boot")
 
     def post(self, task: Callable[[], Any]) -> int:
         """Post a task on this mote; returns SUCCESS, or FAIL when it is already posted."""
@@ -209,12 +216,16 @@ class Wiring:
     def __init__(self, mote: "Mote") -> None:
         self.mote = mote
         self.components: list[Component] = []
+        self.booting: list[Component] = []
+        """The components that signal the boot (:attr:`Component.signals_boot`), in wiring order."""
         self._singletons: dict[type, Component] = {}
 
     def new(self, component_type: type[Component], *args: Any, **kwargs: Any) -> Any:
         """Instantiate a (generic) component for this mote, like nesC's ``components new X(args)``."""
         component = component_type(self.mote, *args, **kwargs)
         self.components.append(component)
+        if component_type.signals_boot:
+            self.booting.append(component)
         return component
 
     def singleton(self, component_type: type[Component]) -> Any:

@@ -27,7 +27,14 @@ from typing import Protocol
 import numpy as np
 from scipy.spatial import cKDTree
 
+from motesim.errors import MotesimError
+
 NOISE_BER = 0.5
+
+
+class LinkModelError(MotesimError, ValueError):
+    """A link model's parameter (``k``, irregularity, range, radius, a link's bit-error rate, a position) out of
+    its range, or a shipped table malformed; the message names the parameter and the value."""
 
 
 class ChannelModel(Protocol):
@@ -80,7 +87,7 @@ class EmpiricalTables:
             ber_rows = list(csv.DictReader(handle))
         loss_to_ber = np.array([float(r["bit_error_rate"]) for r in ber_rows])
         if [int(r["packet_loss_percent"]) for r in ber_rows] != list(range(101)):
-            raise ValueError("packet_loss_percent_to_ber.csv must list losses 0..100 in order")
+            raise LinkModelError("packet_loss_percent_to_ber.csv must list losses 0..100 in order")
         return cls(
             distance_ft=np.array([float(r["distance_ft"]) for r in rows]),
             prr_mean=np.array([float(r["prr_mean"]) for r in rows]),
@@ -122,7 +129,7 @@ class IrregularityModel:
 
     def __init__(self, doi: float) -> None:
         if not 0.0 <= doi < 1.0 or math.isnan(doi):
-            raise ValueError(f"Degree of irregularity must be in [0, 1), got {doi!r}")
+            raise LinkModelError(f"Degree of irregularity (doi) must be in [0, 1), got {doi!r}")
         self.doi = doi
         self.coefficients = np.ones((0, 360))
 
@@ -159,9 +166,9 @@ class EmpiricalChannel:
 
     def __init__(self, k: float = 1.0, interference_range: float = 50.0, doi: float = 0.0) -> None:
         if not isinstance(k, (int, float)) or math.isnan(k) or math.isinf(k) or k <= 0:
-            raise ValueError(f"Range scaling factor k must be a positive finite number, got {k!r}")
+            raise LinkModelError(f"Range scaling factor k must be a positive finite number, got {k!r}")
         if math.isnan(interference_range) or interference_range <= 0:
-            raise ValueError(f"Interference range must be positive, got {interference_range!r}")
+            raise LinkModelError(f"Interference range must be positive, got {interference_range!r}")
         self.k = float(k)
         self.interference_range = float(interference_range)
         self.tables = empirical_tables()
@@ -189,7 +196,8 @@ class EmpiricalChannel:
         built, every per-link cache emptied; returns the number of radios and the tree."""
         positions = np.asarray(positions, dtype=float).reshape(-1, 2)
         if not np.all(np.isfinite(positions)):
-            raise ValueError("positions must be finite numbers")
+            bad = int(np.flatnonzero(~np.isfinite(positions).all(axis=1))[0])
+            raise LinkModelError(f"positions must be finite numbers, got {positions[bad].tolist()!r} at index {bad}")
         self.positions = positions.copy()
         self._rng = rng
         count = len(positions)
@@ -307,7 +315,7 @@ class EmpiricalChannel:
     # -- changes -------------------------------------------------------------------------------------------
     def set_link(self, src: int, dst: int, ber: float) -> None:
         if not 0.0 <= ber <= 0.5:
-            raise ValueError(f"Bit-error rate must be in [0, 0.5], got {ber!r}")
+            raise LinkModelError(f"Bit-error rate must be in [0, 0.5], got {ber!r}")
         extra = self._to_mobile.get(src)
         if dst in self._mobile and src not in self._mobile:
             extra = self._to_mobile.setdefault(src, {})
@@ -339,7 +347,7 @@ class EmpiricalChannel:
 
     def move(self, index: int, x: float, y: float) -> None:
         if not (math.isfinite(x) and math.isfinite(y)):
-            raise ValueError(f"Position must be finite, got ({x!r}, {y!r})")
+            raise LinkModelError(f"Position must be finite, got ({x!r}, {y!r})")
         assert self._tree is not None
         if index not in self._mobile:
             self._make_mobile(index)
@@ -404,7 +412,7 @@ class UnitDiskChannel(EmpiricalChannel):
 
     def __init__(self, radius: float = 15.0) -> None:
         if not radius > 0:
-            raise ValueError(f"Radius must be positive, got {radius!r}")
+            raise LinkModelError(f"Radius must be positive, got {radius!r}")
         super().__init__(k=1.0, interference_range=radius)
 
     def _draw(self, src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

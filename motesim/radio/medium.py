@@ -24,6 +24,7 @@ from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.kernel.core import Kernel, Priority
 from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH
+from motesim.radio.outcomes import ACK, COLLISION, CRC, NOISE, OFF, OK, OUTCOMES, PENDING, SYNC, TRANSMITTING
 from motesim.radio.profiles import RadioProfile, acquisition_probability, effective_ber
 
 if TYPE_CHECKING:
@@ -32,8 +33,6 @@ if TYPE_CHECKING:
 
 
 _RADIO = Priority.RADIO  # looked up once: an enum attribute costs a dictionary walk per access
-PENDING, OK, CRC, NOISE, COLLISION, TRANSMITTING, OFF, SYNC, ACK = range(9)
-OUTCOMES = ("pending", "ok", "crc", "noise", "collision", "transmitting", "off", "sync", "ack")
 ACK_FRAME = b"\x55" * 5
 """What an acking mica receiver puts on the air: 5 bytes of 0x55 (shorter than a header: the medium treats it as
 energy only)."""
@@ -141,7 +140,7 @@ class Medium:
     """The air shared by all radios of one simulation."""
 
     def __init__(self, kernel: Kernel, channel: ChannelModel, profile: RadioProfile,
-                 mac: "Callable[[Mote, int, Medium], Radio] | None" = None) -> None:
+                 mac: "Callable[[Mote, int, Medium], Radio]") -> None:
         self.kernel = kernel
         self.mac = mac
         self.channel = channel
@@ -247,7 +246,7 @@ class Medium:
             end = min(len(frame) - 2, frame[0] + 1 - 2)
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, tx.am_type,
                                               bytes(frame[12:end]), len(frame), air_time, seq))
-        self.kernel._push(tx.end, _RADIO, self._end, (tx,))
+        self.kernel.push(tx.end, _RADIO, self._end, (tx,))
         return tx
 
     def put_ack_on_air(self, sender: int, frame: bytes, air_time: int, listener: int,
@@ -291,7 +290,7 @@ class Medium:
         if self._tx_topic.active:
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, ACK_AM_TYPE, b"",
                                               len(frame), air_time, seq))
-        self.kernel._push(tx.end, _RADIO, self._end_ack, (tx, listener))
+        self.kernel.push(tx.end, _RADIO, self._end_ack, (tx, listener))
         return tx
 
     def _end_ack(self, tx: Transmission, listener: int) -> None:
@@ -352,7 +351,7 @@ class Medium:
             receiver = receivers[pos]
             if until > now:
                 deaf[receiver] = max(deaf[receiver], until)
-                self.kernel._push(until, _RADIO, self._zero_ack, (receiver,))
+                self.kernel.push(until, _RADIO, self._zero_ack, (receiver,))
             else:
                 self._zero_ack(receiver)
 
@@ -462,17 +461,8 @@ class Medium:
 
     # -- bookkeeping ---------------------------------------------------------------------------------------
     def make_radio(self, mote: "Mote", index: int) -> "Radio":
-        """The radio of a new mote (the medium contract, docs/radio.md): the MAC this medium was given, by default
-        :class:`~motesim.radio.radio.Radio` (CSMA with the profile's timing)."""
-        if self.mac is None:
-            if self.profile.mac == "tossim1":
-                from motesim.radio.mica import MicaRadio
-
-                self.mac = MicaRadio
-            else:
-                from motesim.radio.radio import Radio
-
-                self.mac = Radio
+        """The radio of a new mote (the medium contract, docs/radio.md): one of the MAC this medium was given
+        (:func:`motesim.radio.models.bit_error_medium` gives the one the profile names)."""
         return self.mac(mote, index, self)
 
     def clear(self, index: int) -> bool:

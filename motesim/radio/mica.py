@@ -17,7 +17,6 @@
 
 from __future__ import annotations
 
-from heapq import heappush
 from typing import TYPE_CHECKING
 
 from motesim.nesc import EBUSY, EOFF, SUCCESS, Status
@@ -87,14 +86,9 @@ class MicaRadio(Radio):
         else:
             self._in_backoff = False
             time, callback = now + self._turnaround, self._transmit_callback
-        seq = kernel._seq
-        kernel._seq = seq + 1
         event = self._event
         assert event is not None
-        event[0] = time
-        event[2] = seq
-        event[3] = callback
-        heappush(kernel._heap, event)
+        kernel.repush(event, time, callback)
 
     def transmit_done(self, tx: "Transmission") -> None:
         """Our frame left the air: listen for the ack window, then sendDone (acked if the ack arrived). The

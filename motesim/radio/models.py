@@ -18,9 +18,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from motesim.kernel.core import Kernel
 from motesim.radio.channel import ChannelModel, EmpiricalChannel, UnitDiskChannel
+from motesim.radio.medium import Medium
+from motesim.radio.mica import MicaRadio
+from motesim.radio.profiles import RadioProfile
+from motesim.radio.radio import Radio
 
 MediumFactory = Callable[..., Any]
+
+
+def bit_error_medium(kernel: Kernel, channel: ChannelModel, profile: RadioProfile) -> Medium:
+    """The default medium (``Simulation(medium=None)``): TOSSIM 1.x's bit-error air, each mote with the MAC its
+    profile names (:class:`~motesim.radio.mica.MicaRadio` for ``mac = "tossim1"``, CSMA otherwise)."""
+    return Medium(kernel, channel, profile, MicaRadio if profile.mac == "tossim1" else Radio)
 
 
 @dataclass(frozen=True)

@@ -12,15 +12,14 @@ air).
 
 from __future__ import annotations
 
-from heapq import heappush
 from typing import TYPE_CHECKING, Callable
 
 from motesim.kernel.core import Priority
 from motesim.nesc import EBUSY, ECANCEL, EOFF, SUCCESS, Status
 from motesim.radio.contract import SendDone, angle_of_arrival
 from motesim.radio.csma import CsmaMac
-from motesim.radio.medium import OK
 from motesim.radio.message import AM_BROADCAST_ADDR
+from motesim.radio.outcomes import OK
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
@@ -85,7 +84,7 @@ class Radio(CsmaMac):
     def _schedule(self, delay: int, callback: Callable[[], None]) -> None:
         # Radio events need no power-cycle guard: set_power(False) cancels the one pending radio event.
         kernel = self._kernel
-        self._event = kernel._push(kernel.now + delay, _RADIO, callback, ())
+        self._event = kernel.push(kernel.now + delay, _RADIO, callback, ())
 
     def _cca(self) -> None:
         # Most events of a busy network are these polls, so this is written for speed: carrier sense reads the
@@ -104,15 +103,9 @@ class Radio(CsmaMac):
         else:
             self._in_backoff = False
             time, callback = now + self._turnaround, self._transmit_callback
-        # Kernel._push inlined (the time is an int by construction), into the entry that just ran
-        seq = kernel._seq
-        kernel._seq = seq + 1
         event = self._event
         assert event is not None
-        event[0] = time
-        event[2] = seq
-        event[3] = callback
-        heappush(kernel._heap, event)
+        kernel.repush(event, time, callback)  # the entry that just ran (the time is an int by construction)
 
     def _transmit(self) -> None:
         assert self._frame is not None
@@ -173,5 +166,5 @@ class Radio(CsmaMac):
             # Mote.schedule(0, handler, ..., priority=RADIO), inlined: one delivery per good reception
             mote = self.mote
             kernel = self._kernel
-            kernel._push(kernel.now, _RADIO, mote._guard, (mote._epoch, handler, (compact, tx.sender, ber, aoa, 0.0, 0)))
+            kernel.push(kernel.now, _RADIO, mote._guard, (mote._epoch, handler, (compact, tx.sender, ber, aoa, 0.0, 0)))
         return True

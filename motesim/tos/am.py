@@ -18,7 +18,7 @@ from motesim.kernel.core import Priority
 from motesim.nesc import EBUSY, ECANCEL, EINVAL, EOFF, ESIZE, FAIL, SUCCESS, Component, Status
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH, Message
 from motesim.tos.interfaces import AMPacket, AMSend, Packet, PacketAcknowledgements, Receive, SplitControl
-from motesim.tos.uart import TOS_UART_ADDR, uart_of
+from motesim.tos.uart import TOS_UART_ADDR, SerialDispatch, uart_of
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
@@ -66,7 +66,7 @@ class _PacketCommands:
     def PacketAcknowledgements_wasAcked(self, msg: Message) -> bool: return msg.acked
 
 
-class ActiveMessageC(_PacketCommands, Component):
+class ActiveMessageC(_PacketCommands, SerialDispatch, Component):
     """The mote's AM layer (singleton): radio power, the send queue, receive dispatch by AM type."""
 
     provides = {"SplitControl": SplitControl, "Packet": Packet, "AMPacket": AMPacket,

@@ -24,6 +24,10 @@ class MainC(Component):
     """Provides ``Boot``: signalled once the mote has powered up and every component's ``init`` has run."""
 
     provides = {"Boot": Boot}
+    signals_boot = True
+
+    def signal_boot(self) -> None:
+        self.Boot.booted()
 
 
 class TimerMilliC(Component):

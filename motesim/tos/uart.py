@@ -44,6 +44,14 @@ UART_SEND_DELAY = seconds_to_ticks(1600 / 4_000_000)
 """Kernel ticks from a UART send to its sendDone: TOSSIM 1.x's ``UART_SEND_DELAY``, 1600 ticks of its 4 MHz clock."""
 
 
+class SerialDispatch:
+    """Mixed into the component that hands frames from the serial line to the mote's AM receivers
+    (:class:`~motesim.tos.am.ActiveMessageC`): the UART finds it among the mote's components."""
+
+    def serial_receive(self, frame: bytes) -> None:
+        raise NotImplementedError
+
+
 class UARTC(Component):
     """The mote's serial port (singleton): FIFO send with a fixed per-frame delay, and receive into the AM layer."""
 
@@ -100,9 +108,7 @@ class UARTC(Component):
             receiver.receive(Message.from_frame(frame, mote.sim.data_length))
         if dest not in (mote.id, AM_BROADCAST_ADDR):
             return bool(serial)
-        from motesim.tos.am import ActiveMessageC
-
-        am = next((c for c in (mote.wiring.components if mote.wiring else ()) if isinstance(c, ActiveMessageC)), None)
+        am = next((c for c in (mote.wiring.components if mote.wiring else ()) if isinstance(c, SerialDispatch)), None)
         if am is not None:
             am.serial_receive(frame)
         return am is not None or bool(serial)
@@ -168,4 +174,4 @@ def uart_of(mote: "Mote") -> UARTC:
     return mote.singleton(UARTC)
 
 
-__all__ = ["SerialAMReceiverC", "SerialAMSenderC", "TOS_UART_ADDR", "UARTC", "UART_SEND_DELAY", "UartMsg", "uart_of"]
+__all__ = ["SerialAMReceiverC", "SerialAMSenderC", "SerialDispatch", "TOS_UART_ADDR", "UARTC", "UART_SEND_DELAY", "UartMsg", "uart_of"]

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from motesim.trace.schema import FLOAT_TEXT
+from motesim.world.geometry import polygon_points
 
 SCHEMAS = Path(__file__).resolve().parent / "schemas"  # vendored from @foxglove/schemas (see SOURCES.md there)
 FRAME = "field"
@@ -209,14 +210,6 @@ def obstacle_entity(ticks: int, index: int, shape: dict[str, Any]) -> dict[str, 
     triangles = [{"pose": pose(0.0, 0.0), "points": [_point(p[0], p[1], -0.3) for p in tri],
                   "color": color(rgb, 0.5), "colors": [], "indices": []}] if tri else []
     return entity(ticks, f"obstacle/{index}", lines=[line(points, rgb, 0.4, loop=True)], triangles=triangles)
-
-
-def polygon_points(shape: dict[str, Any]) -> list[tuple[float, float]]:
-    """The outline of a ``rect`` or ``polygon`` obstacle description."""
-    if shape.get("shape", "rect") == "rect":
-        x0, y0, x1, y1 = (float(shape[k]) for k in ("x0", "y0", "x1", "y1"))
-        return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
-    return [(float(p[0]), float(p[1])) for p in shape.get("points", ())]
 
 
 def fire_entity(ticks: int, index: int, fire: dict[str, Any]) -> dict[str, Any]:

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 import numpy as np
 
 from motesim.errors import MotesimError
+from motesim.world.geometry import point_in_polygon, segment_distance, segment_intersection, segment_nearest
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
@@ -131,8 +132,8 @@ class Obstacle:
             return math.hypot(dx, dy)
         pts = list(self.points)
         edges = list(zip(pts, pts[1:] + pts[:1]))
-        dist = min(_segment_distance(x, y, a, b) for a, b in edges)
-        return -dist if _point_in_polygon(x, y, pts) else dist
+        dist = min(segment_distance(x, y, a, b) for a, b in edges)
+        return -dist if point_in_polygon(x, y, pts) else dist
 
     def contains(self, x: float, y: float) -> bool:
         return self.signed_distance(x, y) <= 0.0
@@ -149,7 +150,7 @@ class Obstacle:
             options = [(self.x0, y), (self.x1, y), (x, self.y0), (x, self.y1)]
             return min(options, key=lambda p: math.hypot(p[0] - x, p[1] - y))
         pts = list(self.points)
-        best = min((_segment_nearest(x, y, a, b) for a, b in zip(pts, pts[1:] + pts[:1])),
+        best = min((segment_nearest(x, y, a, b) for a, b in zip(pts, pts[1:] + pts[:1])),
                    key=lambda p: math.hypot(p[0] - x, p[1] - y))
         return best
 
@@ -191,11 +192,11 @@ class Wall:
     y1: float
 
     def distance(self, x: float, y: float) -> float:
-        return _segment_distance(x, y, (self.x0, self.y0), (self.x1, self.y1))
+        return segment_distance(x, y, (self.x0, self.y0), (self.x1, self.y1))
 
     def crossing(self, ax: float, ay: float, bx: float, by: float) -> float | None:
         """Fraction t in [0, 1] along a->b where the segment first meets the wall, or None."""
-        return _segment_intersection((ax, ay), (bx, by), (self.x0, self.y0), (self.x1, self.y1))
+        return segment_intersection((ax, ay), (bx, by), (self.x0, self.y0), (self.x1, self.y1))
 
 
 @dataclass(eq=False)
@@ -355,46 +356,3 @@ class World:
     def __repr__(self) -> str:
         return (f"World({self.width:g} x {self.height:g} ft, {len(self.heat_sources())} heat source(s), "
                 f"{len(self.obstacles)} obstacle(s), {len(self.walls)} wall(s), impassable > {self.impassable:g} °C)")
-
-
-# -- geometry helpers ----------------------------------------------------------------------------------------
-def _segment_nearest(x: float, y: float, a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
-    ax, ay = a
-    bx, by = b
-    dx, dy = bx - ax, by - ay
-    length2 = dx * dx + dy * dy
-    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / length2))
-    return ax + t * dx, ay + t * dy
-
-
-def _segment_distance(x: float, y: float, a: Sequence[float], b: Sequence[float]) -> float:
-    px, py = _segment_nearest(x, y, a, b)
-    return math.hypot(x - px, y - py)
-
-
-def _point_in_polygon(x: float, y: float, pts: Sequence[Sequence[float]]) -> bool:
-    inside = False
-    n = len(pts)
-    for i in range(n):
-        x0, y0 = pts[i]
-        x1, y1 = pts[(i + 1) % n]
-        if (y0 > y) != (y1 > y):
-            xc = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-            if x < xc:
-                inside = not inside
-    return inside
-
-
-def _segment_intersection(p: Sequence[float], q: Sequence[float], a: Sequence[float],
-                          b: Sequence[float]) -> float | None:
-    rx, ry = q[0] - p[0], q[1] - p[1]
-    sx, sy = b[0] - a[0], b[1] - a[1]
-    denom = rx * sy - ry * sx
-    if abs(denom) < 1e-12:
-        return None
-    qpx, qpy = a[0] - p[0], a[1] - p[1]
-    t = (qpx * sy - qpy * sx) / denom
-    u = (qpx * ry - qpy * rx) / denom
-    if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
-        return t
-    return None

@@ -337,7 +337,7 @@ class GainMedium:
                     other.lost[pos] = True
         self.tx_end[sender] = end
         self.active.append(air)
-        air.event = self.kernel._push(end, _RADIO, self._end, (air,))
+        air.event = self.kernel.push(end, _RADIO, self._end, (air,))
 
     def _end(self, air: _Air) -> None:
         assert self.bank is not None
@@ -419,7 +419,7 @@ class GainMedium:
             return
         if not self.running[k] or self.pm_transmitting[k]:
             return
-        self.kernel._push(self.kernel.now + 1, _RADIO, self._ack_arrives, (air, float(air.rpower[pos])))
+        self.kernel.push(self.kernel.now + 1, _RADIO, self._ack_arrives, (air, float(air.rpower[pos])))
 
     def _ack_arrives(self, air: _Air, power: float) -> None:
         radio = self.radios[air.sender]
@@ -481,7 +481,7 @@ class GainRadio(CsmaMac):
 
     def _push(self, delay: int, callback: Callable[[], None]) -> None:
         kernel = self._kernel
-        self._event = kernel._push(kernel.now + delay, _RADIO, callback, ())
+        self._event = kernel.push(kernel.now + delay, _RADIO, callback, ())
 
     def _sample(self) -> None:
         medium = self.medium
@@ -509,7 +509,7 @@ class GainRadio(CsmaMac):
         end = self._kernel.now + air_time
         self.sent += 1
         self.medium.put_on_air(self.index, self._frame, air_time)
-        self._event = self._kernel._push(end + csma.rxtx_delay * csma.symbol_ticks, _RADIO, self._transmit_done, ())
+        self._event = self._kernel.push(end + csma.rxtx_delay * csma.symbol_ticks, _RADIO, self._transmit_done, ())
 
     def _transmit_done(self) -> None:
         self.medium.pm_transmitting[self.index] = False
