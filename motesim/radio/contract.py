@@ -27,7 +27,6 @@ import numpy as np
 
 if TYPE_CHECKING:
     from motesim.kernel.core import Kernel
-    from motesim.mote import Mote
     from motesim.nesc import Status
     from motesim.radio.channel import ChannelModel
 
@@ -35,6 +34,23 @@ ReceiveHandler = Callable[[bytes, int, float, "float | None", float, int], None]
 """frame, sender's radio index, link bit-error rate (0 when unknown), angle of arrival, strength (dBm), LQI."""
 SendDone = Callable[["Status", bool], None]
 """status, acknowledged."""
+
+
+class RadioMote(Protocol):
+    """What a MAC and its medium use of the mote they serve (:class:`motesim.mote.Mote` is one): its id, clock
+    and random streams, the simulation (for dbg outputs), and the guard that drops a delivery scheduled before
+    the mote's last power cycle (``_guard(epoch, callback, args)`` runs ``callback(*args)`` if ``epoch`` is
+    still ``_epoch``)."""
+
+    id: int
+    kernel: "Kernel"
+    sim: Any
+    _epoch: int
+
+    @property
+    def _guard(self) -> Callable[[int, Callable[..., Any], tuple[Any, ...]], None]: ...
+
+    def rng(self, purpose: str) -> np.random.Generator: ...
 
 
 class MacMedium(Protocol):
@@ -74,7 +90,7 @@ class MediumModel(Protocol):
     @property
     def channel(self) -> "ChannelModel | None": ...
 
-    def make_radio(self, mote: "Mote", index: int) -> Any: ...
+    def make_radio(self, mote: RadioMote, index: int) -> Any: ...
     def attach(self, radios: list[Any], positions: np.ndarray) -> None: ...
     def set_radio_on(self, index: int, on: bool) -> None: ...
     def stats(self) -> dict[str, int]: ...

@@ -17,7 +17,7 @@ from motesim.radio.contract import ReceiveHandler, SendDone
 
 if TYPE_CHECKING:
     from motesim.kernel.core import Kernel
-    from motesim.mote import Mote
+    from motesim.radio.contract import RadioMote
     from motesim.nesc import Status
 
 AoADevice = Callable[[float], float]
@@ -29,7 +29,7 @@ class CsmaMac:
     __slots__ = ("mote", "index", "medium", "on", "rng", "_uniform", "_kernel", "_event", "_frame", "_done",
                  "on_receive", "aoa_device", "last_aoa", "sent", "received", "crc_errors")
 
-    def __init__(self, mote: "Mote", index: int, medium: Any) -> None:
+    def __init__(self, mote: "RadioMote", index: int, medium: Any) -> None:
         self.mote = mote
         self.index = index
         self.medium = medium

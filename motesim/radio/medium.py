@@ -28,7 +28,7 @@ from motesim.radio.outcomes import ACK, COLLISION, CRC, NOISE, OFF, OK, OUTCOMES
 from motesim.radio.profiles import RadioProfile, acquisition_probability, effective_ber
 
 if TYPE_CHECKING:
-    from motesim.mote import Mote
+    from motesim.radio.contract import RadioMote
     from motesim.radio.radio import Radio
 
 
@@ -140,7 +140,7 @@ class Medium:
     """The air shared by all radios of one simulation."""
 
     def __init__(self, kernel: Kernel, channel: ChannelModel, profile: RadioProfile,
-                 mac: "Callable[[Mote, int, Medium], Radio]") -> None:
+                 mac: "Callable[[RadioMote, int, Medium], Radio]") -> None:
         self.kernel = kernel
         self.mac = mac
         self.channel = channel
@@ -460,7 +460,7 @@ class Medium:
         self._rx_topic.publish_many(Columns(PacketReception, n, same, each))
 
     # -- bookkeeping ---------------------------------------------------------------------------------------
-    def make_radio(self, mote: "Mote", index: int) -> "Radio":
+    def make_radio(self, mote: "RadioMote", index: int) -> "Radio":
         """The radio of a new mote (the medium contract, docs/radio.md): one of the MAC this medium was given
         (:func:`motesim.radio.models.bit_error_medium` gives the one the profile names)."""
         return self.mac(mote, index, self)

@@ -25,7 +25,7 @@ from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.radio.radio import Radio
 
 if TYPE_CHECKING:
-    from motesim.mote import Mote
+    from motesim.radio.contract import RadioMote
     from motesim.radio.medium import Medium, Transmission
     from motesim.radio.radio import SendDone
 
@@ -58,7 +58,7 @@ class MicaRadio(Radio):
 
     __slots__ = ("lfsr", "awaiting_ack_from")
 
-    def __init__(self, mote: "Mote", index: int, medium: "Medium") -> None:
+    def __init__(self, mote: "RadioMote", index: int, medium: "Medium") -> None:
         super().__init__(mote, index, medium)
         self.lfsr = RandomLFSR(mote.id)
         self.awaiting_ack_from = -1

@@ -22,7 +22,7 @@ from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.radio.outcomes import OK
 
 if TYPE_CHECKING:
-    from motesim.mote import Mote
+    from motesim.radio.contract import RadioMote
     from motesim.radio.medium import Medium, Transmission
 
 ACK_FRAME_BITS = 5 * 8
@@ -40,7 +40,7 @@ class Radio(CsmaMac):
 
     medium: "Medium"
 
-    def __init__(self, mote: "Mote", index: int, medium: "Medium") -> None:
+    def __init__(self, mote: "RadioMote", index: int, medium: "Medium") -> None:
         super().__init__(mote, index, medium)
         profile = self.profile = medium.profile
         self._draws = self._uniform.buffer

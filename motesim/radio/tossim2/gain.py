@@ -44,7 +44,7 @@ from motesim.radio.tossim2.noise import NoiseBank, NoiseModel, ms_of
 from motesim.safeio import InputFileError, read_text
 
 if TYPE_CHECKING:
-    from motesim.mote import Mote
+    from motesim.radio.contract import RadioMote
 
 _RADIO = Priority.RADIO
 _SQRT2 = math.sqrt(2.0)
@@ -209,7 +209,7 @@ class GainMedium:
     channel = None  # no position-based link model: the simulation keeps the positions
 
     def __init__(self, kernel: Kernel, links: GainLinks | None = None, csma: CsmaParams | None = None,
-                 block_ms: int = 1000, mac: "Callable[[Mote, int, GainMedium], GainRadio] | None" = None) -> None:
+                 block_ms: int = 1000, mac: "Callable[[RadioMote, int, GainMedium], GainRadio] | None" = None) -> None:
         self.kernel = kernel
         self.mac = mac if mac is not None else GainRadio
         self.links = links if links is not None else GainLinks()
@@ -230,7 +230,7 @@ class GainMedium:
                        "dropped_transmitting": 0, "acks": 0}
 
     # -- the medium contract -------------------------------------------------------------------------------
-    def make_radio(self, mote: "Mote", index: int) -> "GainRadio":
+    def make_radio(self, mote: "RadioMote", index: int) -> "GainRadio":
         radio = self.mac(mote, index, self)
         self.radios.append(radio)
         return radio
@@ -437,7 +437,7 @@ class GainRadio(CsmaMac):
 
     medium: GainMedium
 
-    def __init__(self, mote: "Mote", index: int, medium: GainMedium) -> None:
+    def __init__(self, mote: "RadioMote", index: int, medium: GainMedium) -> None:
         super().__init__(mote, index, medium)
         self._length = 0
         self._ack = False
