@@ -62,6 +62,27 @@ def test_bad_delays_name_the_bad_value() -> None:
         k.schedule(1.5, print)  # type: ignore[arg-type]
 
 
+def test_push_and_repush_schedule_like_schedule_at_in_the_same_order() -> None:
+    """push runs at its time in (priority, insertion) order; repush reuses a run entry, after what is already due."""
+    k = Kernel()
+    ran: list[str] = []
+    entries = []
+
+    def poll() -> None:
+        ran.append(f"poll@{k.now}")
+        if k.now < 20:
+            k.repush(entries[0], k.now + 10, poll)
+
+    entries.append(k.push(10, Priority.RADIO, poll, ()))
+    k.push(20, Priority.RADIO, ran.append, ("other@20",))
+    k.push(20, Priority.HARDWARE, ran.append, ("hardware@20",))
+    k.run()
+    assert ran == ["poll@10", "hardware@20", "other@20", "poll@20"]
+    assert k.pending_events == 0 and not entries[0].pending
+    with pytest.raises(SimulationError, match="integer number of ticks, got 1.5"):
+        k.push(1.5, Priority.RADIO, poll, ())  # type: ignore[arg-type]
+
+
 def test_stop_returns_after_the_current_event() -> None:
     """stop() inside a handler ends run() after that handler; the rest stays queued."""
     k = Kernel()
