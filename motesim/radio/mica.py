@@ -17,7 +17,6 @@
 
 from __future__ import annotations
 
-from heapq import heappush
 from typing import TYPE_CHECKING
 
 from motesim.nesc import EBUSY, EOFF, SUCCESS, Status
@@ -26,7 +25,7 @@ from motesim.radio.message import AM_BROADCAST_ADDR
 from motesim.radio.csma_radio import CsmaRadio
 
 if TYPE_CHECKING:
-    from motesim.mote import Mote
+    from motesim.radio.contract import RadioMote
     from motesim.radio.medium import Medium, Transmission
     from motesim.radio.contract import SendDone
 
@@ -59,7 +58,7 @@ class MicaRadio(CsmaRadio):
 
     __slots__ = ("lfsr", "awaiting_ack_from")
 
-    def __init__(self, mote: "Mote", index: int, medium: "Medium") -> None:
+    def __init__(self, mote: "RadioMote", index: int, medium: "Medium") -> None:
         super().__init__(mote, index, medium)
         self.lfsr = RandomLFSR(mote.id)
         self.awaiting_ack_from = -1
@@ -87,14 +86,9 @@ class MicaRadio(CsmaRadio):
         else:
             self._in_backoff = False
             time, callback = now + self._turnaround, self._transmit_callback
-        seq = kernel._seq
-        kernel._seq = seq + 1
         event = self._event
         assert event is not None
-        event[0] = time
-        event[2] = seq
-        event[3] = callback
-        heappush(kernel._heap, event)
+        kernel.repush(event, time, callback)
 
     def transmit_done(self, tx: "Transmission") -> None:
         """Our frame left the air: listen for the ack window, then sendDone (acked if the ack arrived). The

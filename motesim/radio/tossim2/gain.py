@@ -44,7 +44,7 @@ from motesim.radio.tossim2.noise import NoiseBank, NoiseModel, ms_of
 from motesim.safeio import InputFileError, read_text
 
 if TYPE_CHECKING:
-    from motesim.mote import Mote
+    from motesim.radio.contract import RadioMote
 
 _RADIO = Priority.RADIO
 _SQRT2 = math.sqrt(2.0)
@@ -209,7 +209,7 @@ class GainMedium:
     channel = None  # no position-based link model: the simulation keeps the positions
 
     def __init__(self, kernel: Kernel, links: GainLinks | None = None, csma: CsmaParams | None = None,
-                 block_ms: int = 1000, mac: "Callable[[Mote, int, GainMedium], GainRadio] | None" = None) -> None:
+                 block_ms: int = 1000, mac: "Callable[[RadioMote, int, GainMedium], GainRadio] | None" = None) -> None:
         self.kernel = kernel
         self.mac = mac if mac is not None else GainRadio
         self.links = links if links is not None else GainLinks()
@@ -230,7 +230,7 @@ class GainMedium:
                        "dropped_transmitting": 0, "acks": 0}
 
     # -- the medium contract -------------------------------------------------------------------------------
-    def make_radio(self, mote: "Mote", index: int) -> "GainRadio":
+    def make_radio(self, mote: "RadioMote", index: int) -> "GainRadio":
         radio = self.mac(mote, index, self)
         self.radios.append(radio)
         return radio
@@ -337,7 +337,7 @@ class GainMedium:
                     other.lost[pos] = True
         self.tx_end[sender] = end
         self.active.append(air)
-        air.event = self.kernel._push(end, _RADIO, self._end, (air,))
+        air.event = self.kernel.push(end, _RADIO, self._end, (air,))
 
     def _end(self, air: _Air) -> None:
         assert self.bank is not None
@@ -419,7 +419,7 @@ class GainMedium:
             return
         if not self.running[k] or self.pm_transmitting[k]:
             return
-        self.kernel._push(self.kernel.now + 1, _RADIO, self._ack_arrives, (air, float(air.rpower[pos])))
+        self.kernel.push(self.kernel.now + 1, _RADIO, self._ack_arrives, (air, float(air.rpower[pos])))
 
     def _ack_arrives(self, air: _Air, power: float) -> None:
         radio = self.radios[air.sender]
@@ -437,7 +437,7 @@ class GainRadio(CsmaMac):
 
     medium: GainMedium
 
-    def __init__(self, mote: "Mote", index: int, medium: GainMedium) -> None:
+    def __init__(self, mote: "RadioMote", index: int, medium: GainMedium) -> None:
         super().__init__(mote, index, medium)
         self._length = 0
         self._ack = False
@@ -481,7 +481,7 @@ class GainRadio(CsmaMac):
 
     def _push(self, delay: int, callback: Callable[[], None]) -> None:
         kernel = self._kernel
-        self._event = kernel._push(kernel.now + delay, _RADIO, callback, ())
+        self._event = kernel.push(kernel.now + delay, _RADIO, callback, ())
 
     def _sample(self) -> None:
         medium = self.medium
@@ -509,7 +509,7 @@ class GainRadio(CsmaMac):
         end = self._kernel.now + air_time
         self.sent += 1
         self.medium.put_on_air(self.index, self._frame, air_time)
-        self._event = self._kernel._push(end + csma.rxtx_delay * csma.symbol_ticks, _RADIO, self._transmit_done, ())
+        self._event = self._kernel.push(end + csma.rxtx_delay * csma.symbol_ticks, _RADIO, self._transmit_done, ())
 
     def _transmit_done(self) -> None:
         self.medium.pm_transmitting[self.index] = False
