@@ -24,6 +24,7 @@ from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.kernel.core import Kernel, Priority
 from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH
+from motesim.radio.earlyfinish import early_finishers
 from motesim.radio.profiles import RadioProfile, acquisition_probability, effective_ber
 
 if TYPE_CHECKING:
@@ -408,6 +409,8 @@ class Medium:
         if pending:
             profile = self.profile
             received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile, pending))
+            if self.zero_acks:
+                early_finishers(self, tx, pending, received)
             radios = self.radios
             ber = tx.ber_list
             for i, (data, errors) in zip(pending, received):

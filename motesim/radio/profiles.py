@@ -9,7 +9,8 @@ ChannelMonC, SecDedEncoding, SpiByteFifoC; docs/radio.md): 40 kbit/s; on the air
 length + 7 bytes (5-byte header, payload, CRC-16) each SEC-DED coded into 3 bytes, then a 2-byte strength pulse;
 every bit flips with the link's BER both ways. A frame is acquired with :func:`acquisition_probability` and each
 coded byte decodes right with :func:`secded_byte_ok` (exact: the decoder's 13 used bits enumerated); wrong bytes
-go to the real CRC check, which lets some through. The MAC is :class:`~motesim.radio.mica.MicaRadio`.
+go to the real CRC check, which lets some through. A receiver whose length byte decoded short spoils the frame for
+the others (:mod:`motesim.radio.earlyfinish`, applied by the medium). The MAC is :class:`~motesim.radio.mica.MicaRadio`.
 
 ``mica-padded`` keeps the model motesim had before: frames padded to the 36-byte TOS_Msg, EmpiricalModel's 21:8
 analysis of a codeword (no data-bit error, or one with its 5 checking parity bits intact), a 9-bit start symbol that
@@ -227,15 +228,14 @@ def secded_byte_ok(ber: np.ndarray) -> np.ndarray:
 
 ACQUISITION_BITS = 8
 """How many bits acquisition effectively needs right (fitted, docs/radio.md: ChannelMonC's preamble and start-symbol
-search sample 18 bits but over two interleaved phases and up to 29 samples, so it tolerates some errors)."""
-ACQUISITION_LOSS = 0.021
-"""Frames missed by acquisition with no bit error at all (fitted: the sample phase against the start bytes)."""
+search sample 18 bits but over two interleaved phases and up to 29 samples, so it tolerates some errors). With no bit
+error acquisition never fails, whatever the phase of the receiver's sample clock (measured, docs/radio.md); frames
+lost on BER-0 links are the early finishers' (:mod:`motesim.radio.earlyfinish`)."""
 
 
 def acquisition_probability(ber: np.ndarray) -> np.ndarray:
-    """The chance a receiver acquires a frame over a link with ``ber``: (1 - ACQUISITION_LOSS) times every
-    acquisition bit right."""
-    return (1.0 - ACQUISITION_LOSS) * (1.0 - np.asarray(ber, dtype=float)) ** ACQUISITION_BITS
+    """The chance a receiver acquires a frame over a link with ``ber``: every acquisition bit right."""
+    return (1.0 - np.asarray(ber, dtype=float)) ** ACQUISITION_BITS
 
 
 def effective_ber(ber: np.ndarray) -> np.ndarray:

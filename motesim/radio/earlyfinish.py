@@ -1,0 +1,112 @@
+"""TOSSIM 1.x's mica: receivers whose length byte decodes short finish early and spoil the frame for the others.
+
+MicaHighSpeedRadioM reads the length byte (the fifth of TinyOS 1.x's header) and, if it decodes to a value below 29,
+reads that many payload bytes and the two CRC bytes. A receiver whose length byte decoded to L' below the frame's
+real length L therefore finishes 3·(L − L') coded bytes early, fails its CRC and goes through its 5-byte ack slot
+with zeros on the air (``ACK_SEND_STATE``) while the frame is still arriving at every other receiver. The lossy model
+flips those zeros into 1s with the BER of each link from that receiver, and the receivers still reading hear the OR:
+where a 1 lands on a 0 their decoder reads, the byte may decode wrong. This is what loses frames on links without any
+bit error (none in a clique of BER-0 links, more where more lossy neighbours hear the same sender).
+
+:func:`early_finishers` applies it to the receptions a medium has just drawn for one frame: which receivers with a
+wrong byte had it in the length byte and decoded it short (exact: the byte's wrong decodes enumerated, see
+:func:`~motesim.radio.secded.wrong_decodes`), then, bit for bit, the 1s their zero acks put on the coded bytes of each
+intact reception they overlap (ack slot from one byte after the early finisher's last byte, 40 bits), decoded and
+put through the real CRC-16: a reception spoiled this way fails its CRC or, rarely, passes it with wrong payload
+bytes.
+"""
+
+from __future__ import annotations
+
+import binascii
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from motesim.radio.profiles import TOS1_OVERHEAD, effective_ber, secded_byte_ok
+from motesim.radio.secded import decode, encode, wrong_decodes
+
+if TYPE_CHECKING:
+    from motesim.radio.medium import Medium, Transmission
+
+ACK_SLOT_BYTES = 5
+"""The bytes an acking (or zero-acking) receiver keeps its transmitter on (MicaHighSpeedRadioM: ACK_CNT + 1)."""
+_TOS1_HEADER = 5  # addr (2), type, group, length
+_WEIGHTS = np.arange(14)
+
+
+def tos1_bytes(frame: bytes, length: int) -> bytes:
+    """The TinyOS 1.x bytes a motesim frame of ``length`` payload bytes is sent as: addr, type, group, length,
+    payload, CRC-16 (CCITT, initial 0, over the first ``length + 5`` bytes, little-endian)."""
+    body = bytes((frame[6], frame[7], frame[11], frame[4], length)) + frame[12:12 + length]
+    return body + binascii.crc_hqx(body, 0).to_bytes(2, "little")
+
+
+def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
+                    received: list[tuple[bytes | None, int]]) -> None:
+    """Apply early finishers' zero acks to ``received`` (the receptions of ``tx`` at positions ``pending``, as
+    :meth:`RadioProfile.corrupt` drew them), in place."""
+    frame = tx.frame
+    profile = medium.profile
+    wire = profile.wire_bytes(len(frame))
+    length = wire - TOS1_OVERHEAD
+    if length <= 0:
+        return
+    rows = [j for j, (data, errors) in enumerate(received) if data is not None and errors]
+    if not rows:
+        return
+    ber = tx.ber_list
+    flip = effective_ber(np.array([ber[pending[j]] for j in rows]))
+    sent = np.frombuffer(frame, dtype=np.uint8)
+    bad = np.array([np.count_nonzero(np.frombuffer(received[j][0], dtype=np.uint8) != sent)  # type: ignore[arg-type]
+                    for j in rows])
+    powers = flip[:, None] ** _WEIGHTS * (1.0 - flip[:, None]) ** (13 - _WEIGHTS)
+    short = powers @ wrong_decodes(length)[:length].T  # (rows, L'): the chance of decoding the length as L'
+    p_short = short.sum(axis=1)
+    p_wrong = 1.0 - secded_byte_ok(flip)
+    rng = medium.rng
+    draws = rng.random((2, len(rows)))
+    # the length byte is one of the receiver's `bad` wrong bytes with chance bad / wire; wrong, it reads short with
+    # chance p_short / p_wrong
+    early = draws[0] * wire * p_wrong < bad * p_short
+    if not early.any():
+        return
+    coded = encode(tos1_bytes(frame, length))
+    intact = [j for j, (data, _) in enumerate(received) if data is frame]
+    for k in np.flatnonzero(early).tolist():
+        cumulative = np.cumsum(short[k]) / p_short[k]
+        finished = min(int(np.searchsorted(cumulative, draws[1, k], side="right")), length - 1)
+        start = 3 * (finished + TOS1_OVERHEAD) + 1
+        stop = min(start + ACK_SLOT_BYTES, 3 * wire)
+        if start >= stop:
+            continue
+        receivers, link_ber = medium.channel.audible(tx.receiver_list[pending[rows[k]]])
+        for j in intact:
+            where = np.flatnonzero(receivers == tx.receiver_list[pending[j]])
+            if not len(where) or link_ber[where[0]] <= 0.0:
+                continue
+            ones = rng.random((stop - start) * 8) < effective_ber(np.array(link_ber[where[0]]))
+            if ones.any():
+                received[j] = _overlaid(frame, length, coded, start, stop, np.packbits(ones))
+
+
+def _overlaid(frame: bytes, length: int, coded: np.ndarray, start: int, stop: int,
+              ones: np.ndarray) -> tuple[bytes, int]:
+    """The reception of ``frame`` when ``ones`` are OR-ed into its coded bytes ``start:stop``: the frame itself if
+    every byte still decodes right; else, through the real CRC, the frame with a broken CRC (failed) or with the
+    wrong payload bytes and a resealed CRC (a false pass); and the number of wrong bits."""
+    heard = coded.copy()
+    heard[start:stop] |= ones
+    first, last = start // 3, (stop - 1) // 3 + 1
+    sent = coded_bytes = decode(coded[3 * first:3 * last])
+    got = decode(heard[3 * first:3 * last])
+    if got == sent:
+        return frame, 0
+    tos1 = bytearray(decode(coded))
+    tos1[first:last] = got
+    wrong = sum((a ^ b).bit_count() for a, b in zip(got, coded_bytes))
+    if binascii.crc_hqx(bytes(tos1[:length + _TOS1_HEADER]), 0) != int.from_bytes(tos1[-2:], "little"):
+        return frame[:-2] + bytes(b ^ 0xFF for b in frame[-2:]), wrong
+    body = bytearray(frame[:-2])
+    body[12:12 + length] = tos1[_TOS1_HEADER:_TOS1_HEADER + length]
+    return bytes(body) + binascii.crc_hqx(bytes(body[1:]), 0).to_bytes(2, "little"), wrong
