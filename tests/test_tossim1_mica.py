@@ -156,3 +156,14 @@ def test_mac_waits_100_to_163_samples_from_the_mote_id_whatever_the_seed() -> No
     waits = first_waits(1)
     assert waits == first_waits(2) and len(waits) >= 1
     assert all(99 * 50e-6 <= w <= 162 * 50e-6 + 2e-4 for w in waits)
+
+
+def test_secded_tables_decode_as_the_real_decoder() -> None:
+    """motesim.radio.secded's encoder and table decoder agree with the transcribed SecDedEncoding on every byte and
+    on 5 000 random 24-bit words."""
+    from motesim.radio.secded import decode, encode
+
+    assert all(tuple(encode(bytes([v])).tolist()) == _encode(v) for v in range(256))
+    words = np.random.default_rng(9).integers(0, 1 << 24, 5_000).tolist()
+    coded = np.array([(w >> 16 & 0xFF, w >> 8 & 0xFF, w & 0xFF) for w in words], dtype=np.uint8)
+    assert list(decode(coded)) == [_decode(w >> 16 & 0xFF, w >> 8 & 0xFF, w & 0xFF) for w in words]

@@ -24,7 +24,7 @@ from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.kernel.core import Kernel, Priority
 from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH
-from motesim.radio.earlyfinish import early_finishers
+from motesim.radio.mica_rx import FALSE_PASS, early_finishers, false_pass_frame
 from motesim.radio.profiles import RadioProfile, acquisition_probability, effective_ber
 
 if TYPE_CHECKING:
@@ -328,26 +328,38 @@ class Medium:
         if self._rx_topic.active:
             self._publish_receptions(tx, [])
 
-    def _zero_acks(self, tx: Transmission) -> None:
+    def _zero_acks(self, tx: Transmission) -> list[tuple[int, bytes, int]]:
         """TOSSIM 1.x's quirk (MicaHighSpeedRadioM's ACK_SEND_STATE): every receiver that acquired the frame but
         did not get it intact (a CRC failure, or a collision while it was locked onto the frame, acquired with
         :func:`~motesim.radio.profiles.acquisition_probability`) still switches to transmit for the 5-byte ack slot,
         sending 0 bits. Only bit errors turn them into energy: at the receivers that hear it as noise (BER 0.5),
         half of them arrive as 1s, which corrupts what those hear and keeps their carrier sense busy; over a link
-        with few errors a stray 1 or two is left out."""
+        with few errors a stray 1 or two is left out. A receiver spoiled while locked passes the CRC on what it read
+        with :data:`~motesim.radio.mica_rx.FALSE_PASS` and delivers that instead (returned as deliveries)."""
         codes = tx.codes
         now = self.kernel.now
         lockers = [(i, now) for i, code in enumerate(codes) if code == CRC]
+        passed: list[tuple[int, bytes, int]] = []
         if tx.spoiled:
             ber = tx.ber_list
             n = len(tx.spoiled)
-            draws = self.rng.random((2, n))
+            draws = self.rng.random((3, n))
             acquired = draws[0] < acquisition_probability(effective_ber(np.array([ber[pos] for pos, _ in tx.spoiled])))
             length_at = tx.start + self._length_byte_at
-            for (pos, when), got, u in zip(tx.spoiled, acquired.tolist(), draws[1].tolist()):
-                if got:  # spoiled before its length byte: garbage there makes the receiver read all 36 bytes
-                    long_read = when < length_at and u < LONG_READ
-                    lockers.append((pos, tx.start + self._long_read if long_read else now))
+            byte = 24 * self.profile.bit_time  # one TinyOS 1.x byte, coded
+            for (pos, when), got, u, v in zip(tx.spoiled, acquired.tolist(), draws[1].tolist(), draws[2].tolist()):
+                if not got:
+                    continue
+                if v < FALSE_PASS:  # the garbage it read passed the CRC-16
+                    first_wrong = max(0, (when - tx.start - self._locked_after) // byte)
+                    data, wrong = false_pass_frame(tx.frame, first_wrong, self.rng)
+                    if self.radios[tx.receiver_list[pos]].deliver(data, tx, ber[pos]):
+                        codes[pos] = OK
+                        passed.append((pos, data, wrong))
+                        continue
+                # spoiled before its length byte: garbage there makes the receiver read all 36 bytes
+                long_read = when < length_at and u < LONG_READ
+                lockers.append((pos, tx.start + self._long_read if long_read else now))
         receivers, radio_on, transmitting, deaf = tx.receiver_list, self.radio_on, self.transmitting, self.deaf_until
         for pos, until in lockers:
             receiver = receivers[pos]
@@ -356,6 +368,7 @@ class Medium:
                 self.kernel._push(until, _RADIO, self._zero_ack, (receiver,))
             else:
                 self._zero_ack(receiver)
+        return passed
 
     def _zero_ack(self, receiver: int) -> None:
         if self.radio_on[receiver] and not self.transmitting[receiver]:
@@ -421,7 +434,7 @@ class Medium:
                 if publish:
                     deliveries.append((i, data, errors))
         if self.zero_acks:
-            self._zero_acks(tx)
+            deliveries += self._zero_acks(tx)
         counts = self._counts
         for code in range(len(counts)):  # eight C-level scans beat one Python loop over some 70 codes
             counts[code] += codes.count(code)

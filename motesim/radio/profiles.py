@@ -10,7 +10,7 @@ length + 7 bytes (5-byte header, payload, CRC-16) each SEC-DED coded into 3 byte
 every bit flips with the link's BER both ways. A frame is acquired with :func:`acquisition_probability` and each
 coded byte decodes right with :func:`secded_byte_ok` (exact: the decoder's 13 used bits enumerated); wrong bytes
 go to the real CRC check, which lets some through. A receiver whose length byte decoded short spoils the frame for
-the others (:mod:`motesim.radio.earlyfinish`, applied by the medium). The MAC is :class:`~motesim.radio.mica.MicaRadio`.
+the others (:mod:`motesim.radio.mica_rx`, applied by the medium). The MAC is :class:`~motesim.radio.mica.MicaRadio`.
 
 ``mica-padded`` keeps the model motesim had before: frames padded to the 36-byte TOS_Msg, EmpiricalModel's 21:8
 analysis of a codeword (no data-bit error, or one with its 5 checking parity bits intact), a 9-bit start symbol that
@@ -21,6 +21,7 @@ of frames, as the loss-to-BER table was computed for that frame.
 from __future__ import annotations
 
 import binascii
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -28,6 +29,7 @@ import numpy as np
 
 from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.radio.message import FOOTER_LENGTH, HEADER_LENGTH
+from motesim.radio.secded import wrong_decodes
 
 
 @dataclass(frozen=True)
@@ -192,26 +194,12 @@ class RadioProfile:
 TOS1_OVERHEAD = 7
 """TinyOS 1.x's bytes around the payload on the air: addr (2), type, group, length, CRC (2)."""
 
-_SECDED_COLUMNS = (0x01, 0x02, 0x04, 0x08, 0x10, 0x1F, 0x1C, 0x1A, 0x19, 0x16, 0x15, 0x0B, 0x07)
-"""SecDedEncoding's parity-check columns of the 13 bits its decoder reads (5 parity bits, then data bits 0-7)."""
-
-
 @lru_cache(maxsize=1)
 def secded_weights() -> tuple[int, ...]:
-    """How many error patterns of each weight (0..13) over the decoder's 13 bits still decode to the right byte:
-    every pattern put through SecDedEncoding's syndrome correction (a one-bit fix where the syndrome equals a
-    column), counted when no data bit is left wrong."""
-    fix = {column: bit for bit, column in enumerate(_SECDED_COLUMNS)}
-    counts = [0] * 14
-    for pattern in range(1 << 13):
-        syndrome = 0
-        for bit, column in enumerate(_SECDED_COLUMNS):
-            if pattern >> bit & 1:
-                syndrome ^= column
-        left = pattern ^ (1 << fix[syndrome]) if syndrome in fix else pattern
-        if not left >> 5:
-            counts[pattern.bit_count()] += 1
-    return tuple(counts)
+    """How many error patterns of each weight (0..13) over the decoder's 13 bits still decode to the right byte
+    (the same for every byte: the code is linear): all patterns less :func:`~motesim.radio.secded.wrong_decodes`."""
+    wrong = wrong_decodes(0).sum(axis=0).tolist()
+    return tuple(math.comb(13, weight) - wrong[weight] for weight in range(14))
 
 
 def secded_byte_ok(ber: np.ndarray) -> np.ndarray:
@@ -230,7 +218,7 @@ ACQUISITION_BITS = 8
 """How many bits acquisition effectively needs right (fitted, docs/radio.md: ChannelMonC's preamble and start-symbol
 search sample 18 bits but over two interleaved phases and up to 29 samples, so it tolerates some errors). With no bit
 error acquisition never fails, whatever the phase of the receiver's sample clock (measured, docs/radio.md); frames
-lost on BER-0 links are the early finishers' (:mod:`motesim.radio.earlyfinish`)."""
+lost on BER-0 links are the early finishers' (:mod:`motesim.radio.mica_rx`)."""
 
 
 def acquisition_probability(ber: np.ndarray) -> np.ndarray:

@@ -1,4 +1,6 @@
-"""TOSSIM 1.x's mica: receivers whose length byte decodes short finish early and spoil the frame for the others.
+"""What a TOSSIM 1.x mica receiver reads beyond the per-byte statistics: early finishers and collided frames.
+
+**Early finishers.** Receivers whose length byte decodes short finish early and spoil the frame for the others.
 
 MicaHighSpeedRadioM reads the length byte (the fifth of TinyOS 1.x's header) and, if it decodes to a value below 29,
 reads that many payload bytes and the two CRC bytes. A receiver whose length byte decoded to L' below the frame's
@@ -14,6 +16,13 @@ wrong byte had it in the length byte and decoded it short (exact: the byte's wro
 intact reception they overlap (ack slot from one byte after the early finisher's last byte, 40 bits), decoded and
 put through the real CRC-16: a reception spoiled this way fails its CRC or, rarely, passes it with wrong payload
 bytes.
+
+**Collided frames.** A receiver locked onto a frame that another signal then overlaps reads on: the OR of the
+signals' bits through the SEC-DED decoder, a length, then the CRC-16 over what it decoded against the two bytes it
+decoded as the CRC. From the first overlapped byte on, the body it decoded is garbage, so the CRC-16 it computes is
+uniform over its 2^16 values and independent of the two CRC bytes whatever their distribution: the frame passes with
+probability exactly 2^-16 (:data:`FALSE_PASS`). :func:`false_pass_frame` is what such a receiver delivers: the frame
+with every byte from the first overlapped one replaced by random values (the length kept), CRC resealed.
 """
 
 from __future__ import annotations
@@ -29,6 +38,8 @@ from motesim.radio.secded import decode, encode, wrong_decodes
 if TYPE_CHECKING:
     from motesim.radio.medium import Medium, Transmission
 
+FALSE_PASS = 2.0 ** -16
+"""The chance a collided frame's garbage passes the CRC-16 (module docstring)."""
 ACK_SLOT_BYTES = 5
 """The bytes an acking (or zero-acking) receiver keeps its transmitter on (MicaHighSpeedRadioM: ACK_CNT + 1)."""
 _TOS1_HEADER = 5  # addr (2), type, group, length
@@ -109,4 +120,19 @@ def _overlaid(frame: bytes, length: int, coded: np.ndarray, start: int, stop: in
         return frame[:-2] + bytes(b ^ 0xFF for b in frame[-2:]), wrong
     body = bytearray(frame[:-2])
     body[12:12 + length] = tos1[_TOS1_HEADER:_TOS1_HEADER + length]
+    return bytes(body) + binascii.crc_hqx(bytes(body[1:]), 0).to_bytes(2, "little"), wrong
+
+
+def false_pass_frame(frame: bytes, first_wrong: int, rng: np.random.Generator) -> tuple[bytes, int]:
+    """What a receiver delivers when a frame overlapped from TinyOS 1.x byte ``first_wrong`` on (0: addr) passes the
+    CRC-16 anyway: the motesim frame with those bytes (addr, type, group, payload; the length kept) random, CRC
+    resealed, and the number of wrong bits."""
+    length = len(frame) - 14
+    places = [6, 7, 11, 4] + list(range(12, 12 + length))  # TinyOS 1.x byte i (length skipped) -> motesim byte
+    order = [0, 1, 2, 3] + [5 + i for i in range(length)]
+    body = bytearray(frame[:-2])
+    hit = [place for place, index in zip(places, order) if index >= first_wrong]
+    for place, value in zip(hit, rng.integers(0, 256, size=len(hit)).tolist()):
+        body[place] = value
+    wrong = sum((a ^ b).bit_count() for a, b in zip(body, frame))
     return bytes(body) + binascii.crc_hqx(bytes(body[1:]), 0).to_bytes(2, "little"), wrong
