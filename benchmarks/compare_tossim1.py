@@ -73,6 +73,7 @@ def run_motesim(topology: LossyTopology, app: str, seconds: float, seed: int, bo
     counted: dict[int, int] = {}  # frame seq -> sender, for the frames sent in the window
     sent: dict[int, int] = defaultdict(int)
     got: dict[tuple[int, int], int] = defaultdict(int)
+    false_passes = [0]
 
     def on_tx(record: PacketSent) -> None:
         if record.am_type == am_type and start <= record.time < end:
@@ -80,8 +81,11 @@ def run_motesim(topology: LossyTopology, app: str, seconds: float, seed: int, bo
             sent[record.mote] += 1
 
     def on_rx(record: PacketReception) -> None:
-        if record.outcome == "ok" and not record.bit_errors and record.seq in counted:
-            got[(record.src, record.mote)] += 1
+        if record.outcome == "ok" and record.seq in counted:
+            if record.bit_errors:
+                false_passes[0] += 1
+            else:
+                got[(record.src, record.mote)] += 1
 
     if count:
         sim.bus.subscribe("radio.tx", on_tx)
@@ -91,7 +95,7 @@ def run_motesim(topology: LossyTopology, app: str, seconds: float, seed: int, bo
     cpu = time.process_time() - cpu
     links = {pair: (sent[pair[0]], got[pair]) for pair in topology.ber}
     receptions = sum(got.values())
-    return SideResult(links, sum(sent.values()), receptions, airtime(profile), cpu, seconds)
+    return SideResult(links, sum(sent.values()), receptions, airtime(profile), cpu, seconds, false_passes[0])
 
 
 def airtime(profile: str = "mica", lengths: tuple[int, ...] = AIRTIME_LENGTHS) -> dict[int, float]:
@@ -175,6 +179,7 @@ def write_csv(result: Any, path: Path) -> None:
 def _side_line(name: str, r: Any) -> str:
     per_send = r.receptions / r.sends if r.sends else 0.0
     return (f"{name:8s} sends {r.sends:7d}  receptions {r.receptions:8d}  per send {per_send:6.3f}  "
+            f"CRC false passes {r.false_passes:3d}  "
             f"CPU {r.cpu_s:8.2f} s for {r.sim_s:g} s simulated ({r.cpu_s / r.sim_s:.3f} CPU-s per s)")
 
 

@@ -66,6 +66,9 @@ class RealResult:
     airtime_s: dict[int, float]
     cpu_s: float
     sim_s: float
+    false_passes: int = 0
+    """Receptions of corrupted frames that passed the CRC: the real side's unmatched receptions (in the whole run: a
+    corrupted frame's send time is unknown), motesim's good receptions with bit errors of frames sent in the window."""
 
 
 @dataclass(frozen=True)
@@ -361,6 +364,7 @@ def run_real_parsed(
         airtime_s=airtime,
         cpu_s=cpu_s,
         sim_s=float(whole_seconds),
+        false_passes=parsed.unmatched,
     )
     return result, parsed
 
