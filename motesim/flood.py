@@ -1,8 +1,12 @@
 """Run a hop-count flood (the paper's distributed wavefront) on a topology and measure it.
 
-This is the library behind ``motesim flood`` and the flood benchmarks: build the network, make one mote the event
-owner, run until the network falls quiet (or a time limit), and report coverage, node degree, radio counters,
-convergence time, backward links and agreement with the true BFS hop distance.
+This is the library behind ``motesim flood``, ``sweep --kind flood`` and the flood benchmarks: the flood's firmware
+from the scenario's ``sensors`` keys (:func:`flood_firmware`), its topologies as scenario keys
+(:func:`topology_overrides`, :func:`make_topology`), and the run: make one mote the event owner, run until the
+network falls quiet (or a time limit), and report coverage, node degree, radio counters, convergence time,
+backward links and agreement with the true BFS hop distance. The network itself is built by the scenario builder
+(:func:`motesim.mission.build.build_network`); :func:`build_flood` puts a given topology and channel into a
+simulation for the benchmarks and tests that make their own.
 
 The link graph of the measures has a directed edge j -> i when the drawn packet-reception rate of j -> i is at
 least ``min_prr`` (0.5 by default); a hop count travels along such edges, so the BFS runs from the owner along them.
