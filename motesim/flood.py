@@ -16,6 +16,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from motesim.energy.accounting import energy_columns
 from motesim.errors import MotesimError
 from motesim.kernel.clock import seconds_to_ticks, ticks_to_seconds
 from motesim.nesc.component import Configuration
@@ -66,6 +67,9 @@ class FloodResult:
     parents: dict[int, int | None] = field(default_factory=dict)
     backward_links: int | None = None
     bfs_match: float | None = None
+    energy_j: float | None = None
+    """Every mote's joules (:mod:`motesim.energy`), None without energy accounting; ``energy_per_mote``: ``id=J``."""
+    energy_per_mote: str = ""
 
     def table(self) -> list[tuple[str, str]]:
         rows = [
@@ -86,6 +90,8 @@ class FloodResult:
         if self.bfs_match is not None:
             rows.append(("hop count = BFS distance", f"{self.bfs_match:.1%} of the motes the owner reaches "
                                                      "(see below)"))
+        if self.energy_j is not None:
+            rows.append(("energy, all motes", f"{self.energy_j:.3f} J"))
         rows.append(("kernel events", str(self.events)))
         return rows
 
@@ -102,13 +108,17 @@ class FloodResult:
 
 
 def build_flood(topology: Topology, firmware: Callable[[], Configuration], *, k: float = 1.0, seed: int = 0,
-                profile: str = "mica", boot_spread: float = 0.1, channel: Any = None) -> Simulation:
+                profile: str = "mica", boot_spread: float = 0.1, channel: Any = None,
+                energy: str | None = "auto") -> Simulation:
     """A Simulation with one mote per topology entry, each booting ``firmware()``; without ``channel``, the
-    profile's own link model (:func:`~motesim.radio.models.profile_model`)."""
+    profile's own link model (:func:`~motesim.radio.models.profile_model`). ``energy``: the energy platform
+    accounted (:meth:`Simulation.enable_energy`; None: no accounting)."""
     if channel is None:
         channel = radio_model(profile_model(profile), k=k).channel
     sim = Simulation(seed=seed, channel=channel,
                      profile=profile, boot_spread=boot_spread)
+    if energy is not None:
+        sim.enable_energy(energy)
     for node_id, x, y in topology:
         sim.add_mote(node_id, x, y, firmware())
     return sim
@@ -278,8 +288,16 @@ def run_flood(sim: Simulation, owner: int, *, start: float = 0.5, limit: float =
         noise=stats["noise"], convergence_time=converge, events=stats["events"],
         sim_time=ticks_to_seconds(sim.kernel.last_event_time),
         hopcounts=hopcounts, parents=parents, backward_links=len(backward_links(sim, name=state, links=strong)),
-        bfs_match=report["bfs_match"],
+        bfs_match=report["bfs_match"], **_energy(sim),
     )
+
+
+def _energy(sim: Simulation) -> dict[str, Any]:
+    """The energy fields of a flood's result (none without energy accounting)."""
+    if sim.energy_meter is None:
+        return {}
+    row = energy_columns(sim.energy())
+    return {"energy_j": row["energy_j"], "energy_per_mote": row["energy_per_mote"]}
 
 
 INTEGER_KINDS = ("integer", "long", "int8", "uint8", "int16", "uint16", "int32", "uint32")

@@ -59,6 +59,8 @@ class Mote:
         self.rule_errors = 0
         """Firings of a rule program aborted by a run-time error (a division by zero, a missing entry read)."""
         """Frames the firmware dropped as malformed (:meth:`reject`): corrupted frames that passed the CRC."""
+        self.handled = 0
+        """Event handlers run (tasks, timers, deliveries, boots): the CPU model of :mod:`motesim.energy`."""
         self.radio = sim.medium.make_radio(self, index)
         self._topics: MoteTopics = sim.mote_topics
 
@@ -96,6 +98,7 @@ class Mote:
 
     def _guarded(self, epoch: int, callback: Callable[..., Any], args: tuple[Any, ...]) -> None:
         if epoch == self._epoch:
+            self.handled += 1
             callback(*args)
 
     # -- tasks ---------------------------------------------------------------------------------------------
@@ -136,6 +139,10 @@ class Mote:
         self.leds = 0
         self.state = {}
         self.parents = {}
+        self.handled += 1
+        meter = self.sim.energy_meter
+        if meter is not None:
+            meter.mote_power(self.index, True)
         if self._topics.power.active:
             self._topics.power.publish(MotePower(self.kernel.now, self.id, True))
         if self.firmware is not None:
@@ -164,6 +171,8 @@ class Mote:
         self._tasks.clear()
         self._task_event = None
         self.radio.set_power(False)
+        if self.sim.energy_meter is not None:
+            self.sim.energy_meter.mote_power(self.index, False)
         if self._topics.power.active:
             self._topics.power.publish(MotePower(self.kernel.now, self.id, False))
 
@@ -175,11 +184,15 @@ class Mote:
     def set_leds(self, value: int) -> None:
         if value != self.leds:
             self.leds = value
+            if self.sim.energy_meter is not None:
+                self.sim.energy_meter.leds(self.index, value)
             if self._topics.leds.active:
                 self._topics.leds.publish(LedsChanged(self.kernel.now, self.id, value))
 
     def read_sensor(self, name: str) -> float | None:
         source = self.sensors.get(name) or self.sim.sensor_sources.get(name)
+        if self.sim.energy_meter is not None:
+            self.sim.energy_meter.sensor_read(self.index)
         return None if source is None else source(self)
 
     def register_external(self, name: str, handler: Callable[[Any], None]) -> None:

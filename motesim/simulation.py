@@ -17,12 +17,15 @@ from typing import Any, Callable, Iterable, TextIO
 
 import numpy as np
 
+from motesim.energy.accounting import EnergyMeter, MoteEnergy
+from motesim.energy.model import EnergyModelError, platform_named
 from motesim.events import MoteMoved
 from motesim.kernel.clock import TICKS_PER_SECOND, seconds_to_ticks, ticks_to_seconds
 from motesim.kernel.core import Kernel, Priority, SimulationError
 from motesim.mote import Mote, MoteTopics, SensorSource
 from motesim.nesc.component import Configuration
 from motesim.radio.channel import ChannelModel, EmpiricalChannel
+from motesim.radio.lpl import LowPowerListening, LplError
 from motesim.radio.medium import Medium
 from motesim.radio.message import DEFAULT_AM_GROUP, TOSH_DATA_LENGTH
 from motesim.radio.profiles import RadioProfile, profile_named
@@ -33,8 +36,8 @@ class Simulation:
 
     def __init__(self, seed: int = 0, channel: ChannelModel | None = None, profile: str | RadioProfile = "mica",
                  *, data_length: int = TOSH_DATA_LENGTH, timer_hz: int = 1024, am_group: int = DEFAULT_AM_GROUP,
-                 boot_spread: float = 0.0, medium: Callable[[Kernel, ChannelModel, RadioProfile], Any] | None = None
-                 ) -> None:
+                 boot_spread: float = 0.0, medium: Callable[[Kernel, ChannelModel, RadioProfile], Any] | None = None,
+                 lpl: LowPowerListening | None = None) -> None:
         if timer_hz <= 0 or TICKS_PER_SECOND % timer_hz:
             raise ValueError(f"timer_hz must divide {TICKS_PER_SECOND}, got {timer_hz}")
         if not 0 < data_length <= 114:
@@ -46,6 +49,12 @@ class Simulation:
         self.channel: ChannelModel = channel if channel is not None else EmpiricalChannel()
         # the radio seam (docs/radio.md): a medium makes each mote's radio; default TOSSIM 1.x's bit-error air
         self.medium = (medium or Medium)(self.kernel, self.channel, self.profile)
+        if lpl is not None:  # low-power listening (motesim.radio.lpl): a medium option
+            if not hasattr(self.medium, "set_lpl"):
+                raise LplError(f"low-power listening needs the bit-error medium; {type(self.medium).__name__} "
+                               "has none")
+            self.medium.set_lpl(lpl)
+        self.energy_meter: EnergyMeter | None = None
         self.data_length = data_length
         self.timer_tick = TICKS_PER_SECOND // timer_hz
         self.am_group = am_group
@@ -104,6 +113,8 @@ class Simulation:
         self._started = True
         self.positions = np.array(self._xy, dtype=float).reshape(-1, 2)
         self.medium.attach([m.radio for m in self._by_index], self.positions)
+        if self.energy_meter is not None:
+            self.energy_meter.attach(len(self._by_index))
         channel = self.medium.channel
         if channel is not None:  # the channel keeps the positions up to date as motes move: share its array
             self.positions = channel.positions
@@ -219,6 +230,26 @@ class Simulation:
 
     def dbg_outputs(self, channel: str) -> list[TextIO]:
         return self._dbg.get(channel, [])
+
+    # -- energy --------------------------------------------------------------------------------------------
+    def enable_energy(self, platform: str = "auto") -> EnergyMeter:
+        """Account every mote's energy (:mod:`motesim.energy`) on ``platform`` (``auto``: the radio profile's chip:
+        mica2 for the mica profiles, telosb for cc2420); before the simulation first runs."""
+        if self._started:
+            raise SimulationError("enable energy accounting before the simulation starts running")
+        if not hasattr(self.medium, "meter"):
+            raise EnergyModelError(f"energy accounting needs the bit-error medium; {type(self.medium).__name__} "
+                                   "tells no meter of its radios' states")
+        meter = self.energy_meter = EnergyMeter(self, platform_named(platform, self.profile.name))
+        self.medium.meter = meter
+        return meter
+
+    def energy(self) -> dict[int, MoteEnergy]:
+        """Every mote's energy account so far (seconds per state, joules), by mote id."""
+        if self.energy_meter is None:
+            raise EnergyModelError("this simulation does not account energy: call enable_energy() before running "
+                                   "(scenarios do: energy.platform)")
+        return self.energy_meter.motes()
 
     # -- inspection ----------------------------------------------------------------------------------------
     def __iter__(self) -> Iterable[Mote]:

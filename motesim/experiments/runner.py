@@ -75,6 +75,7 @@ def symmetric_degree(channel: Any, count: int, min_prr: float = 0.5) -> np.ndarr
 
 
 def flood_row(spec: "RunSpec") -> dict[str, Any]:
+    from motesim.energy.accounting import energy_columns
     from motesim.flood import backward_links, hopcount_report, run_flood
     from motesim.mission.build import build_field
     from motesim.scenarios import load
@@ -101,4 +102,5 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
         "messages": stats["transmissions"], "receptions": stats["ok"], "collisions": stats["collision"],
         "crc_losses": stats["crc"] + stats["sync"], "rejected": stats["rejected"],
         "convergence_time": result.convergence_time, "events": result.events, "sim_time": result.sim_time,
+        **(energy_columns(sim.energy(), [m.id for m in sim.motes.values()]) if sim.energy_meter is not None else {}),
     }

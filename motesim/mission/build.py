@@ -19,6 +19,7 @@ from motesim.mission.firmware import robot_firmware, sensor_firmware
 from motesim.radio.channel import EmpiricalChannel
 from motesim.radio.lossybuilder import grid_positions
 from motesim.radio.lossychannel import LossyChannel
+from motesim.radio.lpl import LowPowerListening
 from motesim.radio.models import profile_model, radio_model
 from motesim.radio.nss import LossyTopology, read_nss
 from motesim.robot.robot import Robot
@@ -154,6 +155,15 @@ def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
     return ObstructedEmpiricalChannel(blockers, k=radio["k"], doi=radio["doi"])
 
 
+def build_lpl(scn: Scenario) -> LowPowerListening | None:
+    """``radio.lpl_ms``, ``radio.lpl_check_ms``: low-power listening, or None (0 ms: always listening)."""
+    radio = scn.section("radio")
+    if radio["lpl_ms"] and radio["lpl_check_ms"] >= radio["lpl_ms"]:
+        raise ScenarioError(f"radio.lpl_check_ms = {radio['lpl_check_ms']:g} must be shorter than radio.lpl_ms = "
+                            f"{radio['lpl_ms']:g} (a channel check takes part of the check interval)")
+    return LowPowerListening.from_ms(radio["lpl_ms"], radio["lpl_check_ms"])
+
+
 def choose_owner(scn: Scenario, topology: Topology, world: World, switched_off: list[int]) -> int:
     """``phenomenon.owner``, or the powered passable sensor nearest the phenomenon."""
     ph = scn.section("phenomenon")
@@ -225,7 +235,10 @@ def _static_field(scenario: Scenario, seed: int | None
     rule firmware shares): the part of a mission that :func:`build_field` builds alone."""
     seed = int(scenario["run.seed"] if seed is None else seed)
     world = build_world(scenario)
-    sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"])
+    sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"],
+                     lpl=build_lpl(scenario))
+    if scenario["energy.platform"] != "off":
+        sim.enable_energy(scenario["energy.platform"])
     topology = build_topology(scenario, sim)
     cache: dict[str, Any] = {}
     for node_id, x, y in topology:

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from motesim.energy.accounting import energy_columns
 from motesim.kernel.clock import ticks_to_seconds
 from motesim.mission.build import Built
 from motesim.mission.observer import MissionObserver, heading_change
@@ -100,6 +101,16 @@ class Metrics:
     rx_loss: int = 0
     rx_weak: int = 0
     rx_busy: int = 0
+    energy_j: float | None = None
+    """Joules of every mote since the run started (:mod:`motesim.energy`; None when ``energy.platform = "off"``),
+    of which ``energy_radio_j`` the radios'; the static sensors' total, largest and idle-listening seconds, the
+    robot's joules, and every mote's joules as one ``id=J`` string (``energy_per_mote``)."""
+    energy_radio_j: float | None = None
+    static_energy_j: float | None = None
+    static_energy_max_j: float | None = None
+    static_listen_s: float | None = None
+    robot_energy_j: float | None = None
+    energy_per_mote: str = ""
     """Mean angle (degrees) between a step's direction and the flood tree's, over the steps within
     :data:`CORNER_RADIUS` of an obstacle's corner (:func:`corner_errors`); None without such steps."""
 
@@ -139,6 +150,8 @@ class Metrics:
             ("  of which replies to the robot", f"{self.nav_messages} / {self.nav_bytes}"),
             ("flood messages: whole run / before the mission", f"{self.flood_messages} / "
                                                                 f"{self.flood_messages_before}"),
+            ("energy: static sensors / robot / all (J)", "-" if self.energy_j is None else
+             f"{self.static_energy_j:.3f} / {self.robot_energy_j:.3f} / {self.energy_j:.3f}"),
             ("gradient / guide", f"Eq. ({self.gradient}) / {self.guide}"),
             ("robot / sensor firmware", self.firmware),
         ]
@@ -312,7 +325,12 @@ def measure(built: Built, obs: MissionObserver) -> Metrics:
         if obs.arrived and obs.start_time is not None and obs.end_time is not None else None
     from motesim.mission.firmware import robot_firmware_name
 
-    return Metrics(
+    energy: dict[str, Any] = {}
+    if built.sim.energy_meter is not None:
+        accounts = built.sim.energy()
+        energy = energy_columns(accounts, built.static_ids)
+        energy["robot_energy_j"] = round(accounts[robot.id].joules, 6) if robot.id in accounts else 0.0
+    return Metrics(**energy,
         scenario=scn.name, seed=built.seed, arrived=obs.arrived, steps=len(steps),
         escapes=sum(1 for s in steps if s.kind == "escape"), l_t=l_t, l_r=l_r,
         ratio=l_t / l_r if l_r > 0 else math.inf, time_to_arrive=tta, mission_start=mission_start,

@@ -181,8 +181,11 @@ class Mission:
         self._paused = False
         if progress is not None:
             progress(sim.now, max_time)
+        meter = sim.energy_meter
         while not self.arrived and sim.now < max_time:
             sim.run(until=min(max_time, sim.now + chunk))
+            if meter is not None:
+                meter.publish()  # the trace's energy topic: one record per mote per slice, no kernel event
             if self._paused:
                 return self.metrics()
             if progress is not None:

@@ -10,6 +10,10 @@ per mote, made by the medium from the MAC class it was given) runs CSMA over the
 * :class:`RadioModel` is what the AM layer (:class:`~motesim.tos.am.ActiveMessageC`) drives. Good frames go up
   through one receive signature, :data:`ReceiveHandler`: ``(frame, sender_index, ber, aoa, strength, lqi)``;
   a medium without signal strengths passes 0 for both.
+* :class:`RadioMeter` is what a medium tells the energy meter: when a signal starts and stops being audible at
+  a radio, and when its power or transmit flag changes (energy is accounted from these transitions, never polled).
+  Low-power listening (:mod:`motesim.radio.lpl`) is a medium option: the medium puts every frame's preamble on the
+  air, the meter counts a sampling radio's checks and sleep.
 * :class:`MediumModel` is what :class:`~motesim.simulation.Simulation` needs: make each mote's MAC, learn the
   motes at start, counters. ``channel`` is the medium's position-based link model, or None (the gain medium):
   then the simulation keeps the positions itself.
@@ -52,6 +56,16 @@ class MacMedium(Protocol):
         """Whether a reception is pending at radio ``index`` (a signal it may be decoding is on the air)."""
 
     def set_radio_on(self, index: int, on: bool) -> None: ...
+
+
+class RadioMeter(Protocol):
+    """What a medium tells an energy meter (:class:`motesim.energy.accounting.EnergyMeter`) of radio ``index``:
+    a signal became audible on a quiet channel (``busy``), the last audible signal ended (``quiet``), its power or
+    transmit flag may have changed (``flip``). A medium with a meter calls these at every such change."""
+
+    def busy(self, index: int, now: int) -> None: ...
+    def quiet(self, index: int, now: int) -> None: ...
+    def flip(self, index: int) -> None: ...
 
 
 class RadioModel(Protocol):

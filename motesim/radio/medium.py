@@ -28,6 +28,8 @@ from motesim.radio.profiles import RadioProfile, acquisition_probability, effect
 
 if TYPE_CHECKING:
     from motesim.mote import Mote
+    from motesim.radio.contract import RadioMeter
+    from motesim.radio.lpl import LowPowerListening
     from motesim.radio.radio import Radio
 
 
@@ -173,7 +175,21 @@ class Medium:
         self.quiet_since: list[int] = []
         self.deaf_until: list[int] = []
         """mica: when a receiver locked onto a garbled frame stops reading it (new frames are ignored until then)."""
+        self.meter: RadioMeter | None = None
+        """The energy meter told of every radio's state changes (:mod:`motesim.energy`), if energy is accounted."""
+        self.lpl: LowPowerListening | None = None
+        self._preamble = 0
         self._allocate(0)
+
+    def set_lpl(self, lpl: "LowPowerListening | None") -> None:
+        """Low-power listening (:mod:`motesim.radio.lpl`): every frame goes on the air after a preamble of the check
+        interval; a mica receiver locks onto the frame only once the preamble is through. None: no preamble."""
+        shift = (lpl.interval if lpl is not None else 0) - self._preamble
+        self.lpl = lpl
+        self._preamble += shift
+        self._locked_after += shift
+        self._length_byte_at += shift
+        self._long_read += shift
 
     def _allocate(self, count: int) -> None:
         # Refilled in place, never replaced: radios keep references to the lists their carrier sense reads.
@@ -214,12 +230,16 @@ class Medium:
         now = self.kernel.now
         seq = self._seq
         self._seq += 1
+        air_time += self._preamble
         tx = Transmission(seq, sender, frame, links.receivers, links.ber, now, now + air_time)
         tx._links = links
         self.transmissions += 1
         n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
         # the sender stops hearing: whatever it was receiving is lost to half duplex
         transmitting[sender] = True
+        meter = self.meter
+        if meter is not None:
+            meter.flip(sender)
         if n_active[sender]:
             self._spoil(sender, TRANSMITTING)
         # A receiver already hearing a signal makes this frame collide there (unless the link is noise only or
@@ -239,6 +259,8 @@ class Medium:
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
+                if meter is not None:
+                    meter.busy(receiver, now)
             elif sole_tx[receiver] >= 0:
                 self._spoil(receiver, COLLISION)
             n_active[receiver] = busy + 1
@@ -267,6 +289,9 @@ class Medium:
         self.acks_sent += 1
         n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
         transmitting[sender] = True
+        meter = self.meter
+        if meter is not None:
+            meter.flip(sender)
         if n_active[sender]:
             self._spoil(sender, TRANSMITTING)
         codes = tx.codes = [ACK] * len(tx.codes)
@@ -284,6 +309,8 @@ class Medium:
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
+                if meter is not None:
+                    meter.busy(receiver, now)
             elif sole_tx[receiver] >= 0:
                 self._spoil(receiver, COLLISION)
             n_active[receiver] = busy + 1
@@ -299,6 +326,9 @@ class Medium:
         (every other receiver's outcome is ``ack`` from the start: :meth:`_spoil` changes pending codes only)."""
         del self._active[tx.seq]
         self.transmitting[tx.sender] = False
+        meter = self.meter
+        if meter is not None:
+            meter.flip(tx.sender)
         now = self.kernel.now
         seq = tx.seq
         n_active, sole_tx, quiet_since = self.n_active, self.sole_tx, self.quiet_since
@@ -307,6 +337,8 @@ class Medium:
             n_active[receiver] = active
             if not active:
                 quiet_since[receiver] = now
+                if meter is not None:
+                    meter.quiet(receiver, now)
             if sole_tx[receiver] == seq:
                 sole_tx[receiver] = -1
         codes = tx.codes
@@ -377,6 +409,8 @@ class Medium:
     def _end(self, tx: Transmission) -> None:
         del self._active[tx.seq]
         self.transmitting[tx.sender] = False
+        if self.meter is not None:
+            self.meter.flip(tx.sender)
         if len(tx.receivers):
             self._settle(tx)
         self.radios[tx.sender].transmit_done(tx)
@@ -391,11 +425,14 @@ class Medium:
         n_active, sole_tx, quiet_since, radio_on = self.n_active, self.sole_tx, self.quiet_since, self.radio_on
         pending: list[int] = []
         receivers = tx.receiver_list
+        meter = self.meter
         for pos, receiver, code in zip(range(len(codes)), receivers, codes):
             active = n_active[receiver] - 1
             n_active[receiver] = active
             if not active:
                 quiet_since[receiver] = now
+                if meter is not None:
+                    meter.quiet(receiver, now)
             if sole_tx[receiver] == seq:
                 sole_tx[receiver] = -1
             if code == PENDING:
@@ -487,6 +524,8 @@ class Medium:
 
     def set_radio_on(self, index: int, on: bool) -> None:
         self.radio_on[index] = on
+        if self.meter is not None:
+            self.meter.flip(index)
 
     def stats(self) -> dict[str, int]:
         """Counts of transmissions and of every reception outcome so far (``ack`` only under ``mica``, the one

@@ -19,6 +19,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Iterable
 
+from motesim.energy.model import PLATFORMS
 from motesim.errors import MotesimError
 from motesim.radio.models import POSITION_MODELS
 from motesim.radio.profiles import PROFILES
@@ -30,7 +31,9 @@ DEFAULTS: dict[str, Any] = {
     "field": {"width": 100.0, "height": 100.0},
     "topology": {"kind": "grid", "columns": 10, "rows": 10, "spacing": 10.0, "disturbance": 0.3, "file": "",
                  "positions": "", "exclude": []},
-    "radio": {"model": "auto", "k": 1.0, "profile": "mica", "doi": 0.0, "radius": 15.0},
+    "radio": {"model": "auto", "k": 1.0, "profile": "mica", "doi": 0.0, "radius": 15.0, "lpl_ms": 0.0,
+              "lpl_check_ms": 11.0},
+    "energy": {"platform": "auto"},
     "sensors": {"firmware": "rules", "window_ms": 128, "pull": True},
     "phenomenon": {"x": 95.0, "y": 95.0, "owner": -1},
     "robot": {"id": -1, "x": 1.0, "y": 1.0, "heading": 45.0, "firmware": "auto", "step": 10.0,
@@ -54,6 +57,7 @@ CHOICES: dict[str, tuple[Any, ...]] = {
     "topology.kind": ("grid", "disturbed", "random", "file", "nss"),
     "radio.model": ("auto", *POSITION_MODELS),
     "radio.profile": tuple(PROFILES),
+    "energy.platform": ("auto", "off", *PLATFORMS),
     "sensors.firmware": ("reference", "rules"),
     "robot.firmware": ("auto", "rules", "reference"),
     "robot.gradient": (1, 2),
@@ -76,6 +80,7 @@ RANGES: dict[str, tuple[float, float]] = {  # inclusive bounds of numeric keys (
     "field.width": (0.0, FEET), "field.height": (0.0, FEET),
     "topology.columns": (1, MAX_MOTES), "topology.rows": (1, MAX_MOTES), "topology.spacing": (0.0, FEET),
     "radio.k": (1e-3, 1e3), "radio.radius": (0.0, FEET), "radio.doi": (0.0, 0.999),
+    "radio.lpl_ms": (0.0, 60_000.0), "radio.lpl_check_ms": (1e-3, 60_000.0),
     "sensors.window_ms": (1, 2**16 - 1),
     "phenomenon.x": (-FEET, FEET), "phenomenon.y": (-FEET, FEET), "phenomenon.owner": (-1, MAX_MOTES),
     "robot.id": (-1, MAX_MOTES), "robot.x": (-FEET, FEET), "robot.y": (-FEET, FEET),

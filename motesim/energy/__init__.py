@@ -1,0 +1,9 @@
+"""Energy in joules: the platforms' current draws (:mod:`~motesim.energy.model`), per-mote accounting from state
+transitions (:mod:`~motesim.energy.accounting`) and the field's heat map (:mod:`~motesim.energy.figure`). See
+``docs/energy.md``."""
+
+from motesim.energy.accounting import EnergyMeter, MoteEnergy, energy_columns
+from motesim.energy.model import MICA2, PLATFORMS, TELOSB, EnergyModelError, Platform, platform_named
+
+__all__ = ["EnergyMeter", "MoteEnergy", "energy_columns", "MICA2", "PLATFORMS", "TELOSB", "EnergyModelError",
+           "Platform", "platform_named"]
