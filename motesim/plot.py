@@ -97,7 +97,6 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
     from matplotlib import colormaps  # a bare Figure renders with Agg: no pyplot, no screen
     from matplotlib.colors import BoundaryNorm
     from matplotlib.figure import Figure
-    from matplotlib.patches import Circle, Polygon
 
     fig = Figure(figsize=(7.0, 6.4))
     ax = fig.add_subplot(1, 1, 1)
@@ -106,23 +105,7 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
     sensors = figure.sensors()
     robots = [m for m in figure.robots if m in positions]
 
-    for shape in figure.obstacles:
-        kind = shape.get("shape", "rect")
-        style = dict(facecolor="0.55", edgecolor="0.25", alpha=0.55, zorder=1)
-        if kind == "circle":
-            ax.add_patch(Circle((float(shape["x"]), float(shape["y"])), float(shape["r"]), **style))
-        else:
-            from motesim.trace.foxglove import polygon_points
-
-            ax.add_patch(Polygon(polygon_points(shape), closed=True, **style))
-    for fire in figure.fires:
-        radius = fire.get("radius")
-        r = float(radius) if isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0 else 2.0
-        ax.add_patch(Circle((float(fire["x"]), float(fire["y"])), r, facecolor="orangered", edgecolor="darkred",
-                            alpha=0.35, zorder=1))
-        ax.plot([fire["x"]], [fire["y"]], marker="*", color="red", markersize=14, zorder=5)
-    for wall in figure.walls:
-        ax.plot([wall[0], wall[2]], [wall[1], wall[3]], color="black", linewidth=3, zorder=2)
+    draw_world(ax, figure)
 
     # parent arrows (child -> parent, as the paper's grey arrows)
     for mote in sensors:
@@ -188,15 +171,43 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=4, fontsize=7, frameon=False)
     fig.tight_layout()
     if out is not None:
-        import io
-
-        from motesim.safeio import write_bytes
-
-        suffix = os.path.splitext(os.fspath(out))[1].lstrip(".").lower() or "png"
-        image = io.BytesIO()
-        fig.savefig(image, format=suffix, dpi=dpi, metadata=_deterministic_metadata(os.fspath(out)))
-        write_bytes(out, image.getvalue(), what="figure")
+        save_figure(fig, out, dpi)
     return fig
+
+
+def draw_world(ax: Any, figure: FieldFigure) -> None:
+    """The figure's obstacles (grey), fires (red star in an orange disc) and walls (black) on ``ax``."""
+    from matplotlib.patches import Circle, Polygon
+
+    for shape in figure.obstacles:
+        kind = shape.get("shape", "rect")
+        style = dict(facecolor="0.55", edgecolor="0.25", alpha=0.55, zorder=1)
+        if kind == "circle":
+            ax.add_patch(Circle((float(shape["x"]), float(shape["y"])), float(shape["r"]), **style))
+        else:
+            from motesim.trace.foxglove import polygon_points
+
+            ax.add_patch(Polygon(polygon_points(shape), closed=True, **style))
+    for fire in figure.fires:
+        radius = fire.get("radius")
+        r = float(radius) if isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0 else 2.0
+        ax.add_patch(Circle((float(fire["x"]), float(fire["y"])), r, facecolor="orangered", edgecolor="darkred",
+                            alpha=0.35, zorder=1))
+        ax.plot([fire["x"]], [fire["y"]], marker="*", color="red", markersize=14, zorder=5)
+    for wall in figure.walls:
+        ax.plot([wall[0], wall[2]], [wall[1], wall[3]], color="black", linewidth=3, zorder=2)
+
+
+def save_figure(fig: "Figure", out: str | os.PathLike[str], dpi: int) -> None:
+    """Write ``fig`` to ``out`` (PNG, SVG, PDF by extension) through :mod:`motesim.safeio`, with no dates in it."""
+    import io
+
+    from motesim.safeio import write_bytes
+
+    suffix = os.path.splitext(os.fspath(out))[1].lstrip(".").lower() or "png"
+    image = io.BytesIO()
+    fig.savefig(image, format=suffix, dpi=dpi, metadata=_deterministic_metadata(os.fspath(out)))
+    write_bytes(out, image.getvalue(), what="figure")
 
 
 def _deterministic_metadata(path: str) -> dict[str, Any]:

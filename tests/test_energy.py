@@ -160,3 +160,30 @@ def test_energy_is_asked_of_a_simulation_that_accounts_it() -> None:
     sim.run(until=0.1)
     with pytest.raises(Exception, match="before the simulation starts"):
         sim.enable_energy()
+
+
+def test_motesim_run_shows_energy_in_json_trace_and_heat_map(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """``motesim run --json`` lists every mote's account, the trace has a ``/mote/<id>/energy`` topic per mote with
+    the joules so far, and the heat map is written beside the field figure."""
+    import json
+
+    from mcap.reader import make_reader
+
+    from motesim.cli.main import main
+
+    trace = tmp_path / "run.mcap"
+    args = ["run", "rect-grid", "--seed", "2", "--json", "--out", str(tmp_path), "--trace", str(trace), "--set",
+            "topology.columns=4", "--set", "topology.rows=4", "--set", "phenomenon.x=35", "--set", "phenomenon.y=35",
+            "--set", "run.max_time=10"]
+    assert main(args) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data["energy"]) == {str(i) for i in range(17)}
+    assert data["energy_j"] == pytest.approx(sum(e["joules"] for e in data["energy"].values()), abs=1e-5)
+    assert list(tmp_path.glob("*-energy.png"))
+    last: dict[str, float] = {}
+    with trace.open("rb") as stream:
+        for _, channel, message in make_reader(stream).iter_messages():
+            if channel.topic.startswith("/mote/") and channel.topic.endswith("/energy"):
+                last[channel.topic] = json.loads(message.data)["joules"]
+    assert len(last) == 17
+    assert last["/mote/3/energy"] == pytest.approx(data["energy"]["3"]["joules"], rel=1e-6)

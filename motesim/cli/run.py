@@ -112,12 +112,26 @@ def run(args: argparse.Namespace) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         figure = args.out / f"{stem}.png"
         write_figure(mission, figure)
+        if mission.sim.energy_meter is not None:
+            write_energy_figure(mission, args.out / f"{stem}-energy.png")
     if getattr(args, "json", False):
         data = metrics.as_dict() | {"wall_seconds": round(wall, 3)}
+        if mission.sim.energy_meter is not None:  # every mote's account: seconds per state and joules
+            data["energy"] = {str(node): e.as_dict() for node, e in sorted(mission.sim.energy().items())}
         print(json.dumps(data, indent=2, default=_json_default))
     else:
         print_table(metrics, wall, figure, None if recorder is None else args.trace)
     return 0
+
+
+def write_energy_figure(mission: Any, path: Path) -> None:
+    """The energy heat map of the static sensors (:func:`motesim.energy.figure.plot_energy`)."""
+    from motesim.energy.figure import plot_energy
+    from motesim.plot import field_from_simulation
+
+    figure = field_from_simulation(mission.sim, mission.world, trajectory=mission.trajectory(),
+                                   title=f"{mission.scenario.name}, seed {mission.seed}", robots=[mission.robot.id])
+    plot_energy(figure, {node: e.joules for node, e in mission.sim.energy().items()}, path)
 
 
 def output_stem(name: str, overrides: Any, seed: int) -> str:

@@ -54,6 +54,31 @@ def robot_step(ticks: int, mote: int, step: int, hopcount: int, guides: int) -> 
     return {"timestamp": timestamp(ticks), "mote": mote, "step": step, "hopcount": hopcount, "guides": guides}
 
 
+ENERGY_SCHEMA: dict[str, Any] = {
+    "title": "motesim.Energy", "description": "One mote's energy account so far: seconds per state and joules",
+    "type": "object",
+    "properties": {"timestamp": {"type": "object", "properties": {"sec": {"type": "integer"},
+                                                                  "nsec": {"type": "integer"}}},
+                   "mote": {"type": "integer"}, "joules": {"type": "number"}, "radio_tx": {"type": "number"},
+                   "radio_rx": {"type": "number"}, "radio_listen": {"type": "number"},
+                   "radio_off": {"type": "number"}, "cpu_active": {"type": "number"}},
+}
+"""The ``/mote/<id>/energy`` topics (from ``mote.energy``): plain numbers for Foxglove's Plot panel."""
+
+
+def energy_topic(mote: int) -> str:
+    """The ``motesim.Energy`` topic of one mote (its energy account, for Foxglove's Plot panel)."""
+    return f"/mote/{mote}/energy"
+
+
+def energy(ticks: int, record: Any) -> dict[str, Any]:
+    """A ``/mote/<id>/energy`` message from a ``mote.energy`` record."""
+    return {"timestamp": timestamp(ticks), "mote": int(record.mote), "joules": float(record.joules),
+            "radio_tx": float(record.radio_tx), "radio_rx": float(record.radio_rx),
+            "radio_listen": float(record.radio_listen), "radio_off": float(record.radio_off),
+            "cpu_active": float(record.cpu_active)}
+
+
 def pose_topic(mote: int) -> str:
     """The ``foxglove.PoseInFrame`` topic of a moving mote."""
     return f"/mote/{mote}/pose"

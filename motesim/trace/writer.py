@@ -104,6 +104,7 @@ class TraceWriter:
         self._visual: dict[str, Callable[[Any], None]] = {
             "mote.state": self._on_state, "mote.power": self._on_power, "mote.moved": self._on_moved,
             "mote.dbg": self._on_dbg, "robot.pose": self._on_robot_pose, "robot.guides": self._on_guides,
+            "mote.energy": self._on_energy,
         }
         self._posed: set[int] = set()  # motes that publish robot.pose: their pose follows every motor increment
         self._steps: dict[int, int] = {}
@@ -258,7 +259,8 @@ class TraceWriter:
         cid = self._fx_channels.get(topic)
         if cid is None:
             if data is None:
-                data = json.dumps(fx.STEP_SCHEMA).encode() if schema == "motesim.RobotStep" else fx.schema_text(schema)
+                own = {"motesim.RobotStep": fx.STEP_SCHEMA, "motesim.Energy": fx.ENERGY_SCHEMA}.get(schema)
+                data = json.dumps(own).encode() if own is not None else fx.schema_text(schema)
             sid = self._schema_id(schema, data)
             cid = self._writer.register_channel(topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=sid,
                                                 metadata={})
@@ -394,6 +396,10 @@ class TraceWriter:
         step = self._steps[record.mote] = self._steps.get(record.mote, 0) + 1
         self._emit(fx.ROBOT_STEP_TOPIC, "motesim.RobotStep", record.time,
                    fx.robot_step(record.time, record.mote, step, int(record.hopcount), len(record.guides or ())))
+
+    def _on_energy(self, record: Any) -> None:
+        """One ``/mote/<id>/energy`` message per ``mote.energy`` record."""
+        self._emit(fx.energy_topic(record.mote), "motesim.Energy", record.time, fx.energy(record.time, record))
 
     def _on_dbg(self, record: Any) -> None:
         self._emit(fx.LOG_TOPIC, "foxglove.Log", record.time, fx.log(record.time, record.mote, record.channel,
