@@ -187,3 +187,19 @@ def test_motesim_run_shows_energy_in_json_trace_and_heat_map(tmp_path, capsys) -
                 last[channel.topic] = json.loads(message.data)["joules"]
     assert len(last) == 17
     assert last["/mote/3/energy"] == pytest.approx(data["energy"]["3"]["joules"], rel=1e-6)
+
+
+def test_result_rows_carry_every_motes_energy() -> None:
+    """A flood row of the experiment runner has the total and every mote's joules, which add up to it; with
+    ``energy.platform = "off"`` the row has none and the flood's other measures are the same."""
+    from motesim.experiments.runner import run_spec
+    from motesim.experiments.spec import RunSpec
+
+    small = ("topology.columns=4", "topology.rows=4", "run.max_time=8")
+    row = run_spec(RunSpec("rect-grid", small, 1, "flood"))
+    per_mote = dict(item.split("=") for item in row["energy_per_mote"].split())
+    assert len(per_mote) == 16
+    assert row["energy_j"] == pytest.approx(sum(float(j) for j in per_mote.values()), abs=1e-4)
+    off = run_spec(RunSpec("rect-grid", small + ("energy.platform=off",), 1, "flood"))
+    assert "energy_j" not in off
+    assert {k: v for k, v in row.items() if "energy" not in k and "radio_j" not in k and "listen" not in k} == off

@@ -255,8 +255,8 @@ class EnergyMeter:
 
 
 def energy_columns(energy: dict[int, MoteEnergy], static: list[int] | None = None) -> dict[str, Any]:
-    """The energy of a result row: every mote's joules as one ``id=J`` string, the total, and (given the static
-    sensors' ids) the static sensors' total, mean and largest."""
+    """The energy of a result row: every mote's joules as one ``id=J`` string, the total and the radios' share,
+    and (given the static sensors' ids) the static sensors' total, largest, radios' share and listening seconds."""
     row: dict[str, Any] = {
         "energy_j": round(sum(e.joules for e in energy.values()), 6),
         "energy_radio_j": round(sum(e.radio_j for e in energy.values()), 6),
@@ -266,5 +266,6 @@ def energy_columns(energy: dict[int, MoteEnergy], static: list[int] | None = Non
         values = [energy[node].joules for node in static if node in energy]
         row["static_energy_j"] = round(sum(values), 6)
         row["static_energy_max_j"] = round(max(values), 6) if values else 0.0
+        row["static_radio_j"] = round(sum(energy[node].radio_j for node in static if node in energy), 6)
         row["static_listen_s"] = round(sum(energy[node].radio_listen for node in static if node in energy), 6)
     return row

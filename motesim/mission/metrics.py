@@ -103,11 +103,12 @@ class Metrics:
     rx_busy: int = 0
     energy_j: float | None = None
     """Joules of every mote since the run started (:mod:`motesim.energy`; None when ``energy.platform = "off"``),
-    of which ``energy_radio_j`` the radios'; the static sensors' total, largest and idle-listening seconds, the
-    robot's joules, and every mote's joules as one ``id=J`` string (``energy_per_mote``)."""
+    of which ``energy_radio_j`` the radios'; the static sensors' total, largest, radios' share and listening
+    seconds, the robot's joules, and every mote's joules as one ``id=J`` string (``energy_per_mote``)."""
     energy_radio_j: float | None = None
     static_energy_j: float | None = None
     static_energy_max_j: float | None = None
+    static_radio_j: float | None = None
     static_listen_s: float | None = None
     robot_energy_j: float | None = None
     energy_per_mote: str = ""
