@@ -22,30 +22,49 @@ from motesim.kernel.clock import seconds_to_ticks, ticks_to_seconds
 from motesim.nesc.component import Configuration
 from motesim.radio.models import profile_model, radio_model
 from motesim.simulation import Simulation
-from motesim.topology import Topology, TopologyError, disturbed_grid, grid, load, square_side, uniform_random
+from motesim.topology import Topology, TopologyError, square_side
 
 INFINITY = 0x7FFF
-TOPOLOGY_KINDS = ("grid", "disturbed-grid", "random")
+TOPOLOGIES = {"grid": "grid", "disturbed": "disturbed", "random": "random", "disturbed-grid": "disturbed"}
+"""Topology names of ``motesim flood`` and :func:`make_topology`: the scenario's ``topology.kind`` vocabulary, and
+``disturbed-grid``, the documented alias of ``disturbed`` drawn from the legacy flood stream (``topology.draw =
+"legacy"``): the draw ``motesim flood``, the benchmarks and ``benchmarks/check_identical.py`` have always made,
+kept so that a seed's results stay as they were."""
+TOPOLOGY_KINDS = tuple(TOPOLOGIES)
+
+
+def topology_overrides(kind: str, motes: int = 100, spacing: float = 10.0) -> list[str]:
+    """The scenario keys of a flood topology: ``motes`` on the smallest square grid at ``spacing`` (the first
+    ``motes`` ids), disturbed, or uniform over the square the grid fills; or ``kind`` a path to an ``id x y`` file."""
+    import json
+
+    side = square_side(motes)
+    items = [f"topology.spacing={float(spacing)!r}", f"field.width={side * spacing!r}",
+             f"field.height={side * spacing!r}"]
+    scenario_kind = TOPOLOGIES.get(kind)
+    if scenario_kind is None:
+        path = Path(kind)
+        if not path.exists() and "/" not in kind and "." not in kind:
+            raise TopologyError(f"Unknown topology {kind!r}: use one of {', '.join(TOPOLOGY_KINDS)} or a file of "
+                                "'id x y' lines")
+        return [*items, 'topology.kind="file"', f"topology.file={json.dumps(kind)}"]
+    items += [f"topology.kind={json.dumps(scenario_kind)}", f"topology.motes={motes}", f"topology.columns={side}",
+              f"topology.rows={side}"]
+    return items + ['topology.draw="legacy"'] if kind == "disturbed-grid" else items
 
 
 def make_topology(kind: str, motes: int = 100, spacing: float = 10.0, seed: int = 0) -> Topology:
-    """``grid``, ``disturbed-grid`` and ``random`` (over the square a grid would fill), or a path to an id x y file."""
-    side = square_side(motes)
-    rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(0x70F0,)))
-    if kind == "grid":
-        topo = grid(side, side, spacing)
-    elif kind == "disturbed-grid":
-        topo = disturbed_grid(side, side, spacing, rng=rng)
-    elif kind == "random":
-        return uniform_random(motes, side * spacing, side * spacing, rng=rng)
-    else:
-        path = Path(kind)
-        if not path.exists() and "/" not in kind and "." not in kind:
-            raise TopologyError(f"Unknown topology {kind!r}: use one of {', '.join(TOPOLOGY_KINDS)} or a file of 'id x y' lines")
-        return load(path)
-    if motes != len(topo):
-        topo = Topology(topo.ids[:motes], topo.positions[:motes])
-    return topo
+    """The positions of :func:`topology_overrides`, as the scenario builder draws them for ``seed``."""
+    from motesim.mission.build import build_topology
+    from motesim.scenarios import ScenarioError, from_dict
+
+    try:
+        scenario = from_dict({}, "flood", "make_topology", overrides=[*topology_overrides(kind, motes, spacing),
+                                                                      "robot.x=0", "robot.y=0", "phenomenon.x=0",
+                                                                      "phenomenon.y=0"])
+    except ScenarioError as exc:
+        raise TopologyError(str(exc)) from None
+    return build_topology(scenario, seed=seed)
 
 
 @dataclass
@@ -354,3 +373,104 @@ def default_owner(topology: Topology) -> int:
     """The mote farthest from the bottom-left corner (where the paper's robot starts)."""
     distance = np.hypot(topology.positions[:, 0], topology.positions[:, 1])
     return int(topology.ids[int(np.argmax(distance))])
+
+
+class FloodFirmwareError(MotesimError, ValueError):
+    """The static sensors' firmware of a flood cannot be built from the scenario's ``sensors`` keys."""
+
+
+SPELLED = {"sensors.rules": "sensors.rules", "sensors.params": "sensors.params", "sensors.state": "sensors.state",
+           "sensors.firmware": "sensors.firmware = 'reference'"}
+"""How :func:`flood_firmware`'s errors name the keys (a command passes its own option names)."""
+
+
+def flood_firmware(scn: Any, spelled: dict[str, str] = SPELLED) -> tuple[Callable[[], Any], list[Path], str]:
+    """The flood's sensor firmware from the scenario's ``sensors`` keys: a factory, the rule files it runs (none for
+    the hand-written ``reference``) and the state variable that holds the hop count. ``sensors.rules`` (one's own
+    rule files, which keep their own window) or the paper's (``sensors.pull``, window ``sensors.window_ms``);
+    ``sensors.params`` (``NAME=VALUE``) then override rule-file parameters; ``sensors.state`` names the hop count
+    (empty: :func:`hop_count_state` infers it). ``spelled`` names the keys in errors."""
+    s = scn.section("sensors")
+    if s["firmware"] == "reference":
+        if s["rules"] or s["params"] or s["state"]:
+            raise FloodFirmwareError(f"{spelled['sensors.firmware']} runs the hand-written firmware; it takes no "
+                                     f"{spelled['sensors.rules']}, {spelled['sensors.params']} or "
+                                     f"{spelled['sensors.state']}")
+        from motesim.firmware.flood import FloodAppC
+
+        window, pull = int(s["window_ms"]), bool(s["pull"])
+        return (lambda: FloodAppC(window_ms=window, pull=pull)), [], "hopcount"
+    from motesim.firmware.rule_sensor import RuleSensorAppC
+    from motesim.lang import RuleErrors, load_program, paper_rules
+
+    if s["rules"]:
+        from motesim.lang.program import rule_file_name_problem
+
+        rule_files = [_relative_to(scn, str(name)) for name in s["rules"]]
+        for path in rule_files:
+            problem = rule_file_name_problem(str(path))
+            if problem is not None:
+                raise FloodFirmwareError(f"{spelled['sensors.rules']} {str(path)[:80]!r}: {problem}")
+            if not path.is_file():
+                raise FloodFirmwareError(f"rule file {path} does not exist")
+    else:
+        rule_files = paper_rules("wavefront", "pull") if s["pull"] else paper_rules("wavefront")
+    try:
+        program = load_program(rule_files)
+    except RuleErrors as exc:
+        raise FloodFirmwareError(f"the rule files have problems:\n{exc}") from None
+    if not s["rules"]:  # the shipped files run at sensors.window_ms; one's own keep theirs unless a param sets it
+        program = _override(program, {"window": f"{s['window_ms']} ms"}, "sensors.window_ms")
+    params: dict[str, Any] = {}
+    for item in s["params"]:
+        name, sep, value = str(item).partition("=")
+        if not sep or not name.strip():
+            raise FloodFirmwareError(f"{spelled['sensors.params']} expects NAME=VALUE, got {item!r}")
+        params[name.strip()] = value.strip()
+    program = _override(program, params, spelled["sensors.params"])
+    window = program.params.get("window")
+    if window is not None and (isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 65535):
+        given = next((f"{spelled['sensors.params']} {item}" for item in reversed(s["params"])
+                      if str(item).partition("=")[0].strip() == "window"), "the rule files' parameter window")
+        raise FloodFirmwareError(f"{given}: Propagate's backoff window must be from 1 to 65535 ms, got {window!r}")
+    robot_only = _robot_actions(program)
+    if robot_only:
+        raise FloodFirmwareError(f"the rule files are robot firmware (rule {robot_only} moves or senses like the "
+                                 "robot); the flood runs static sensors: use motesim run for robots")
+    try:
+        state = hop_count_state(program, s["state"] or None, option=spelled["sensors.state"])
+    except HopCountStateError as exc:
+        raise FloodFirmwareError(str(exc)) from None
+    return (lambda: RuleSensorAppC(program)), rule_files, state
+
+
+def _relative_to(scn: Any, name: str) -> Path:
+    """A path the scenario names, relative to the scenario file (as its other files are)."""
+    path = Path(name)
+    if not path.is_absolute() and scn.source and Path(scn.source).is_file():
+        path = Path(scn.source).parent / path
+    return path
+
+
+def _override(program: Any, overrides: dict[str, Any], option: str) -> Any:
+    """``program`` with parameter ``overrides`` given by ``option`` (named in the error when they do not fit)."""
+    from motesim.lang import RuleErrors
+
+    if not overrides:
+        return program
+    try:
+        return program.with_overrides(overrides)
+    except RuleErrors as exc:
+        raise FloodFirmwareError(f"{option} does not fit the rule files:\n{exc}") from None
+
+
+def _robot_actions(program: Any) -> str | None:
+    """The first rule of ``program`` with an action only a robot can take (a motor, gradient or escape), or None."""
+    from motesim.lang import ast as A
+    from motesim.lang.program import _walk_actions
+
+    for spec in program.rules:
+        if any(isinstance(a, (A.MoveStep, A.StopMotor, A.Gradient, A.EscapeVector))
+               for a in _walk_actions(spec.rule.actions)):
+            return str(spec.name)
+    return None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -11,13 +12,11 @@ from typing import Any, Callable, Iterator
 from motesim.cli.arguments import at_most, positive_float, positive_int, seed
 from motesim.scenarios import MAX_MOTES
 from motesim.cli.errors import UsageError
-from motesim.radio.channel import EmpiricalChannel
-from motesim.radio.models import POSITION_MODELS, profile_model, radio_model
+from motesim.radio.models import POSITION_MODELS
 from motesim.radio.profiles import PROFILES
-from motesim.radio.lossybuilder import square_grid_positions
-from motesim.radio.lossychannel import LossyChannel
-from motesim.radio.nss import read_nss
-from motesim.topology import Topology, TopologyError
+from motesim.radio.nss import NssError, read_nss
+from motesim.flood import TOPOLOGIES, topology_overrides
+from motesim.topology import TopologyError
 from motesim.trace.cli import add_trace_argument, start_trace
 
 
@@ -38,9 +37,10 @@ def register(subparsers: Any) -> None:
                              "at --spacing")
     parser.add_argument("--spacing", type=at_most(positive_float, 1e5, "ft"), default=10.0, help="grid spacing in feet (default 10)")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                        help="a parameter, as in run/sweep/shell (repeatable): " + ", ".join(
-                            f"{key} ({what})" for key, (_, what) in SET_KEYS.items()) +
-                        ", rules.NAME=VALUE (a rule-file parameter, e.g. rules.window=256ms)")
+                        help="a scenario parameter, as in run/sweep/shell (repeatable; every key of "
+                             "docs/scenarios.md, applied after the options, e.g. radio.k=1.3 or "
+                             "topology.disturbance=0.2), or rules.NAME=VALUE (a rule-file parameter, e.g. "
+                             "rules.window=256ms)")
     parser.add_argument("--k", type=at_most(positive_float, 1e3, "(range scaling)"), default=1.0,
                         help=argparse.SUPPRESS)  # --set radio.k=K
     parser.add_argument("--seed", type=seed, default=1, help="random seed fixing the whole run (default 1)")
@@ -83,7 +83,8 @@ SET_KEYS: dict[str, tuple[str, str]] = {
     "sensors.window_ms": ("window", "Propagate's backoff window, default 128 or the rule files' own"),
     "sensors.pull": ("pull", "Table II's Pull rule, default true"),
 }
-"""``--set`` keys of ``motesim flood``: the scenario keys of the same meaning, and the option each sets."""
+"""``--set`` keys of ``motesim flood`` that an option of its own also sets (and the option); every other scenario
+key goes to the scenario the network is built from (:func:`scenario_overrides`)."""
 
 
 def apply_set(args: argparse.Namespace) -> None:
@@ -104,9 +105,9 @@ def apply_set(args: argparse.Namespace) -> None:
             args.param.append(f"{key.removeprefix('rules.')}={value}")
             args.set_params = [*getattr(args, "set_params", []), args.param[-1]]
             continue
-        if key not in SET_KEYS:
-            raise UsageError(f"motesim flood: --set {key}: unknown key; the flood's keys are "
-                             f"{', '.join(SET_KEYS)} and rules.NAME (a rule-file parameter)")
+        if key not in SET_KEYS:  # any other scenario key: checked by the scenario loader
+            args.scenario_sets = [*getattr(args, "scenario_sets", []), f"{key}={value}"]
+            continue
         option = SET_KEYS[key][0]
         try:
             setattr(args, option, parse[option](value))
@@ -128,8 +129,60 @@ def _boolean(text: str) -> bool:
     raise ValueError(f"expected true or false, got {text!r}")
 
 
+def scenario_overrides(args: argparse.Namespace) -> list[str]:
+    """``motesim flood``'s options as scenario keys (``--set`` style overrides of the empty scenario): the network
+    the scenario builder makes from them is the one the options describe. The ``--set`` keys the options do not
+    cover come last, so they win."""
+    import json
+
+    spacing = float(args.spacing)
+    items = ["run.boot_spread=0.1", "run.flood_start=0.5",
+             f"run.max_time={float(args.limit)!r}", f"radio.k={float(args.k)!r}", f"radio.doi={float(args.doi)!r}",
+             f"radio.profile={json.dumps(args.profile)}", f"radio.model={json.dumps(args.model)}",
+             f"radio.radius={float(args.radius)!r}", "robot.x=0", "robot.y=0"]
+    if args.nss is not None:
+        count = read_nss(args.nss).n if args.motes is None else args.motes
+        side = max(1, math.isqrt(count - 1) + 1) if count > 0 else 1
+        items += ["topology.kind=\"nss\"", f"topology.file={json.dumps(str(args.nss))}", f"topology.motes={count}",
+                  f"topology.spacing={spacing!r}",
+                  f"topology.columns={-(-count // side)}", f"topology.rows={side}", "radio.unnamed=\"none\""]
+        if args.topology != "grid":
+            if args.topology in TOPOLOGIES:
+                raise UsageError(f"motesim flood: --nss places its motes on LossyBuilder's grid or where --topology "
+                                 f"FILE says, not on a {args.topology} topology")
+            items.append(f"topology.positions={json.dumps(str(args.topology))}")
+        width = height = max(1.0, (10 + (side - 1) * spacing) + 10)
+    else:
+        try:
+            items += topology_overrides(args.topology, 100 if args.motes is None else args.motes, spacing)
+        except TopologyError as exc:
+            raise UsageError(f"motesim flood: {exc}") from None
+        return [*items, "phenomenon.x=0", "phenomenon.y=0", *firmware_overrides(args),
+                *getattr(args, "scenario_sets", [])]
+    items += [f"field.width={width!r}", f"field.height={height!r}", f"phenomenon.x={width!r}",
+              f"phenomenon.y={height!r}"]
+    return [*items, *firmware_overrides(args), *getattr(args, "scenario_sets", [])]
+
+
+def flood_scenario(args: argparse.Namespace, extra: list[str] | None = None) -> Any:
+    """The scenario of a ``motesim flood`` command line (:func:`scenario_overrides` on the ``defaults``
+    scenario, then ``extra``)."""
+    from motesim.scenarios import EMPTY, ScenarioError, load
+
+    try:
+        return load(EMPTY, [*scenario_overrides(args), *(extra or [])])
+    except ScenarioError as exc:
+        message = str(exc).removeprefix("motesim flood: ")
+        if "unknown key" in message:
+            message += "; motesim flood also takes rules.NAME=VALUE (a rule-file parameter)"
+        raise UsageError(f"motesim flood: {message}") from None
+
+
 def run(args: argparse.Namespace) -> int:
-    from motesim.flood import build_flood, default_owner, make_topology, run_flood
+    from motesim.experiments.runner import flood_network, run_flood_spec
+    from motesim.flood import FloodFirmwareError, default_owner
+    from motesim.mission.build import build_topology
+    from motesim.scenarios import EMPTY, ScenarioError
 
     apply_set(args)
 
@@ -140,30 +193,25 @@ def run(args: argparse.Namespace) -> int:
     if args.doi and args.profile == "cc2420":
         raise UsageError("motesim flood: --doi (radio irregularity) is an option of the mica profile's empirical "
                          "model, not of the cc2420 model")
-    channel: EmpiricalChannel
+    if args.nss is not None and (args.k != 1.0 or args.doi != 0.0):
+        raise UsageError("motesim flood: --nss fixes every link's bit-error rate; --k and --doi do not apply")
     try:
-        if args.nss is not None:
-            topology, channel = _lossy(args)
-        else:
-            topology = make_topology(args.topology, 100 if args.motes is None else args.motes, args.spacing,
-                                     seed=args.seed)
-            model = profile_model(args.profile) if args.model == "auto" else args.model
-            try:
-                made = radio_model(model, k=args.k, doi=args.doi, radius=args.radius).channel
-            except ValueError as exc:
-                raise UsageError(f"motesim flood: {exc}") from None
-            assert isinstance(made, EmpiricalChannel)  # the position models all are
-            channel = made
-    except TopologyError as exc:
+        scenario = flood_scenario(args)
+        topology = build_topology(scenario, seed=args.seed)
+        owner = default_owner(topology) if args.owner is None else args.owner
+        if owner not in topology.ids:
+            raise UsageError(f"motesim flood: --owner {owner} is not a mote of the topology")
+        scenario = flood_scenario(args, [f"phenomenon.owner={owner}"])
+        network, rule_files, state = flood_network(scenario, args.seed, FIRMWARE_OPTIONS)
+    except (NssError, TopologyError, FloodFirmwareError) as exc:
         raise UsageError(f"motesim flood: {exc}") from None
-    owner = default_owner(topology) if args.owner is None else args.owner
-    if owner not in topology.ids:
-        raise UsageError(f"motesim flood: --owner {owner} is not a mote of the topology")
-    firmware, rule_files, state = _firmware(args)
-    sim = build_flood(topology, firmware, seed=args.seed, profile=args.profile, channel=channel)
-    recorder = _start_trace(sim, args, rule_files)
+    except ScenarioError as exc:
+        raise UsageError(f"motesim flood: {str(exc).removeprefix(EMPTY + ': ')}") from None
+    sim = network.sim
+    run_spec = {"scenario": EMPTY, "overrides": list(scenario.overrides), "seed": args.seed, "kind": "flood"}
+    recorder = _start_trace(sim, args, rule_files, run_spec)
     with _progress_bar(len(topology), not args.no_progress) as progress:
-        result = run_flood(sim, owner, limit=args.limit, progress=progress, state=state)
+        result = run_flood_spec(scenario, network, state, progress)
     if recorder is not None:
         recorder.close(metrics=result.metrics())
     kind = "hand-written FloodAppC" if args.hand else f"rules: {', '.join(p.name for p in rule_files)}" + \
@@ -183,108 +231,30 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _lossy(args: argparse.Namespace) -> tuple[Topology, LossyChannel]:
-    """The topology and channel of ``--nss FILE``: the file's links among the run's motes (--motes, default the
-    file's); positions from --topology FILE or LossyBuilder's
-    square grid at --spacing. --k and --doi would redraw links the file fixes, so they are refused."""
-    from motesim.flood import make_topology
-
-    if args.k != 1.0 or args.doi != 0.0:
-        raise UsageError("motesim flood: --nss fixes every link's bit-error rate; --k and --doi do not apply")
-    lossy = read_nss(args.nss)
-    count = lossy.n if args.motes is None else args.motes  # as in TOSSIM, links of motes past the run's are unused
-    if args.topology != "grid":
-        topology = make_topology(args.topology, count, args.spacing, seed=args.seed)
-        if topology.ids != tuple(range(count)):
-            raise UsageError(f"motesim flood: --topology {args.topology} must place motes 0..{count - 1} in id order "
-                             f"(one per mote of the run on {args.nss})")
-    else:
-        topology = Topology(tuple(range(count)), square_grid_positions(count, args.spacing))
-    return topology, LossyChannel(lossy)
+FIRMWARE_OPTIONS = {"sensors.rules": "--rules", "sensors.params": "--param", "sensors.state": "--state",
+                    "sensors.firmware": "--hand"}
+"""How :func:`motesim.flood.flood_firmware`'s errors name the keys on this command line."""
 
 
-def _firmware(args: argparse.Namespace) -> tuple[Callable[[], Any], list[Path], str]:
-    """The firmware factory, the rule files it runs (none for the hand-written flood) and the state variable that
-    holds the hop count."""
-    if args.hand:
-        if args.rules or args.param or args.state:
-            raise UsageError("motesim flood: --hand runs the hand-written firmware; it takes no --rules, --param or "
-                             "--state")
-        from motesim.firmware.flood import FloodAppC
+def firmware_overrides(args: argparse.Namespace) -> list[str]:
+    """The firmware options as scenario keys: ``--hand`` (``sensors.firmware``), ``--rules``, ``--param`` and
+    ``--set rules.NAME`` (``sensors.params``), ``--state``, ``--pull`` and ``--window``."""
+    import json
 
-        window = 128 if args.window is None else args.window
-        return (lambda: FloodAppC(window_ms=window, pull=args.pull)), [], "hopcount"
-    from motesim.firmware.rule_sensor import RuleSensorAppC
-    from motesim.lang import RuleErrors, load_program, paper_rules
-
+    params = list(args.param)
+    items = ["sensors.firmware=" + json.dumps("reference" if args.hand else "rules"),
+             "sensors.pull=" + ("true" if args.pull else "false")]
     if args.rules:
-        rule_files = list(args.rules)
-        from motesim.lang.program import rule_file_name_problem
-
-        for path in rule_files:
-            problem = rule_file_name_problem(str(path))
-            if problem is not None:
-                raise UsageError(f"motesim flood: --rules {str(path)[:80]!r}: {problem}")
-            if not path.is_file():
-                raise UsageError(f"motesim flood: rule file {path} does not exist")
+        items.append(f"sensors.rules={json.dumps([str(p) for p in args.rules])}")
+        if args.window is not None:  # one's own rule files keep their window unless it is given
+            params.insert(0, f"window={args.window} ms")
     else:
-        rule_files = paper_rules("wavefront", "pull") if args.pull else paper_rules("wavefront")
-    try:
-        program = load_program(rule_files)
-    except RuleErrors as exc:
-        raise UsageError(f"motesim flood: the rule files have problems:\n{exc}") from None
-    # the shipped files' window is set to --window's default; a file of one's own keeps its window unless given
-    if args.window is not None or not args.rules:
-        program = _override(program, {"window": f"{128 if args.window is None else args.window} ms"}, "--window")
-    params: dict[str, Any] = {}
-    for item in args.param:
-        name, sep, value = item.partition("=")
-        if not sep or not name.strip():
-            raise UsageError(f"motesim flood: --param expects NAME=VALUE, got {item!r}")
-        params[name.strip()] = value.strip()
-    program = _override(program, params, "--param")
-    window = program.params.get("window")
-    if window is not None and (isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 65535):
-        given = next((f"--set rules.{item}" if item in getattr(args, "set_params", []) else f"--param {item}"
-                      for item in reversed(args.param) if item.partition("=")[0].strip() == "window"),
-                     "the rule files' parameter window")
-        raise UsageError(f"motesim flood: {given}: Propagate's backoff window must be from 1 to 65535 ms, got "
-                         f"{window!r}")
-    robot_only = _robot_actions(program)
-    if robot_only:
-        raise UsageError(f"motesim flood: the rule files are robot firmware (rule {robot_only} moves or senses like "
-                         "the robot); the flood runs static sensors: use motesim run for robots")
-    from motesim.flood import HopCountStateError, hop_count_state
-
-    try:
-        state = hop_count_state(program, args.state)
-    except HopCountStateError as exc:
-        raise UsageError(f"motesim flood: {exc}") from None
-    return (lambda: RuleSensorAppC(program)), rule_files, state
-
-
-def _override(program: Any, overrides: dict[str, Any], option: str) -> Any:
-    """``program`` with parameter ``overrides`` given by ``option`` (named in the error when they do not fit)."""
-    from motesim.lang import RuleErrors
-
-    if not overrides:
-        return program
-    try:
-        return program.with_overrides(overrides)
-    except RuleErrors as exc:
-        raise UsageError(f"motesim flood: {option} does not fit the rule files:\n{exc}") from None
-
-
-def _robot_actions(program: Any) -> str | None:
-    """The first rule of ``program`` with an action only a robot can take (a motor, gradient or escape), or None."""
-    from motesim.lang import ast as A
-    from motesim.lang.program import _walk_actions
-
-    for spec in program.rules:
-        if any(isinstance(a, (A.MoveStep, A.StopMotor, A.Gradient, A.EscapeVector))
-               for a in _walk_actions(spec.rule.actions)):
-            return str(spec.name)
-    return None
+        items.append(f"sensors.window_ms={128 if args.window is None else args.window}")
+    if params:
+        items.append(f"sensors.params={json.dumps(params)}")
+    if args.state:
+        items.append(f"sensors.state={json.dumps(args.state)}")
+    return items
 
 
 @contextmanager
@@ -316,10 +286,10 @@ def _progress_bar(motes: int, show: bool) -> Iterator[Callable[[float, int, int]
         yield update
 
 
-def _start_trace(sim: Any, args: argparse.Namespace, rule_files: list[Path]) -> Any:
+def _start_trace(sim: Any, args: argparse.Namespace, rule_files: list[Path], run_spec: dict[str, Any]) -> Any:
     inputs = [Path(args.topology)] if Path(args.topology).is_file() else []
     inputs += [args.nss] if args.nss is not None else []
-    return start_trace(sim, args, inputs=inputs + rule_files)
+    return start_trace(sim, args, inputs=inputs + rule_files, run=run_spec)
 
 
 def _print_table(title: str, rows: list[tuple[str, str]], note: str | None = None) -> None:
