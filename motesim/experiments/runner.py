@@ -96,6 +96,7 @@ def run_flood_spec(scenario: Any, network: Any, state: str, progress: Any = None
 
 
 def flood_row(spec: "RunSpec") -> dict[str, Any]:
+    from motesim.energy.accounting import energy_columns
     from motesim.experiments.flood import backward_links, hopcount_report
     from motesim.scenarios import load
 
@@ -122,6 +123,7 @@ def flood_row(spec: "RunSpec") -> dict[str, Any]:
         "messages": stats["transmissions"], "receptions": stats["ok"], "collisions": stats["collision"],
         "crc_losses": stats["crc"] + stats["sync"], "rejected": stats["rejected"],
         "convergence_time": result.convergence_time, "events": result.events, "sim_time": result.sim_time,
+        **(energy_columns(sim.energy(), [m.id for m in sim.motes.values()]) if sim.energy_meter is not None else {}),
     }
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from motesim.energy.model import PLATFORMS
 from motesim.radio.models import POSITION_MODELS
 from motesim.radio.profiles import PROFILES
 
@@ -113,6 +114,14 @@ PARAMS: tuple[Param, ...] = (
     P("radio.unnamed", str, "empirical", "`kind = \"nss\"`: the links of motes the file does not name (the "
       "robot's): `empirical` (drawn from positions) or `none` (they hear nothing, as in TOSSIM 1.x)",
       choices=("empirical", "none")),
+    P("radio.lpl_ms", float, 0.0, "low-power listening (B-MAC preamble sampling, [energy.md](energy.md#low-power-"
+      "listening)): the check interval and every frame's preamble (ms); 0: the radio listens all the time",
+      (0.0, 60_000.0)),
+    P("radio.lpl_check_ms", float, 11.0, "low-power listening: how long one channel check keeps the radio on (ms, "
+      "shorter than `radio.lpl_ms`)", (1e-3, 60_000.0), positive=True),
+    P("energy.platform", str, "auto", "the energy model ([energy.md](energy.md)): `auto` (the profile's chip: "
+      "`mica2` for the mica profiles, `telosb` for `cc2420`), `mica2`, `telosb`, or `off` (no accounting)",
+      choices=("auto", "off", *PLATFORMS)),
     P("sensors.firmware", str, "rules", "`rules` (wavefront.rules + pull.rules) or `reference` "
       "(`motesim.firmware.wavefront.FloodAppC`)", choices=("reference", "rules")),
     P("sensors.window_ms", int, 128, "Propagate's backoff window (TinyOS ms)", (1, 2**16 - 1), positive=True),
