@@ -65,9 +65,13 @@ class RobotNavC(Component):
     def __init__(self, mote: Mote, step: float = 10.0, escape_step: float = 10.0, alert: float = 80.0,
                  equation: int = 2, converge_ms: int = 3072, collect_ms: int = 1024, sample_ms: int = 102,
                  window_ms: int = 128, accept: frozenset[int] | None = None, max_steps: int = 500,
-                 quiet_ms: int | None = None) -> None:
+                 quiet_ms: int | None = None, dynamic: dict[str, float] | None = None) -> None:
         super().__init__(mote)
         self.step = float(step)
+        self.dynamic = dynamic
+        """The dynamic step (rules/dynamic-step.rules' parameters: first_step, step_min, step_max, turn_chord,
+        step_shrink, step_grow), or None for the fixed ``step``."""
+        self._turned = False  # a force was driven before: the robot faces its direction
         self.escape_step = float(escape_step)
         self.alert = float(alert)
         self.equation = int(equation)
@@ -179,6 +183,8 @@ class RobotNavC(Component):
             self.mote.dbg("robot", "giving up: max_steps reached")
             self.phase = DONE
             return
+        if kind == "gradient" and self.dynamic is not None:
+            force = self._adapt(force)
         self.force = force
         self.last_force = force
         self.phase = MOVING
@@ -186,6 +192,21 @@ class RobotNavC(Component):
         self._motor_kind(kind)
         if self.Motor.move(force[0], force[1]) != SUCCESS:
             self._request_guides()
+
+    def _adapt(self, force: tuple[float, float], drive: bool = True) -> tuple[float, float]:
+        """The dynamic step (rules/dynamic-step.rules): the robot faces the previous force's direction, so the turn
+        of the new estimate is its bearing; beyond the threshold the step shrinks, within it it grows (bounded).
+        ``drive`` False (an Escape step): the step is updated, the force kept."""
+        d = self.dynamic
+        assert d is not None
+        norm = math.hypot(*force)
+        if self._turned:
+            if math.hypot(force[0] / norm - 1.0, force[1] / norm) > d["turn_chord"]:
+                self.step = max(d["step_min"], self.step * d["step_shrink"])
+            else:
+                self.step = min(d["step_max"], self.step * d["step_grow"])
+        self._turned = True
+        return (force[0] / norm * self.step, force[1] / norm * self.step) if drive else force
 
     def _inertia(self, force: tuple[float, float]) -> tuple[float, float]:
         # the previous force was in the robot frame of the previous step, whose heading is the force's own
@@ -257,6 +278,8 @@ class RobotNavC(Component):
             self._request_guides()
             return
         self.force = (ex / norm * self.escape_step, ey / norm * self.escape_step)
+        if self.dynamic is not None:
+            self._adapt(self.force, drive=False)
         self.phase = ESCAPING
         self._motor_kind("escape")
         if self.Motor.move(*self.force) != SUCCESS:

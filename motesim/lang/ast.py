@@ -269,6 +269,8 @@ class BootTrigger:
 @dataclass(frozen=True, slots=True)
 class OwnerTrigger:
     span: Span = _span()
+    ceased: bool = False
+    """``cease to be an event owner`` (the external event ``unowned``) rather than ``become an event owner``."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -735,6 +735,8 @@ def _dispatch_key(rule: A.Rule, trigger: A.Term | None) -> tuple[str, tuple[str,
     match trigger:
         case A.BootTrigger():
             return "boot", ("boot",)
+        case A.OwnerTrigger(ceased=True):
+            return "unowned", ("unowned",)
         case A.OwnerTrigger():
             return "owner", ("owner",)
         case A.ReceiveTrigger(message=message, snoop=snoop):
@@ -780,8 +782,10 @@ def _engine_class(program: Program, rules: list[CompiledRule], acked: frozenset[
         uses[f"NamedTimer_{t}"] = Timer
     actions = [a for spec in program.rules for a in A.walk_actions(spec.rule.actions)]
     terms = [t for spec in program.rules for t in spec.rule.condition or ()]
-    if any(isinstance(t, A.OwnerTrigger) for t in terms):
+    if any(isinstance(t, A.OwnerTrigger) and not t.ceased for t in terms):
         uses["Owner"] = Notify
+    if any(isinstance(t, A.OwnerTrigger) and t.ceased for t in terms):
+        uses["Unowned"] = Notify
     if any(isinstance(a, (A.MoveStep, A.StopMotor)) for a in actions):
         uses["Motor"] = Motor
     if any(isinstance(a, A.EscapeVector) for a in actions):

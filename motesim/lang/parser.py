@@ -246,6 +246,10 @@ class _ToAst(Transformer[Token, Any]):
         return A.OwnerTrigger(self._span(meta))
 
     @v_args(meta=True)
+    def owner_end_trigger(self, meta: Any, c: list[Any]) -> A.OwnerTrigger:
+        return A.OwnerTrigger(self._span(meta), ceased=True)
+
+    @v_args(meta=True)
     def receive_trigger(self, meta: Any, c: list[Any]) -> list[Any]:
         return self._receive(meta, c, False)
 

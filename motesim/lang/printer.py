@@ -102,7 +102,7 @@ def print_term(t: A.Term) -> str:
     if isinstance(t, A.BootTrigger):
         return "boot"
     if isinstance(t, A.OwnerTrigger):
-        return "become an event owner"
+        return "cease to be an event owner" if t.ceased else "become an event owner"
     if isinstance(t, A.ReceiveTrigger):
         text = f"{'snoop' if t.snoop else 'receive'} a {t.message}" + _binders(t.binders)
         if t.sender:

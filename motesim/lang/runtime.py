@@ -247,6 +247,9 @@ class RuleEngineC(Component):
     def Owner_notify(self, value: Any) -> None:
         self.dispatch(("owner",), "owner", {})
 
+    def Unowned_notify(self, value: Any) -> None:
+        self.dispatch(("unowned",), "unowned", {})
+
     # ---- events ----------------------------------------------------------------------------------------
     def dispatch(self, key: tuple[Any, ...], trigger: str, base: dict, make: Callable[[CompiledRule], dict] | None = None
                  ) -> CompiledRule | None:

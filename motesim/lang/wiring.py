@@ -40,6 +40,8 @@ def wire_program(w: Wiring, program: Program, motor: type | None = None, heat_de
         w.connect(getattr(engine, f"Sensor_{s}"), w.new(SensorC, s).Read)
     if "Owner" in uses:
         w.connect(engine.Owner, w.new(ExternalEventC, "owner").Notify)
+    if "Unowned" in uses:
+        w.connect(engine.Unowned, w.new(ExternalEventC, "unowned").Notify)
     if "Motor" in uses:
         if motor is None:
             from motesim.nesc import WiringError

@@ -8,9 +8,9 @@ event for event. Nothing is run here; :class:`motesim.mission.Mission` runs it a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,6 +28,9 @@ from motesim.topology import Topology, TopologyError, disturbed_grid, grid, load
 from motesim.world import World, WorldError
 from motesim.world.channel import ObstructedEmpiricalChannel, ObstructedUnitDiskChannel, blockers_of
 
+if TYPE_CHECKING:
+    from motesim.mission.anycast import OwnerPlan
+
 
 @dataclass
 class Built:
@@ -42,6 +45,16 @@ class Built:
     robot: Robot
     owner: int
     switched_off: list[int]
+    robots: list[Robot] = field(default_factory=list)
+    """Every robot, the first being ``robot`` (:mod:`motesim.mission.anycast`: ``[[anycast.robots]]``)."""
+    owners: list[int] = field(default_factory=list)
+    """Every mote that owns a phenomenon at some time, the first being ``owner``."""
+    plan: "OwnerPlan | None" = None
+    """The owners' schedule in an anycast mission (None: the single owner of ``[phenomenon]``)."""
+
+    def __post_init__(self) -> None:
+        self.robots = self.robots or [self.robot]
+        self.owners = self.owners or [self.owner]
 
 
 def build_topology(scn: Scenario, sim: Simulation | None = None, seed: int | None = None) -> Topology:
@@ -256,6 +269,10 @@ def _check_robot(scenario: Scenario, world: World, static_ids: list[int]) -> int
 
 
 def _build(scenario: Scenario, seed: int | None) -> Built:
+    from motesim.mission.anycast import build_anycast, is_anycast
+
+    if is_anycast(scenario):
+        return build_anycast(scenario, seed)
     seed, sim, world, topology, cache = _static_field(scenario, seed)
     static_ids = list(topology.ids)
     r = scenario.section("robot")

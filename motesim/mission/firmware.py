@@ -14,11 +14,30 @@ def _rules_error(what: str, exc: Exception) -> ScenarioError:
                          f"use the hand-written 'reference' firmware")
 
 
+def is_anycast(scn: Scenario) -> bool:
+    """Whether the scenario lists owners or robots (``[[anycast.owners]]``, ``[[anycast.robots]]``): its sensors
+    run rules/anycast.rules and its robots add rules/anycast-robot.rules (docs/anycast.md)."""
+    return bool(scn["anycast.owners"] or scn["anycast.robots"])
+
+
 def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Configuration:
     """The static sensors' firmware: ``reference`` = :class:`motesim.firmware.flood.FloodAppC` (Tables I + II by hand),
-    ``rules`` = the rule-compiled wavefront.rules + pull.rules (``sensors.pull = false``: Table I alone)."""
+    ``rules`` = the rule-compiled wavefront.rules + pull.rules (``sensors.pull = false``: Table I alone); an anycast
+    scenario (:func:`is_anycast`) runs anycast.rules."""
     s = scn.section("sensors")
     pull = bool(s["pull"])
+    if is_anycast(scn):
+        if s["firmware"] != "rules" or not pull:
+            raise ScenarioError("[[anycast.owners]] and [[anycast.robots]] need sensors.firmware = 'rules' and "
+                                "sensors.pull = true: the anycast field is rules/anycast.rules (Pull included)")
+        cache = {} if cache is None else cache
+        if "sensor" not in cache:
+            from motesim.firmware.rule_sensor import RuleSensorAppC
+            from motesim.lang import load_program, paper_rules
+
+            cache["sensor"] = RuleSensorAppC(load_program(paper_rules("anycast"), {"window": f"{s['window_ms']} ms"}))
+        anycast: Configuration = cache["sensor"]
+        return anycast
     if s["firmware"] == "rules":
         cache = {} if cache is None else cache
         try:
@@ -70,10 +89,18 @@ def collection_ms(scn: Scenario) -> tuple[int, int]:
             math.ceil(4 * window + 4 * EXPECTED_NEIGHBOURS * air))
 
 
-def robot_firmware_name(scn: Scenario) -> str:
+def robot_settings(scn: Scenario, robot: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The ``[robot]`` section with one ``[[anycast.robots]]`` item's own keys over it."""
+    r = dict(scn.section("robot"))
+    if robot is not None:
+        r.update({k: v for k, v in robot.items() if k in r})
+    return r
+
+
+def robot_firmware_name(scn: Scenario, robot: dict[str, Any] | None = None) -> str:
     """``robot.firmware`` resolved: ``auto`` is ``rules`` unless the scenario asks for what the rule files do not
     express (Eq. (1), the navigation band), then ``reference``."""
-    r = scn.section("robot")
+    r = robot_settings(scn, robot)
     if r["firmware"] != "auto":
         return str(r["firmware"])
     if r["gradient"] != 2 or scn["navigation.guide"] != "field" or r["guide_range"] > 0:
@@ -81,12 +108,25 @@ def robot_firmware_name(scn: Scenario) -> str:
     return "rules"
 
 
-def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Configuration:
-    """The robot's firmware: ``rules`` = the rule-compiled robot.rules + escape.rules (Eq. (2) only),
-    ``reference`` = :class:`motesim.firmware.robot_reference.RobotReferenceAppC` (Tables III + IV by hand); ``auto``
-    (default) picks by :func:`robot_firmware_name`."""
-    r = scn.section("robot")
-    name = robot_firmware_name(scn)
+def dynamic_step(r: dict[str, Any]) -> dict[str, float] | None:
+    """``robot.step_rule = "dynamic"``: the dynamic step's parameters (feet, the turn threshold as the chord
+    ``2 sin(threshold / 2)`` between unit vectors), else None."""
+    if r["step_rule"] != "dynamic":
+        return None
+    return {"first_step": float(r["step"]), "step_min": float(r["step_min"]), "step_max": float(r["step_max"]),
+            "turn_chord": 2 * math.sin(math.radians(r["turn_threshold"]) / 2), "step_shrink": float(r["step_shrink"]),
+            "step_grow": float(r["step_grow"])}
+
+
+def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None,
+                   robot: dict[str, Any] | None = None) -> Configuration:
+    """The robot's firmware: ``rules`` = the rule-compiled robot.rules + escape.rules (Eq. (2) only; with
+    dynamic-step.rules between them for ``robot.step_rule = "dynamic"``, and anycast-robot.rules after them in an
+    anycast scenario), ``reference`` = :class:`motesim.firmware.robot_reference.RobotReferenceAppC` (Tables III + IV
+    by hand); ``auto`` (default) picks by :func:`robot_firmware_name`. ``robot``: one ``[[anycast.robots]]`` item."""
+    r = robot_settings(scn, robot)
+    name = robot_firmware_name(scn, robot)
+    dynamic = dynamic_step(r)
     if name == "rules" and scn["navigation.guide"] != "field":
         raise ScenarioError("navigation.guide = 'band' needs robot.firmware = 'reference' (or 'auto'): the band "
                             "filter is part of the hand-written robot")
@@ -101,18 +141,30 @@ def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Config
         try:
             from motesim.firmware.rule_robot import RuleRobotAppC, robot_program
 
-            program = robot_program(True, {
+            settings: dict[str, Any] = {
                 "step_size": f"{r['step']} ft", "escaping_step_size": f"{r['escape_step']} ft",
                 "alert_threshold": r["alert"], "converge_quiet": f"{r['converge']} s",
                 "collect_quiet": f"{quiet_ms} ms", "collect_period": f"{collect_ms} ms",
-                "window": f"{scn['sensors.window_ms']} ms"})
-            return RuleRobotAppC(program)
+                "window": f"{scn['sensors.window_ms']} ms"}
+            if dynamic is None and not is_anycast(scn):
+                return RuleRobotAppC(robot_program(True, settings))
+            from motesim.lang import load_program, paper_rules
+
+            files = ["robot"] + (["dynamic-step"] if dynamic is not None else []) + ["escape"]
+            files += ["anycast-robot"] if is_anycast(scn) else []
+            settings.update({k: (f"{v} ft" if k.startswith(("step_m", "first")) else v)
+                             for k, v in (dynamic or {}).items()})
+            return RuleRobotAppC(load_program(paper_rules(*files), settings))
         except Exception as exc:
             raise _rules_error("robot", exc) from None
+    if is_anycast(scn):
+        raise ScenarioError("an anycast robot ([[anycast.robots]], [[anycast.owners]]) runs robot.firmware = "
+                            "'rules' (the hand-written robot does not read the sensors' wave message): Eq. (2), "
+                            "the field")
     from motesim.firmware.robot_reference import RobotReferenceAppC
 
     quiet_ms, collect_ms = collection_ms(scn)
     return RobotReferenceAppC(step=r["step"], escape_step=r["escape_step"], alert=r["alert"],
                               equation=r["gradient"], converge_ms=round(r["converge"] * 1024),
                               collect_ms=collect_ms, quiet_ms=quiet_ms, sample_ms=max(1, round(r["sample"] * 1024)),
-                              window_ms=scn["sensors.window_ms"], max_steps=r["max_steps"])
+                              window_ms=scn["sensors.window_ms"], max_steps=r["max_steps"], dynamic=dynamic)

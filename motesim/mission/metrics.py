@@ -151,8 +151,8 @@ def xy(built: Built, node_id: int) -> tuple[float, float]:
 
 def routing_path(built: Built, obs: MissionObserver) -> list[tuple[int, float, float]]:
     """The reversed routing path (:func:`motesim.routing.reversed_routing_path`) as (id, x, y)."""
-    return reversed_routing_path(built.robot.id, obs.start_xy, obs.robot_first_parent, obs.parents,
-                                 lambda node: xy(built, node) if node in built.sim.motes else None, built.owner)
+    return reversed_routing_path(obs.robot_id, obs.start_xy, obs.robot_first_parent, obs.parents,
+                                 lambda node: xy(built, node) if node in built.sim.motes else None, obs.owner)
 
 
 def etx_path(built: Built, obs: MissionObserver, min_prr: float = 0.1) -> list[tuple[int, float, float]] | None:
@@ -178,7 +178,7 @@ def etx_path(built: Built, obs: MissionObserver, min_prr: float = 0.1) -> list[t
     rows, cols = np.nonzero(ok)
     weights = 1.0 / (fwd[rows, cols] * fwd.T[rows, cols])
     graph = csr_matrix((weights, (rows, cols)), shape=(n, n))
-    start, goal = sim.motes[first].index, sim.motes[built.owner].index
+    start, goal = sim.motes[first].index, sim.motes[obs.owner].index
     dist, pred = dijkstra(graph, indices=start, return_predecessors=True)
     if not math.isfinite(dist[goal]):
         return None
@@ -187,7 +187,7 @@ def etx_path(built: Built, obs: MissionObserver, min_prr: float = 0.1) -> list[t
     while chain[-1] != start:
         chain.append(int(pred[chain[-1]]))
     x0, y0 = obs.start_xy
-    return [(built.robot.id, x0, y0)] + [(ids[i], *xy(built, ids[i])) for i in reversed(chain)]
+    return [(obs.robot_id, x0, y0)] + [(ids[i], *xy(built, ids[i])) for i in reversed(chain)]
 
 
 def polyline_length(points: list[tuple[int, float, float]]) -> float:
@@ -256,7 +256,7 @@ def step_table(built: Built, obs: MissionObserver) -> list[dict[str, Any]]:
     line to the owner (degrees, global frame) and the angle between them; the guides it heard, the upstream ones
     Eq. (2) sums, how many of those pull backwards (bearing more than 90 degrees off the line to the owner), and the
     reliable neighbours (PRR >= 0.5, finite count) it did not hear."""
-    ox, oy = xy(built, built.owner)
+    ox, oy = xy(built, obs.owner)
     rows = []
     for s in obs.mission_steps():
         if s.kind != "gradient" or s.hopcount is None:
@@ -287,7 +287,7 @@ def step_table(built: Built, obs: MissionObserver) -> list[dict[str, Any]]:
 def measure(built: Built, obs: MissionObserver) -> Metrics:
     """The metrics of the mission so far."""
     scn = built.scenario
-    robot = built.robot
+    robot = obs.robot
     since = obs.start_time or 0
     l_t = robot.path_length(since, obs.end_time)
     path = routing_path(built, obs)
@@ -298,7 +298,7 @@ def measure(built: Built, obs: MissionObserver) -> Metrics:
     steps = obs.mission_steps()
     moving = [s for s in steps if math.hypot(s.gx, s.gy) > 1e-9]  # a zero force turns nothing
     turning = sum(heading_change(a, b) for a, b in zip(moving, moving[1:]))
-    ox, oy = xy(built, built.owner)
+    ox, oy = xy(built, obs.owner)
     table = step_table(built, obs)
     errors = [row["direction_error"] for row in table if row["direction_error"] is not None]
     corner = corner_errors(built, obs)
@@ -318,7 +318,7 @@ def measure(built: Built, obs: MissionObserver) -> Metrics:
         ratio=l_t / l_r if l_r > 0 else math.inf, time_to_arrive=tta, mission_start=mission_start,
         collisions=len(robot.collisions), min_clearance=robot.min_clearance, out_of_field=out,
         oscillation=math.degrees(turning) / l_t if l_t > 0 else 0.0,
-        messages=obs.messages, bytes=obs.bytes, flood_messages=obs.flood_messages, owner=built.owner,
+        messages=obs.messages, bytes=obs.bytes, flood_messages=obs.flood_messages, owner=obs.owner,
         gradient=scn["robot.gradient"], guide=scn["navigation.guide"],
         firmware=f"{robot_firmware_name(scn)} / {scn['sensors.firmware']}", final_distance=final,
         l_t_owner=l_t + final, ratio_owner=(l_t + final) / l_r if l_r > 0 else math.inf, l_r_hop1=l_r_hop1,

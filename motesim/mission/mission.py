@@ -28,6 +28,13 @@ class Mission:
         self.observer = MissionObserver(self.built)
         self.observer.on_start.append(self._started)
         self.observer.on_done.append(self._done)
+        self.observers = [self.observer]
+        """One observer per robot, the first being ``observer`` (several robots: docs/anycast.md)."""
+        for robot in self.built.robots[1:]:
+            obs = MissionObserver(self.built, robot)
+            obs.on_start.append(lambda rec, r=robot: self._publish("start", f"hopcount {rec.value}", r))
+            obs.on_done.append(lambda rec, r=robot: self._done(rec, r))
+            self.observers.append(obs)
         self._phase = self.sim.bus.topic("mission.phase")
         self._stray_done = False
         self._paused = False
@@ -86,6 +93,16 @@ class Mission:
         return self.built.owner
 
     @property
+    def robots(self) -> list[Robot]:
+        """Every robot, the first being ``robot``."""
+        return self.built.robots
+
+    @property
+    def owners(self) -> list[int]:
+        """Every mote that owns a phenomenon at some time, the first being ``owner``."""
+        return self.built.owners
+
+    @property
     def topology(self) -> Any:
         return self.built.topology
 
@@ -109,7 +126,11 @@ class Mission:
 
     @property
     def arrived(self) -> bool:
-        return self.observer.arrived
+        """Every robot arrived, or left the run (its ``end`` passed)."""
+        if len(self.observers) == 1:
+            return self.observer.arrived
+        ends = [item["end"] for item in self.scenario["anycast.robots"]]
+        return all(o.arrived or 0 <= end <= self.sim.now for o, end in zip(self.observers, ends))
 
     # -- mission phases ------------------------------------------------------------------------------------
     def _started(self, rec: Any) -> None:
@@ -117,9 +138,11 @@ class Mission:
         if self.scenario["navigation.guide"] == "band":
             self.sim.call_in(self.scenario["robot.converge"] * 0.9, self._make_band)
 
-    def _done(self, rec: Any) -> None:
-        self._publish("done", f"{len(self.robot.steps)} steps")
-        self.sim.kernel.stop()
+    def _done(self, rec: Any, robot: Robot | None = None) -> None:
+        robot = self.robot if robot is None else robot
+        self._publish("done", f"{len(robot.steps)} steps", robot)
+        if self.arrived:
+            self.sim.kernel.stop()
 
     def _maybe_stray(self, robot: Robot, status: Any) -> None:
         """Fig. 6(b): after step ``robot.stray_step`` the robot is carried off course to (stray_x, stray_y)."""
@@ -129,11 +152,12 @@ class Mission:
         self._stray_done = True
         self.sim.call_in(0.0, robot.move_to, r["stray_x"], r["stray_y"])
 
-    def _publish(self, phase: str, detail: str = "") -> None:
+    def _publish(self, phase: str, detail: str = "", robot: Robot | None = None) -> None:
         if self._phase.active:
             from motesim.events import MissionPhase
 
-            self._phase.publish(MissionPhase(self.sim.kernel.now, self.robot.id, phase, detail))
+            mote = (self.robot if robot is None else robot).id
+            self._phase.publish(MissionPhase(self.sim.kernel.now, mote, phase, detail))
 
     def _make_band(self) -> None:
         """The navigation-band baseline [5]: only sensors within band_width of the routing path guide the robot."""
@@ -202,14 +226,21 @@ class Mission:
         return routing_path(self.built, self.observer)
 
     def trajectory(self) -> list[tuple[float, float]]:
-        obs = self.observer
-        since = obs.start_time or 0
-        until = obs.end_time
-        return [(x, y) for t, x, y in self.robot.trajectory if t >= since and (until is None or t <= until)] or \
-            [self.robot.position]
+        return self.robot_trajectory(0)
 
     def metrics(self) -> Metrics:
         return measure(self.built, self.observer)
+
+    def robot_metrics(self) -> list[Metrics]:
+        """One robot's metrics each (``metrics()`` is the first's)."""
+        return [measure(self.built, obs) for obs in self.observers]
+
+    def robot_trajectory(self, index: int) -> list[tuple[float, float]]:
+        """The ``index``-th robot's trajectory within its mission (``trajectory()`` is the first's)."""
+        obs, robot = self.observers[index], self.robots[index]
+        since, until = obs.start_time or 0, obs.end_time
+        return [(x, y) for t, x, y in robot.trajectory if t >= since and (until is None or t <= until)] or \
+            [robot.position]
 
     def __repr__(self) -> str:
         return (f"Mission({self.scenario.name!r}, seed={self.seed}, {len(self.static_ids)} sensors, owner "

@@ -28,6 +28,7 @@ from typing import Any
 from motesim.kernel.bus import Columns
 from motesim.kernel.clock import seconds_to_ticks
 from motesim.mission.build import Built
+from motesim.robot.robot import Robot
 
 INFINITY = 0x7FFF
 RACE_TICKS = seconds_to_ticks(0.001)
@@ -54,16 +55,21 @@ class StepRecord:
 class MissionObserver:
     """Subscribes to one built mission's bus; see the module docstring for what it records."""
 
-    def __init__(self, built: Built) -> None:
+    def __init__(self, built: Built, robot: Robot | None = None) -> None:
         self.built = built
         scn = built.scenario
-        self.robot_id = built.robot.id
+        self.robot = built.robot if robot is None else robot
+        """The robot this observer follows (one per robot; frames of every robot are no static traffic)."""
+        self.robot_id = self.robot.id
+        self._robots = frozenset(r.id for r in built.robots)
+        self.owner_reached: int | None = None
+        """The mote the robot heard directly when its count became one (its parent then)."""
         self.parents: dict[int, int | None] = {}
         self.hopcounts: dict[int, Any] = {}
         self.start_time: int | None = None
         self.end_time: int | None = None
         self.robot_first_parent: int | None = None
-        self.start_xy: tuple[float, float] = built.robot.position
+        self.start_xy: tuple[float, float] = self.robot.position
         self.arrived = False
         self.messages = 0          # static frames between mission start and end
         self.bytes = 0
@@ -82,7 +88,8 @@ class MissionObserver:
         self.band: set[int] | None = None
         from motesim.mission.firmware import robot_firmware_name
 
-        self._rule_robot = robot_firmware_name(scn) == "rules"
+        item = next((it for r, it in zip(built.robots, scn["anycast.robots"]) if r is self.robot), None)
+        self._rule_robot = robot_firmware_name(scn, item) == "rules"
         bus = built.sim.bus
         bus.subscribe("mote.state", self._on_state)
         bus.subscribe("radio.tx", self._on_tx)
@@ -99,6 +106,8 @@ class MissionObserver:
         if rec.name != "hopcount":
             return
         if rec.mote != self.robot_id:
+            if rec.mote in self._robots:
+                return
             self.hopcounts[rec.mote] = rec.value
             self._owed[rec.mote] = 0  # its next Propagate is the flood's (Push)
             if rec.parent is not None:
@@ -110,18 +119,19 @@ class MissionObserver:
         if self.start_time is None:
             self.start_time = rec.time
             self.robot_first_parent = rec.parent
-            self.start_xy = self.built.robot.position
+            self.start_xy = self.robot.position
             for callback in self.on_start:
                 callback(rec)
         elif rec.value == 1 and not self.arrived:
             self.arrived = True
             self.end_time = rec.time
+            self.owner_reached = rec.parent
             for callback in self.on_done:
                 callback(rec)
 
     def _on_rx(self, columns: Columns) -> None:
         src = columns.same.get("src")
-        if src != self.robot_id:
+        if src not in self._robots:
             if self.start_time is not None and self.end_time is None:
                 motes = columns.each["mote"]
                 try:
@@ -135,7 +145,7 @@ class MissionObserver:
                 self._owed[mote] = 2  # Pull activates Propagate: two sends
 
     def _on_rx_one(self, rec: Any) -> None:  # records published one by one (not by the medium today)
-        if rec.src == self.robot_id:
+        if rec.src in self._robots:
             if rec.outcome == "ok":
                 self._owed[rec.mote] = 2
         elif rec.mote == self.robot_id and self.start_time is not None and self.end_time is None:
@@ -168,7 +178,7 @@ class MissionObserver:
             if air and air[0][1] < horizon:
                 self._on_air = air = [f for f in air if f[1] >= horizon]
             air.append((rec.time, end, rec.seq))
-        if rec.mote == self.robot_id or self.end_time is not None:
+        if rec.mote in self._robots or self.end_time is not None:
             return
         owed = self._owed.get(rec.mote, 0)
         reply = owed > 0
@@ -193,10 +203,14 @@ class MissionObserver:
                                           float(b["aoa"])))
 
     def _on_guides(self, rec: Any) -> None:
+        if rec.mote != self.robot_id:
+            return
         self._pending_guides = (int(rec.hopcount), [(int(n), int(h), float(a)) for n, h, a in rec.guides])
 
     def _on_force(self, rec: Any) -> None:
-        robot = self.built.robot
+        if rec.mote != self.robot_id:
+            return
+        robot = self.robot
         if self._rule_robot:
             from motesim.robot.gradient import dedupe
 
@@ -217,7 +231,7 @@ class MissionObserver:
         if not sim._started:
             return True
         channel = sim.channel
-        ri = self.built.robot.mote.index
+        ri = self.robot.mote.index
         for node_id in self.built.static_ids:
             mote = sim.motes[node_id]
             if mote.on and channel.link_prr(mote.index, ri) >= 0.1:
@@ -230,7 +244,7 @@ class MissionObserver:
         if not sim._started:
             return ()
         channel = sim.channel
-        ri = self.built.robot.mote.index
+        ri = self.robot.mote.index
         out = []
         for node_id in self.built.static_ids:
             mote = sim.motes[node_id]
@@ -238,6 +252,23 @@ class MissionObserver:
             if mote.on and hop is not None and hop != INFINITY and channel.link_prr(mote.index, ri) >= 0.5:
                 out.append(node_id)
         return tuple(out)
+
+    @property
+    def owner(self) -> int:
+        """The owner this robot's mission is measured against: the one it reached, else the end of the flood tree's
+        parent chain from its first parent (an owner: count 0), else the scenario's first owner. A mission with
+        one ``[phenomenon]`` and one ``[robot]`` measures against its owner."""
+        if len(self.built.owners) == 1:
+            return self.built.owner
+        if self.owner_reached is not None:
+            return self.owner_reached
+        node, seen = self.robot_first_parent, set()
+        while node is not None and node not in seen:
+            if self.hopcounts.get(node) == 0:
+                return node
+            seen.add(node)
+            node = self.parents.get(node)
+        return self.built.owner
 
     def mission_steps(self) -> list[StepRecord]:
         since = self.start_time or 0

@@ -37,9 +37,11 @@ DEFAULTS: dict[str, Any] = {
               "escape_step": 10.0, "alert": 80.0, "speed": 2.0, "increment": 0.5, "link_step": 5.0, "aoa_error": 5.0,
               "detector_error": 15.0, "thermometer_error": 0.0, "gradient": 2, "converge": 3.0, "collection": "quiet", "collect": 1.0,
               "sample": 0.1, "max_steps": 200, "guide_range": 0.0, "stray_step": 0, "stray_x": 0.0,
-              "stray_y": 0.0},
+              "stray_y": 0.0, "step_rule": "fixed", "step_min": 5.0, "step_max": 20.0, "turn_threshold": 30.0,
+              "step_shrink": 0.5, "step_grow": 1.5},
     "navigation": {"guide": "field", "band_width": 15.0},
     "world": {"ambient": 20.0, "impassable": 100.0, "fires": [], "obstacles": [], "walls": []},
+    "anycast": {"owners": [], "robots": []},
 }
 
 ITEM_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -48,6 +50,11 @@ ITEM_DEFAULTS: dict[str, dict[str, Any]] = {
                         "points": [], "motes": "off", "temperature": 0.0, "scale": 4.0, "solid": True,
                         "name": "obstacle", "blocks_radio": False},
     "world.walls": {"x0": 0.0, "y0": 0.0, "x1": 0.0, "y1": 0.0},
+    "anycast.owners": {"name": "owner", "x": 0.0, "y": 0.0, "start": 1.0, "end": -1.0, "to_x": 0.0, "to_y": 0.0,
+                       "speed": 0.0, "id": -1},
+    "anycast.robots": {"name": "robot", "id": -1, "x": 1.0, "y": 1.0, "heading": 45.0, "start": 0.0, "end": -1.0,
+                       "step": 10.0, "escape_step": 10.0, "alert": 80.0, "gradient": 2, "firmware": "auto",
+                       "step_rule": "fixed"},
 }
 
 CHOICES: dict[str, tuple[Any, ...]] = {
@@ -58,6 +65,10 @@ CHOICES: dict[str, tuple[Any, ...]] = {
     "robot.firmware": ("auto", "rules", "reference"),
     "robot.gradient": (1, 2),
     "robot.collection": ("quiet", "fixed"),
+    "robot.step_rule": ("fixed", "dynamic"),
+    "anycast.robots.gradient": (1, 2),
+    "anycast.robots.firmware": ("auto", "rules", "reference"),
+    "anycast.robots.step_rule": ("fixed", "dynamic"),
     "navigation.guide": ("field", "band"),
 }
 
@@ -86,6 +97,15 @@ RANGES: dict[str, tuple[float, float]] = {  # inclusive bounds of numeric keys (
     "robot.sample": (1e-3, SECONDS), "robot.max_steps": (1, 10**6), "robot.stray_step": (0, 10**6),
     "robot.stray_x": (-FEET, FEET), "robot.stray_y": (-FEET, FEET), "robot.guide_range": (0.0, FEET),
     "navigation.band_width": (0.0, FEET),
+    "robot.step_min": (1e-3, FEET), "robot.step_max": (1e-3, FEET), "robot.turn_threshold": (0.0, 180.0),
+    "robot.step_shrink": (1e-3, 1.0), "robot.step_grow": (1.0, 1e3),
+    "anycast.owners.x": (-FEET, FEET), "anycast.owners.y": (-FEET, FEET), "anycast.owners.start": (0.0, SECONDS),
+    "anycast.owners.end": (-1.0, SECONDS), "anycast.owners.to_x": (-FEET, FEET), "anycast.owners.to_y": (-FEET, FEET),
+    "anycast.owners.speed": (0.0, FEET), "anycast.owners.id": (-1, MAX_MOTES),
+    "anycast.robots.id": (-1, MAX_MOTES), "anycast.robots.x": (-FEET, FEET), "anycast.robots.y": (-FEET, FEET),
+    "anycast.robots.heading": (-36000.0, 36000.0), "anycast.robots.start": (0.0, SECONDS),
+    "anycast.robots.end": (-1.0, SECONDS), "anycast.robots.step": (1e-3, FEET),
+    "anycast.robots.escape_step": (1e-3, FEET), "anycast.robots.alert": (ABSOLUTE_ZERO, 1e6),
     "world.ambient": (ABSOLUTE_ZERO, 1e6), "world.impassable": (ABSOLUTE_ZERO, 1e6),
     "world.fires.x": (-FEET, FEET), "world.fires.y": (-FEET, FEET), "world.fires.peak": (ABSOLUTE_ZERO, 1e6),
     "world.fires.scale": (1e-3, FEET),
@@ -205,8 +225,9 @@ def _check_value(path: str, default: Any, value: Any) -> Any:
         ok = True
     if not ok:
         raise ScenarioError(f"{path} must be {_type_name(default)}, got {value!r}")
-    if path in CHOICES and value not in CHOICES[path]:
-        raise ScenarioError(f"{path} must be one of {', '.join(map(str, CHOICES[path]))}, got {value!r}")
+    choices = CHOICES.get(path) or CHOICES.get(re.sub(r"\.\d+(?=\.|$)", "", path))
+    if choices is not None and value not in choices:
+        raise ScenarioError(f"{path} must be one of {', '.join(map(str, choices))}, got {value!r}")
     if path in POSITIVE and isinstance(value, (int, float)) and value <= 0:
         raise ScenarioError(f"{path} must be positive, got {value!r}")
     bounds = RANGES.get(re.sub(r"\.\d+(?=\.|$)", "", path))
@@ -381,10 +402,13 @@ def _cross_check(data: dict[str, Any]) -> None:
                             f"{MAX_MOTES} (16-bit addresses)")
     field_ = data["field"]
     for what in ("robot", "phenomenon"):
+        if data["anycast"]["robots" if what == "robot" else "owners"]:
+            continue  # [[anycast.robots]] / [[anycast.owners]] replace it
         x, y = data[what]["x"], data[what]["y"]
         if not (0.0 <= x <= field_["width"] and 0.0 <= y <= field_["height"]):
             raise ScenarioError(f"{what}.x, {what}.y = ({x:g}, {y:g}) is outside the field (0..{field_['width']:g} x "
                                 f"0..{field_['height']:g} ft)")
+    _check_anycast(data)
     world = data["world"]
     if world["impassable"] <= world["ambient"]:
         raise ScenarioError("world.impassable must exceed world.ambient")
@@ -393,6 +417,33 @@ def _cross_check(data: dict[str, Any]) -> None:
             raise ScenarioError(f"world.obstacles.{i}.shape must be rect, circle or polygon, got {obstacle['shape']!r}")
         if obstacle["motes"] not in ("off", "on"):
             raise ScenarioError(f"world.obstacles.{i}.motes must be 'off' or 'on', got {obstacle['motes']!r}")
+
+
+def _check_anycast(data: dict[str, Any]) -> None:
+    """``[[anycast.owners]]`` and ``[[anycast.robots]]``: inside the field, ends after starts, distinct ids, and
+    ``robot.step_min <= robot.step_max``."""
+    field_ = data["field"]
+    robot = data["robot"]
+    if robot["step_min"] > robot["step_max"]:
+        raise ScenarioError(f"robot.step_min ({robot['step_min']:g}) must not exceed robot.step_max "
+                            f"({robot['step_max']:g})")
+    ids: dict[int, str] = {}
+    for kind in ("owners", "robots"):
+        for i, item in enumerate(data["anycast"][kind]):
+            where = f"anycast.{kind}.{i}"
+            points = [("x", "y")] + ([("to_x", "to_y")] if kind == "owners" and item["speed"] > 0 else [])
+            for kx, ky in points:
+                x, y = item[kx], item[ky]
+                if not (0.0 <= x <= field_["width"] and 0.0 <= y <= field_["height"]):
+                    raise ScenarioError(f"{where}.{kx}, {where}.{ky} = ({x:g}, {y:g}) is outside the field "
+                                        f"(0..{field_['width']:g} x 0..{field_['height']:g} ft)")
+            if 0 <= item["end"] <= item["start"]:
+                raise ScenarioError(f"{where}.end ({item['end']:g} s) must come after {where}.start "
+                                    f"({item['start']:g} s), or be -1 (never)")
+            if item["id"] >= 0:
+                if item["id"] in ids and (kind == "robots" or ids[item["id"]].startswith("anycast.robots")):
+                    raise ScenarioError(f"{where}.id {item['id']} is also {ids[item['id']]}'s")
+                ids.setdefault(item["id"], where)
 
 
 def load(name_or_path: str | Path = "fire-building", overrides: Iterable[str] = ()) -> Scenario:
