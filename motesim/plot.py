@@ -11,6 +11,7 @@ matplotlib's Agg backend (no screen needed).
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from dataclasses import dataclass, field
@@ -40,6 +41,8 @@ class FieldFigure:
     trajectory: list[Point] = field(default_factory=list)
     routing_path: list[Point] = field(default_factory=list)
     robots: list[int] = field(default_factory=list)
+    trajectories: list[tuple[str, list[Point]]] = field(default_factory=list)
+    """Further robots' (label, trajectory), each drawn in its own colour (several robots: docs/anycast.md)."""
     off: list[int] = field(default_factory=list)
     title: str = ""
     extent: tuple[float, float, float, float] | None = None
@@ -171,6 +174,13 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
         tx, ty = zip(*figure.trajectory)
         ax.plot(tx, ty, color="red", linewidth=1.8, zorder=6, label="robot trajectory")
         ax.plot([tx[0]], [ty[0]], marker="o", color="red", markersize=6, zorder=7)
+    palette = colormaps["tab10"]
+    others = [palette(i) for i in range(10) if i != 3]  # tab10's 3 is the first robot's red
+    for (label, path), colour in zip(figure.trajectories, itertools.cycle(others)):
+        if path:
+            tx, ty = zip(*path)
+            ax.plot(tx, ty, color=colour, linewidth=1.8, zorder=6, label=label)
+            ax.plot([tx[0]], [ty[0]], marker="o", color=colour, markersize=6, zorder=7)
     if figure.routing_path:
         px, py = zip(*figure.routing_path)
         ax.plot(px, py, color="blue", linewidth=1.6, linestyle=":", zorder=6, label="reversed routing path")

@@ -112,11 +112,16 @@ def run(args: argparse.Namespace) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         figure = args.out / f"{stem}.png"
         write_figure(mission, figure)
+    fleet: dict[str, Any] = {}
+    if len(mission.robots) > 1 or len(mission.owners) > 1:
+        from motesim.mission.anycast import fleet_row
+
+        fleet = fleet_row(mission)
     if getattr(args, "json", False):
-        data = metrics.as_dict() | {"wall_seconds": round(wall, 3)}
+        data = metrics.as_dict() | fleet | {"wall_seconds": round(wall, 3)}
         print(json.dumps(data, indent=2, default=_json_default))
     else:
-        print_table(metrics, wall, figure, None if recorder is None else args.trace)
+        print_table(metrics, wall, figure, None if recorder is None else args.trace, fleet)
     return 0
 
 
@@ -166,11 +171,18 @@ def render_table(metrics: Any) -> str:
     return console.export_text()
 
 
-def print_table(metrics: Any, wall: float, figure: Path | None, trace: Path | None) -> None:
+def print_table(metrics: Any, wall: float, figure: Path | None, trace: Path | None,
+                fleet: dict[str, Any] | None = None) -> None:
+    """The metrics (of the first robot), then one row per robot of a ``fleet`` (:func:`fleet_row`'s columns)."""
     from rich.console import Console
 
     extra = [("wall time", f"{wall:.2f} s"), *([("figure", str(figure))] if figure is not None else []),
              *([("trace", str(trace))] if trace is not None else [])]
+    for i in range(int((fleet or {}).get("robots", 0))):
+        f = fleet or {}
+        done = f"arrived at owner {f[f'r{i}_owner']} in {f[f'r{i}_time_to_arrive']:.1f} s" \
+            if f[f"r{i}_arrived"] else "not arrived"
+        extra.append((f"robot {f[f'r{i}_id']}", f"{done}, l_t {f[f'r{i}_l_t']:.1f} ft, {f[f'r{i}_steps']} steps"))
     Console(file=sys.stdout, width=100).print(metrics_table(metrics, extra))
 
 
@@ -186,7 +198,9 @@ def write_figure(mission: Any, path: Path, condition: str | None = None) -> str:
     metrics = mission.metrics()
     title = mission_title(condition or mission.scenario.name, mission.seed, metrics.l_t, metrics.l_r)
     figure = field_from_simulation(mission.sim, mission.world, trajectory=trajectory, routing=route, title=title,
-                                   robots=[mission.robot.id])
+                                   robots=[r.id for r in mission.robots])
+    figure.trajectories = [(f"{r.mote.tags.get('name', 'robot')} ({r.id})", mission.robot_trajectory(i))
+                           for i, r in enumerate(mission.robots) if i > 0]
     plot_field(figure, path, dpi=100)
     return title
 
