@@ -31,9 +31,10 @@ Rows = dict[str, dict[int, dict[str, Any]]]
 """Condition label -> seed -> row."""
 
 
-PAPER, STRICT, ABLATION = "paper", "strict", "ablation"
+PAPER, STRICT, ABLATION, BEYOND = "paper", "strict", "ablation", "beyond"
 TABLES = {PAPER: "The paper's claims", STRICT: "motesim's stricter checks (tests the paper does not make)",
-          ABLATION: "Ablations (explanations, not claims)"}
+          ABLATION: "Ablations (explanations, not claims)",
+          BEYOND: "Beyond the paper (questions it leaves open; not its claims)"}
 
 
 @dataclass(frozen=True)
@@ -358,7 +359,18 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                             "upstream_per_step", "misleading_share", "lost_reliable", "reliable_per_step",
                             "final_distance", "arrived"), ablation=True),
 )
-NAMES = tuple(e.name for e in EXPERIMENTS)
+FAMILIES = {"beyond": "motesim.experiments.beyond"}
+"""Experiment families kept apart from the paper's: each module's ``EXPERIMENTS`` run only when the family is
+named (``--only beyond``)."""
+NAMES = tuple(e.name for e in EXPERIMENTS) + tuple(FAMILIES)
+
+
+def family(name: str) -> tuple[Experiment, ...]:
+    """The experiments of a family of :data:`FAMILIES`."""
+    import importlib
+
+    experiments: tuple[Experiment, ...] = importlib.import_module(FAMILIES[name]).EXPERIMENTS
+    return experiments
 
 
 SMALL_N = 10
@@ -427,7 +439,9 @@ def _labelled(seeds: int, seed_start: int, only: Sequence[str],
               overrides: Sequence[str]) -> tuple[list[Experiment], list[tuple[Experiment, str, RunSpec]]]:
     """The chosen experiments and every (experiment, condition, run) of them; ``overrides`` come before each
     condition's own."""
-    chosen = [with_base(e, overrides) for e in EXPERIMENTS if not only or e.name in only]
+    named = [e for e in EXPERIMENTS if not only or e.name in only]
+    named += [e for name in FAMILIES if name in only for e in family(name)]
+    chosen = [with_base(e, overrides) for e in named]
     seed_list = list(range(seed_start, seed_start + seeds))
     return chosen, [(e, label, spec) for e in chosen for label, spec in e.specs(seed_list)]
 

@@ -4,7 +4,9 @@
 ``motesim sweep`` (in-process, in a process pool or on a Dask cluster) and the tests. Rows hold only JSON scalars
 (None, bool, int, float, str); the same spec gives the same row wherever it runs.
 
-* ``kind = "mission"``: the scenario's flood and mission; the row is :class:`motesim.mission.Metrics` (every field)
+* ``kind = "mission"``: the scenario's flood and mission; the row is :class:`motesim.mission.Metrics` (every field;
+  of the first robot, with :func:`motesim.mission.anycast.fleet_row`'s per-robot columns after it when there are
+  several robots or owners)
   plus the kernel's event count and the simulated time.
 * ``kind = "flood"``: the scenario's static field alone (no robot), flooded from the owner until quiet (or
   ``run.max_time``): coverage, backward links, mean node degree (all powered motes, and the interior ones at least
@@ -45,6 +47,10 @@ def mission_row(spec: "RunSpec") -> dict[str, Any]:
     mission = Mission(load(spec.scenario, list(spec.overrides)), spec.seed)
     metrics = mission.run()
     row = {k: _scalar(v) for k, v in metrics.as_dict().items()}
+    if len(mission.robots) > 1 or len(mission.owners) > 1:  # several robots or owners: docs/anycast.md
+        from motesim.mission.anycast import fleet_row
+
+        row.update({k: _scalar(v) for k, v in fleet_row(mission).items()})
     row["events"] = mission.sim.kernel.events_run
     row["sim_time"] = round(mission.sim.now, 6)
     return row
