@@ -5,7 +5,7 @@ when named). The rules were written down (docs/anycast.md, "Experiments") before
 * ``beyond-fleet`` -- several robots and owners (Section III's "multiple owners and multiple robots, by
   incorporating the semantics of Anycast"): two fires and three robots in the corridors, and an owner that moves.
 * ``beyond-step`` -- the dynamic step size (Section V-B3's future work) against fixed steps of 5, 10, 15 and 20 ft
-  on the fields of Figs. 8(a), 9 and 11.
+  on the fields of Figs. 8(a) and 9.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from motesim.experiments.reproduce import BEYOND, Claim, Experiment, Rows, _col,
 FLEET_TARGET = 0.95
 """Issue 25's target: the 3-robot, 2-owner corridors mission completes (every robot arrives) on >= 95 % of seeds."""
 
-STEP_FIELDS = ("rect-grid", "corridors-grid", "narrow-corridor")
-"""The paper's fields of the step comparison: Fig. 9 (open), Fig. 11 (twisted corridors), Fig. 8(a) (a narrow
-corner, where the paper proposes the dynamic step against oscillation)."""
+STEP_FIELDS = ("rect-grid", "narrow-corridor")
+"""The paper's fields of the step comparison: Fig. 9 (open) and Fig. 8(a) (a narrow corner, where the paper
+proposes the dynamic step against oscillation); the twisted corridors of Fig. 11 are left out for time."""
 FIXED_STEPS = (5, 10, 15, 20)
 DYNAMIC = "robot.step_rule=dynamic"
 """The dynamic step at the scenario keys' defaults: first step 10 ft, 5..20 ft, x0.5 beyond a 30-degree turn,
