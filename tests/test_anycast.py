@@ -97,3 +97,32 @@ def test_bad_anycast_items_are_refused() -> None:
         from_dict({"anycast": {"robots": [{"speed": 3.0}]}})
     with pytest.raises(ScenarioError, match="hand-written robot"):
         Mission(from_dict({"anycast": {"robots": [{"firmware": "reference"}]}}))
+
+
+def test_cease_to_be_an_event_owner_is_the_unowned_event(rule_mote) -> None:  # type: ignore[no-untyped-def]
+    """'cease to be an event owner' fires on the external event 'unowned' only, and prints back as written."""
+    from motesim.lang.printer import print_term
+    from motesim.lang import ast as A
+
+    m = rule_mote("integer n := 0.\ndefrule On : become an event owner => n := 1.\n"
+                  "defrule Off : cease to be an event owner => n := 2.\n")
+    m.owner().assert_state(n=1)
+    m.sim.inject(m.id, "unowned")
+    m.sim.run(0.0)
+    m.assert_state(n=2)
+    assert print_term(A.OwnerTrigger(ceased=True)) == "cease to be an event owner"
+
+
+def test_the_field_figure_draws_each_further_robot_in_its_own_colour() -> None:
+    """Further robots' trajectories are drawn with their labels, in distinct colours none of which is the first
+    robot's red."""
+    from matplotlib.colors import to_rgb
+
+    from motesim.plot import FieldFigure, plot_field
+
+    figure = FieldFigure(ids=[0, 1], positions=[(0.0, 0.0), (10.0, 0.0)], trajectory=[(0.0, 0.0), (5.0, 5.0)],
+                         trajectories=[("robot B", [(1.0, 1.0), (2.0, 3.0)]), ("robot C", [(4.0, 1.0), (2.0, 1.0)])])
+    fig = plot_field(figure)
+    lines = {line.get_label(): to_rgb(line.get_color()) for line in fig.axes[0].get_lines()}
+    colours = {lines["robot trajectory"], lines["robot B"], lines["robot C"]}
+    assert len(colours) == 3 and to_rgb("red") == lines["robot trajectory"]
