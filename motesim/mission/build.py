@@ -8,9 +8,9 @@ event for event. Nothing is run here; :class:`motesim.mission.Mission` runs it a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -30,6 +30,9 @@ from motesim.simulation import Simulation
 from motesim.topology import Topology, TopologyError, disturbed_grid, grid, load as load_topology, uniform_random
 from motesim.world import World, WorldError
 
+if TYPE_CHECKING:
+    from motesim.mission.anycast import OwnerPlan
+
 
 @dataclass
 class Built:
@@ -44,6 +47,16 @@ class Built:
     robot: Robot
     owner: int
     switched_off: list[int]
+    robots: list[Robot] = field(default_factory=list)
+    """Every robot, the first being ``robot`` (:mod:`motesim.mission.anycast`: ``[[anycast.robots]]``)."""
+    owners: list[int] = field(default_factory=list)
+    """Every mote that owns a phenomenon at some time, the first being ``owner``."""
+    plan: "OwnerPlan | None" = None
+    """The owners' schedule in an anycast mission (None: the single owner of ``[phenomenon]``)."""
+
+    def __post_init__(self) -> None:
+        self.robots = self.robots or [self.robot]
+        self.owners = self.owners or [self.owner]
 
 
 LEGACY_DRAW = 0x70F0
@@ -318,6 +331,10 @@ def _check_robot(scenario: Scenario, world: World, static_ids: list[int]) -> int
 
 
 def _build(scenario: Scenario, seed: int | None) -> Built:
+    from motesim.mission.anycast import build_anycast, is_anycast
+
+    if is_anycast(scenario):
+        return build_anycast(scenario, seed)
     seed, sim, world, topology, cache = _static_field(scenario, seed)
     static_ids = list(topology.ids)
     r = scenario.section("robot")

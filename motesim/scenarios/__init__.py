@@ -340,13 +340,43 @@ def _cross_check(data: dict[str, Any]) -> None:
                             f"grid holds")
     field_ = data["field"]
     for what in ("robot", "phenomenon"):
+        if data["anycast"]["robots" if what == "robot" else "owners"]:
+            continue  # [[anycast.robots]] / [[anycast.owners]] replace it
         x, y = data[what]["x"], data[what]["y"]
         if not (0.0 <= x <= field_["width"] and 0.0 <= y <= field_["height"]):
             raise ScenarioError(f"{what}.x, {what}.y = ({x:g}, {y:g}) is outside the field (0..{field_['width']:g} x "
                                 f"0..{field_['height']:g} ft)")
+    _check_anycast(data)
     world = data["world"]
     if world["impassable"] <= world["ambient"]:
         raise ScenarioError("world.impassable must exceed world.ambient")
+
+
+def _check_anycast(data: dict[str, Any]) -> None:
+    """``[[anycast.owners]]`` and ``[[anycast.robots]]``: inside the field, ends after starts, distinct ids, and
+    ``robot.step_min <= robot.step_max``."""
+    field_ = data["field"]
+    robot = data["robot"]
+    if robot["step_min"] > robot["step_max"]:
+        raise ScenarioError(f"robot.step_min ({robot['step_min']:g}) must not exceed robot.step_max "
+                            f"({robot['step_max']:g})")
+    ids: dict[int, str] = {}
+    for kind in ("owners", "robots"):
+        for i, item in enumerate(data["anycast"][kind]):
+            where = f"anycast.{kind}.{i}"
+            points = [("x", "y")] + ([("to_x", "to_y")] if kind == "owners" and item["speed"] > 0 else [])
+            for kx, ky in points:
+                x, y = item[kx], item[ky]
+                if not (0.0 <= x <= field_["width"] and 0.0 <= y <= field_["height"]):
+                    raise ScenarioError(f"{where}.{kx}, {where}.{ky} = ({x:g}, {y:g}) is outside the field "
+                                        f"(0..{field_['width']:g} x 0..{field_['height']:g} ft)")
+            if 0 <= item["end"] <= item["start"]:
+                raise ScenarioError(f"{where}.end ({item['end']:g} s) must come after {where}.start "
+                                    f"({item['start']:g} s), or be -1 (never)")
+            if item["id"] >= 0:
+                if item["id"] in ids and (kind == "robots" or ids[item["id"]].startswith("anycast.robots")):
+                    raise ScenarioError(f"{where}.id {item['id']} is also {ids[item['id']]}'s")
+                ids.setdefault(item["id"], where)
 
 
 def load(name_or_path: str | Path = "fire-building", overrides: Iterable[str] = ()) -> Scenario:

@@ -174,6 +174,16 @@ PARAMS: tuple[Param, ...] = (
       "(Fig. 6b)", (0, 10**6)),
     P("robot.stray_x", float, 0.0, "where the robot is carried (ft)", PLACE),
     P("robot.stray_y", float, 0.0, "where the robot is carried (ft)", PLACE),
+    P("robot.step_rule", str, "fixed", "`fixed` (`robot.step` every step) or `dynamic` (Section V-B3's future work, "
+      "[robot.md](robot.md#the-dynamic-step-size): the step shrinks on a sharp turn, grows while estimates agree)",
+      choices=("fixed", "dynamic")),
+    P("robot.step_min", float, 5.0, "dynamic step: the smallest step (ft)", SMALL, positive=True),
+    P("robot.step_max", float, 20.0, "dynamic step: the largest step (ft; at least `step_min`)", SMALL,
+      positive=True),
+    P("robot.turn_threshold", float, 30.0, "dynamic step: a turn between successive gradient estimates sharper "
+      "than this (degrees) shrinks the step", (0.0, 180.0)),
+    P("robot.step_shrink", float, 0.5, "dynamic step: the factor of a sharp turn", (1e-3, 1.0), positive=True),
+    P("robot.step_grow", float, 1.5, "dynamic step: the factor of agreeing estimates", (1.0, 1e3)),
     P("navigation.guide", str, "field", "`field` (every sensor guides: the DH-APF) or `band` (only sensors near "
       "the planned path: the baseline of [5])", choices=("field", "band")),
     P("navigation.band_width", float, 15.0, "half-width of the navigation band (ft)", LENGTH, positive=True),
@@ -207,6 +217,37 @@ PARAMS: tuple[Param, ...] = (
     P("world.walls.y0", float, 0.0, "one end (ft)", PLACE),
     P("world.walls.x1", float, 0.0, "the other end (ft)", PLACE),
     P("world.walls.y1", float, 0.0, "the other end (ft)", PLACE),
+    P("anycast.owners", list, [], "`[[anycast.owners]]`: phenomena, each owned by the static sensor nearest to it "
+      "([anycast.md](anycast.md)); listed, they replace `[phenomenon]`", items=True),
+    P("anycast.owners.name", str, "owner", "label"),
+    P("anycast.owners.x", float, 0.0, "where the phenomenon starts (ft)", PLACE),
+    P("anycast.owners.y", float, 0.0, "where the phenomenon starts (ft)", PLACE),
+    P("anycast.owners.start", float, 1.0, "when its owner is told (s)", (0.0, SECONDS)),
+    P("anycast.owners.end", float, -1.0, "when it ends (s; -1: never)", (-1.0, SECONDS)),
+    P("anycast.owners.to_x", float, 0.0, "with `speed` > 0: where it moves to in a straight line (ft)", PLACE),
+    P("anycast.owners.to_y", float, 0.0, "with `speed` > 0: where it moves to (ft)", PLACE),
+    P("anycast.owners.speed", float, 0.0, "how fast it moves (ft/s; 0: it stays); the nearest sensor owns it",
+      LENGTH),
+    P("anycast.owners.id", int, -1, "a static mote id to force the owner (-1: the nearest; it does not move)",
+      (-1, MAX_MOTES)),
+    P("anycast.robots", list, [], "`[[anycast.robots]]`: robots, each with its own pose, times, step, Eq. and "
+      "alert (the other `[robot]` keys are shared); listed, they replace `[robot]`'s pose", items=True),
+    P("anycast.robots.name", str, "robot", "label (the figure's legend)"),
+    P("anycast.robots.id", int, -1, "mote id (-1: the next free id after the static ones)", (-1, MAX_MOTES)),
+    P("anycast.robots.x", float, 1.0, "start position (ft)", PLACE),
+    P("anycast.robots.y", float, 1.0, "start position (ft)", PLACE),
+    P("anycast.robots.heading", float, 45.0, "start heading (degrees)", (-36000.0, 36000.0)),
+    P("anycast.robots.start", float, 0.0, "when it is switched on (s)", (0.0, SECONDS)),
+    P("anycast.robots.end", float, -1.0, "when it is switched off (s; -1: never)", (-1.0, SECONDS)),
+    P("anycast.robots.step", float, 10.0, "step size (ft; the first step of a dynamic step)", SMALL, positive=True),
+    P("anycast.robots.escape_step", float, 10.0, "Escape's step size (ft)", SMALL, positive=True),
+    P("anycast.robots.alert", float, 80.0, "alert threshold (°C)", HOT),
+    P("anycast.robots.gradient", int, 2, "Eq. (2); Eq. (1) needs the reference firmware, which anycast does not "
+      "run", choices=(1, 2)),
+    P("anycast.robots.firmware", str, "auto", "`auto` or `rules` (the anycast robot is rule firmware)",
+      choices=("auto", "rules", "reference")),
+    P("anycast.robots.step_rule", str, "fixed", "`fixed` or `dynamic` (the `[robot]` section's dynamic-step keys)",
+      choices=("fixed", "dynamic")),
 )
 """Every scenario parameter, in the order of the files and the docs."""
 
