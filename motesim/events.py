@@ -281,25 +281,3 @@ class UartMsg:
 register_topic("uart.tx", UartMsg, "a mote sent a frame out of its serial port (UART)")
 register_topic("uart.rx", UartMsg, "a frame arrived on a mote's serial port (UART)")
 
-
-# -- energy (motesim/energy) ----------------------------------------------------------------------------------------
-@dataclass(slots=True)
-class EnergySample:
-    """One mote's energy account so far: seconds in each radio state, CPU active and idle seconds, LED-seconds,
-    sensor reads and joules (:class:`motesim.energy.accounting.MoteEnergy`); a mission publishes one per mote
-    between its slices of simulated time."""
-
-    time: int
-    mote: int
-    radio_tx: float
-    radio_rx: float
-    radio_listen: float
-    radio_off: float
-    cpu_active: float
-    cpu_idle: float
-    leds: float
-    sensor_reads: int
-    joules: float
-
-
-register_topic("mote.energy", EnergySample, "a mote's energy account so far (seconds per state, joules)")

@@ -25,7 +25,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any
 
-from motesim.events import EnergySample
+from motesim.events import register_topic
 from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.energy.model import Platform
 from motesim.radio.lpl import LowPowerListening
@@ -36,10 +36,12 @@ if TYPE_CHECKING:
 OFF, TX, ON = range(3)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class MoteEnergy:
-    """One mote's time in each state (seconds) and energy (joules) since the simulation started."""
+    """One mote's time in each state (seconds) and energy (joules) from the simulation's start to ``time`` (kernel
+    ticks); also the record of the bus topic ``mote.energy``."""
 
+    time: int
     mote: int
     radio_tx: float
     radio_rx: float
@@ -56,14 +58,14 @@ class MoteEnergy:
     cpu_j: float
     leds_j: float
     sensor_j: float
-
-    @property
-    def joules(self) -> float:
-        """The mote's total energy."""
-        return self.radio_j + self.cpu_j + self.leds_j + self.sensor_j
+    joules: float
+    """The mote's total: radio, CPU, LEDs and sensors."""
 
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self) | {"joules": self.joules}
+        return asdict(self)
+
+
+register_topic("mote.energy", MoteEnergy, "a mote's energy account so far (seconds per state, joules)")
 
 
 class EnergyMeter:
@@ -75,7 +77,7 @@ class EnergyMeter:
         self.platform = platform
         self.lpl: LowPowerListening | None = getattr(sim.medium, "lpl", None)
         self._kernel = sim.kernel
-        self._topic = sim.bus.topic("mote.energy", EnergySample)
+        self._topic = sim.bus.topic("mote.energy", MoteEnergy)
         self.origin = 0
         self._radio_on: list[bool] = []
         self._transmitting: list[bool] = []
@@ -226,14 +228,15 @@ class EnergyMeter:
         leds = (self.led_ticks[index] + (now - self.led_since[index]) * bin(self.led_state[index] & 7).count("1")) \
             * tick
         volts = p.voltage / 1000.0  # mA x s x V = mJ
+        radio_j = volts * (p.radio_tx * tx + p.radio_rx * (rx + listen) + p.radio_off * off)
+        cpu_j = volts * (p.cpu_active * active + p.cpu_idle * (on - active))
+        leds_j = volts * p.led * leds
+        sensor_j = volts * p.sensor_board * on + self.reads[index] * p.sensor_read_mj / 1000.0
         return MoteEnergy(
-            mote=self.sim.mote_at_index(index).id, radio_tx=tx, radio_rx=rx, radio_listen=listen, radio_off=off,
-            cpu_active=active, cpu_idle=on - active, cpu_off=total - on, leds=leds, sensor_reads=self.reads[index],
-            handlers=handlers,
-            radio_j=volts * (p.radio_tx * tx + p.radio_rx * (rx + listen) + p.radio_off * off),
-            cpu_j=volts * (p.cpu_active * active + p.cpu_idle * (on - active)),
-            leds_j=volts * p.led * leds,
-            sensor_j=volts * p.sensor_board * on + self.reads[index] * p.sensor_read_mj / 1000.0)
+            time=now, mote=self.sim.mote_at_index(index).id, radio_tx=tx, radio_rx=rx, radio_listen=listen,
+            radio_off=off, cpu_active=active, cpu_idle=on - active, cpu_off=total - on, leds=leds,
+            sensor_reads=self.reads[index], handlers=handlers, radio_j=radio_j, cpu_j=cpu_j, leds_j=leds_j,
+            sensor_j=sensor_j, joules=radio_j + cpu_j + leds_j + sensor_j)
 
     def motes(self) -> dict[int, MoteEnergy]:
         """Every mote's :class:`MoteEnergy`, by mote id."""
@@ -247,11 +250,8 @@ class EnergyMeter:
         """One ``mote.energy`` record per mote, if anyone listens (a mission calls it between its slices)."""
         if not self._topic.active:
             return
-        now = self._kernel.now
         for energy in self.motes().values():
-            self._topic.publish(EnergySample(now, energy.mote, energy.radio_tx, energy.radio_rx, energy.radio_listen,
-                                             energy.radio_off, energy.cpu_active, energy.cpu_idle, energy.leds,
-                                             energy.sensor_reads, energy.joules))
+            self._topic.publish(energy)
 
 
 def energy_columns(energy: dict[int, MoteEnergy], static: list[int] | None = None) -> dict[str, Any]:
