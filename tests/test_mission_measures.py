@@ -89,3 +89,17 @@ def test_flood_json_is_machine_readable(capsys: pytest.CaptureFixture[str]) -> N
     data = json.loads(capsys.readouterr().out)
     assert data["coverage"] == 1.0 and data["rejected"] == 0 and len(data["hopcounts"]) == 100
     assert data["hopcounts"][str(data["owner"])] == 0
+
+
+def test_the_mission_counts_frames_not_the_acks_mica_puts_on_the_air() -> None:
+    """Under mica every receiver's ack is a radio.tx record (AM type -1); the mission's messages are the static
+    sensors' frames alone, so they equal an independent count of non-ack frames inside the mission."""
+    mission = Mission(load("rect-grid", ["robot.firmware=reference", "radio.profile=\"mica\""]), seed=3)
+    sent: list[tuple[int, int, int]] = []
+    mission.sim.bus.subscribe("radio.tx", lambda rec: sent.append((rec.time, rec.mote, rec.am_type)))
+    m = mission.run()
+    obs = mission.observer
+    static = set(mission.static_ids)
+    inside = [r for r in sent if r[1] in static and obs.start_time <= r[0] and r[0] < obs.end_time]
+    assert any(am == -1 for _, _, am in inside)  # acks were on the air ...
+    assert m.messages == sum(1 for _, _, am in inside if am != -1)  # ... and are not counted as messages

@@ -28,6 +28,7 @@ from typing import Any
 from motesim.kernel.bus import Columns
 from motesim.kernel.clock import seconds_to_ticks
 from motesim.mission.build import Built
+from motesim.radio.medium import ACK_AM_TYPE
 from motesim.robot.robot import Robot
 
 INFINITY = 0x7FFF
@@ -178,8 +179,8 @@ class MissionObserver:
             if air and air[0][1] < horizon:
                 self._on_air = air = [f for f in air if f[1] >= horizon]
             air.append((rec.time, end, rec.seq))
-        if rec.mote in self._robots or self.end_time is not None:
-            return
+        if rec.mote in self._robots or self.end_time is not None or rec.am_type == ACK_AM_TYPE:
+            return  # acks (mica puts them on the air) interfere above, but are no messages and no replies
         owed = self._owed.get(rec.mote, 0)
         reply = owed > 0
         if reply:
