@@ -141,8 +141,35 @@ SHARE_BOUND = 0.9
 """"Constantly": the share of runs in which the trajectory is the shorter, at least this."""
 
 
-def _smooth(rows: Rows, grids: Sequence[str], shorter: bool, name: str) -> list[Claim]:
-    labels = [(grid, k, f"{grid} k={k}") for grid in grids for k in K_VALUES]
+EQ1 = " eq1"
+"""The label suffix of a trajectory condition run with Eq. (1) (``robot.gradient=1``) instead of the paper's Eq. (2)."""
+
+
+def _trajectory_conditions(grids: Sequence[str], *extra: str) -> dict[str, tuple[str, tuple[str, ...], str]]:
+    """Each grid at each k with Eq. (2) (the paper's, ``{grid} k={k}``) and with Eq. (1) (``{grid} k={k} eq1``)."""
+    conditions = {f"{g} k={k}": _mission(g, f"radio.k={k}", *extra) for g in grids for k in K_VALUES}
+    conditions.update({f"{g} k={k}{EQ1}": _mission(g, f"radio.k={k}", *extra, "robot.gradient=1")
+                       for g in grids for k in K_VALUES})
+    return conditions
+
+
+def _both_equations(rows: Rows, grids: Sequence[str], shorter: bool, name: str) -> list[Claim]:
+    """The paper's claims of Figs. 9-12 judged on Eq. (2), the equation of its experiments (its table); the same
+    claims by the same rules on Eq. (1) (motesim's stricter checks, their own Holm families); and Eq. (2)'s
+    trajectory against Eq. (1)'s, paired by seed (stricter checks, Holm across the conditions)."""
+    out = _smooth(rows, grids, shorter, name)
+    for c in _smooth(rows, grids, shorter, name, EQ1):
+        assert c.paper.endswith(")"), c.paper
+        out.append(Claim(c.experiment, c.paper[:-1] + ", Eq. (1))", c.verdict, STRICT))
+    out += _holm([Claim(name, f"Eq. (2)'s trajectory is shorter than Eq. (1)'s ({grid}, k = {k})",
+                        C.paired_less(_col(rows, f"{grid} k={k}", "l_t"), _col(rows, f"{grid} k={k}{EQ1}", "l_t"),
+                                      "l_t, Eq. (2) - Eq. (1) (ft)"), STRICT) for grid in grids for k in K_VALUES])
+    return out
+
+
+def _smooth(rows: Rows, grids: Sequence[str], shorter: bool, name: str, suffix: str = "") -> list[Claim]:
+    """The claims of Figs. 9-10 (``shorter``) or 11-12 on the conditions ``{grid} k={k}{suffix}``."""
+    labels = [(grid, k, f"{grid} k={k}{suffix}") for grid in grids for k in K_VALUES]
     if not shorter:
         return _corridors(rows, labels, name)
     means = _holm([Claim(name, "", C.paired_less(_col(rows, label, "l_t"), _col(rows, label, "l_r"),
@@ -162,7 +189,7 @@ def _smooth(rows: Rows, grids: Sequence[str], shorter: bool, name: str) -> list[
                                       "l_t_owner - l_etx (ft)"), STRICT) for grid, k, label in labels])
     sensitive = []
     for grid in grids:
-        hi, lo = f"{grid} k=1.3", f"{grid} k=1.0"
+        hi, lo = f"{grid} k=1.3{suffix}", f"{grid} k=1.0{suffix}"
         feet = C.sensitive(_col(rows, hi, "l_r"), _col(rows, lo, "l_r"), 0.10, "l_r, k=1.3 - k=1 (ft)")
         hops = C.sensitive(_col(rows, hi, "route_hops"), _col(rows, lo, "route_hops"), 0.10,
                            "routing path hops, k=1.3 - k=1")
@@ -171,8 +198,9 @@ def _smooth(rows: Rows, grids: Sequence[str], shorter: bool, name: str) -> list[
                                          f"({hops.verdict})", feet.p_for, feet.p_against)))
     out += _holm(sensitive)
     out += _holm([Claim(name, f"our trajectories are not sensitive to k ({grid}, k = 1.3 vs 1)",
-                        C.equivalent(_col(rows, f"{grid} k=1.3", "l_t"), _col(rows, f"{grid} k=1.0", "l_t"),
-                                     0.10, "l_t, k=1.3 - k=1 (ft)")) for grid in grids])
+                        C.equivalent(_col(rows, f"{grid} k=1.3{suffix}", "l_t"),
+                                     _col(rows, f"{grid} k=1.0{suffix}", "l_t"), 0.10, "l_t, k=1.3 - k=1 (ft)"))
+                  for grid in grids])
     return out
 
 
@@ -316,9 +344,9 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("degree", "Section VI-A -- node degree d = πr²D",
                {f"{g} k={k}": _flood(g, f"radio.k={k}") for g in ("rect-grid", "rect-disturbed") for k in K_VALUES},
                _degree, (DEGREE_DECLARED, "mean_degree_interior", "mean_degree", "mean_degree_symmetric")),
-    Experiment("fig9-10", "Figs. 9-10 -- trajectory vs routing path in rectangular fields",
-               {f"{g} k={k}": _mission(g, f"radio.k={k}") for g in ("rect-grid", "rect-disturbed") for k in K_VALUES},
-               lambda rows: _smooth(rows, ("rect-grid", "rect-disturbed"), True, "fig9-10"),
+    Experiment("fig9-10", "Figs. 9-10 -- trajectory vs routing path in rectangular fields, Eq. (2) and Eq. (1)",
+               _trajectory_conditions(("rect-grid", "rect-disturbed")),
+               lambda rows: _both_equations(rows, ("rect-grid", "rect-disturbed"), True, "fig9-10"),
                ("l_t", "l_r", "ratio", "l_t_owner", "ratio_owner", "l_r_hop1", "l_etx", "final_distance",
                 "direction_error", "arrived"),
                panels=tuple(f"{g} k={k}" for g in ("rect-grid", "rect-disturbed") for k in K_VALUES)),
@@ -328,10 +356,9 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                lambda rows: _smooth(rows, ("rect-grid", "rect-disturbed"), True, "fig9-10-spread"),
                ("l_t", "l_r", "ratio", "l_t_owner", "ratio_owner", "l_etx", "direction_error", "lost_reliable",
                 "arrived"), panels=("rect-grid k=1.0", "rect-disturbed k=1.0")),
-    Experiment("fig11-12", "Figs. 11-12 -- twisted corridors",
-               {f"{g} k={k}": _mission(g, f"radio.k={k}") for g in ("corridors-grid", "corridors-disturbed")
-                for k in K_VALUES},
-               lambda rows: _smooth(rows, ("corridors-grid", "corridors-disturbed"), False, "fig11-12"),
+    Experiment("fig11-12", "Figs. 11-12 -- twisted corridors, Eq. (2) and Eq. (1)",
+               _trajectory_conditions(("corridors-grid", "corridors-disturbed")),
+               lambda rows: _both_equations(rows, ("corridors-grid", "corridors-disturbed"), False, "fig11-12"),
                ("l_t", "l_r", "ratio", "min_clearance", "route_clearance", "arrived"),
                panels=tuple(f"{g} k={k}" for g in ("corridors-grid", "corridors-disturbed") for k in K_VALUES)),
     Experiment("fig8", "Fig. 8 -- oscillation in narrow vs broad corridors",
