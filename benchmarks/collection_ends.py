@@ -8,7 +8,7 @@ share that ended by M, and the median and 90th percentile of the slack M - durat
 before M the quiet gap closed them).
 
     nice -n 10 python benchmarks/collection_ends.py --seed-start 21 --seeds 40 --set radio.profile=cc2420
-    nice -n 10 python benchmarks/collection_ends.py --only fig11-12 --seeds 5
+    nice -n 10 python benchmarks/collection_ends.py --only fig11-12 --seeds 5 --condition 'corridors-grid k=1.0'
 """
 
 from __future__ import annotations
@@ -58,6 +58,8 @@ def main() -> int:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
     parser.add_argument("--only", nargs="+", default=["fig9-10"], choices=NAMES, metavar="NAME")
     parser.add_argument("--all-conditions", action="store_true", help="also the Eq. (1) and other conditions")
+    parser.add_argument("--condition", action="append", default=[], metavar="LABEL",
+                        help="only this condition (repeatable), e.g. 'rect-grid k=1.0'")
     args = parser.parse_args()
     ms = TICKS_PER_SECOND / 1024
     total_n = total_max = 0
@@ -68,7 +70,8 @@ def main() -> int:
         if e.name not in args.only:
             continue
         for label, (name, own, kind) in e.conditions.items():
-            if kind != "mission" or (not args.all_conditions and label.endswith(" eq1")):
+            if kind != "mission" or (not args.all_conditions and label.endswith(" eq1")) or (
+                    args.condition and label not in args.condition):
                 continue
             scn = load(name, [*args.overrides, *own])
             if scn["robot.collection"] != "quiet":
