@@ -1,16 +1,21 @@
 """Benchmark: flood N = 100, 1 000, 10 000 motes on a disturbed grid (empirical channel, CSMA).
 
 Prints, per size: wall time (build and run separately), kernel events, events per wall second, simulated seconds
-per wall second and peak memory (tracemalloc peak of Python allocations, plus the process's max RSS).
+per wall second and peak memory (tracemalloc peak of Python allocations, plus the peak RSS). Each size and profile
+runs in a process of its own (so the peak RSS is that run's), the profiles side by side, with the ratio of the first
+profile's figures to the second's:
 
-    python benchmarks/bench_flood.py            # all three sizes, mica profile
+    python benchmarks/bench_flood.py            # all three sizes, mica beside mica-padded
     python benchmarks/bench_flood.py 1000 --profile cc2420
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import resource
+import subprocess
+import sys
 import time
 import tracemalloc
 
@@ -42,23 +47,43 @@ def bench(motes: int, profile: str, seed: int, trace_memory: bool) -> dict[str, 
     }
 
 
+def run_child(size: int, profile: str, seed: int, trace_memory: bool) -> dict[str, float]:
+    """One size under one profile in a fresh process; its figures, with that process's peak RSS."""
+    argv = [sys.executable, __file__, str(size), "--profile", profile, "--seed", str(seed), "--child"]
+    if trace_memory:
+        argv.append("--tracemalloc")
+    out = subprocess.run(argv, check=True, capture_output=True, text=True).stdout
+    return dict(json.loads(out.splitlines()[-1]))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("sizes", nargs="*", type=int, default=[100, 1000, 10000])
-    parser.add_argument("--profile", default="mica")
+    parser.add_argument("--profile", nargs="+", default=["mica", "mica-padded"])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--tracemalloc", action="store_true", help="also measure the Python heap peak (slower)")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    print(f"{'motes':>6} {'build s':>8} {'run s':>8} {'cpu s':>7} {'events':>9} {'events/s':>10} {'ev/cpu s':>10} "
-          f"{'sim s':>7} {'sim/wall':>9} {'coverage':>9} {'msgs':>7} {'heap MiB':>9}")
+    if args.child:
+        r = bench(args.sizes[0], args.profile[0], args.seed, args.tracemalloc)
+        r["rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        print(json.dumps(r))
+        return
+    print(f"{'motes':>6} {'profile':>12} {'build s':>8} {'run s':>8} {'cpu s':>7} {'events':>9} {'events/s':>10} "
+          f"{'ev/cpu s':>10} {'sim s':>7} {'sim/wall':>9} {'coverage':>9} {'msgs':>7} {'heap MiB':>9} {'RSS MiB':>8}")
     for size in args.sizes:
-        r = bench(size, args.profile, args.seed, args.tracemalloc)
-        print(f"{r['motes']:>6} {r['build_s']:>8.2f} {r['run_s']:>8.2f} {r['cpu_s']:>7.2f} {r['events']:>9} "
-              f"{r['events_per_s']:>10,.0f} {r['events_per_cpu_s']:>10,.0f} "
-              f"{r['sim_s']:>7.1f} {r['sim_per_wall']:>9.2f} {r['coverage']:>9.1%} {r['messages']:>7} "
-              f"{r['peak_mib']:>9.1f}")
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"process peak RSS: {rss:.0f} MiB ({args.profile} profile)")
+        rows = [run_child(size, profile, args.seed, args.tracemalloc) for profile in args.profile]
+        for profile, r in zip(args.profile, rows):
+            print(f"{r['motes']:>6} {profile:>12} {r['build_s']:>8.2f} {r['run_s']:>8.2f} {r['cpu_s']:>7.2f} "
+                  f"{r['events']:>9} {r['events_per_s']:>10,.0f} {r['events_per_cpu_s']:>10,.0f} "
+                  f"{r['sim_s']:>7.1f} {r['sim_per_wall']:>9.2f} {r['coverage']:>9.1%} {r['messages']:>7} "
+                  f"{r['peak_mib']:>9.1f} {r['rss_mib']:>8.0f}", flush=True)
+        if len(rows) > 1:
+            a, b = rows[0], rows[1]
+            print(f"{size:>6} {'ratio':>12} {'':>8} {a['run_s'] / b['run_s']:>8.2f} {a['cpu_s'] / b['cpu_s']:>7.2f} "
+                  f"{a['events'] / b['events']:>9.2f} {'':>10} {'':>10} {a['sim_s'] / b['sim_s']:>7.2f} {'':>9} {'':>9} "
+                  f"{a['messages'] / b['messages']:>7.2f} {'':>9} {a['rss_mib'] / b['rss_mib']:>8.2f}"
+                  f"   ({args.profile[0]} / {args.profile[1]})", flush=True)
 
 
 if __name__ == "__main__":

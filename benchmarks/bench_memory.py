@@ -6,6 +6,9 @@ set (RSS), Python's small-object arenas (pymalloc: 1 MiB arenas and the bytes in
 ``sys._debugmallocstats``) and, on glibc, the C heap (``mallinfo2``: bytes in use and bytes free but kept),
 which holds numpy's arrays and Python's larger objects. RSS above arenas + C heap is code and libraries.
 
+Each radio profile (``--profile``, default the faithful ``mica`` beside ``mica-padded``) runs in a process of its
+own, one after the other in one run of the script:
+
     python benchmarks/bench_memory.py 16000
 """
 
@@ -15,6 +18,7 @@ import argparse
 import ctypes
 import os
 import resource
+import subprocess
 import sys
 import time
 from typing import Any
@@ -85,7 +89,14 @@ def main() -> None:
     parser.add_argument("motes", type=int, nargs="?", default=16000)
     parser.add_argument("--every", type=float, default=5.0, help="simulated seconds between reports")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--profile", nargs="+", default=["mica", "mica-padded"])
     args = parser.parse_args()
+    if len(args.profile) > 1:
+        for profile in args.profile:
+            print(f"-- {profile}", flush=True)
+            subprocess.run([sys.executable, __file__, str(args.motes), "--every", str(args.every), "--seed",
+                            str(args.seed), "--profile", profile], check=True)
+        return
     from motesim.firmware.rule_sensor import RuleSensorAppC
     from motesim.flood import build_flood, default_owner, make_topology, run_flood
     from motesim.lang import load_program, paper_rules
@@ -96,7 +107,8 @@ def main() -> None:
     program = load_program(paper_rules("wavefront", "pull"), {"window": "128 ms"})
     report("imported")
     topology = make_topology("disturbed-grid", args.motes, seed=args.seed)
-    sim = build_flood(topology, lambda: RuleSensorAppC(program), seed=args.seed, channel=EmpiricalChannel(k=1.0))
+    sim = build_flood(topology, lambda: RuleSensorAppC(program), seed=args.seed, channel=EmpiricalChannel(k=1.0),
+                      profile=args.profile[0])
     report("built")
     sim.start()
     report("started")
@@ -110,7 +122,7 @@ def main() -> None:
     result = run_flood(sim, default_owner(topology), progress=progress)
     report("measured")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"{args.motes} motes, {result.events} events, coverage {result.coverage:.1%}, peak RSS {peak:.0f} MiB "
+    print(f"{args.motes} motes ({args.profile[0]}), {result.events} events, coverage {result.coverage:.1%}, peak RSS {peak:.0f} MiB "
           f"({peak * 1024 / args.motes:.1f} KiB per mote)")
 
 

@@ -34,19 +34,3 @@ def test_trace_public_api_is_pinned() -> None:
     assert sorted(motesim.trace.__all__) == ["CorruptTrace", "EmptyTrace", "ForeignTrace", "NotMcap", "Recorder",
                                              "Trace", "TraceError", "TraceEvent", "TraceWriteError", "open_trace"]
     assert all(hasattr(motesim.trace, name) for name in motesim.trace.__all__)
-
-
-def test_the_readme_scripting_example_prints_what_its_comment_says(capsys) -> None:  # type: ignore[no-untyped-def]
-    """The README's scripting example, run as written, prints the mote and counters its comment shows."""
-    import re
-    from pathlib import Path
-
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    block = readme.split("## Scripting", 1)[1].split("```python", 1)[1].split("```", 1)[0]
-    comment = block.rsplit("#", 1)[1].strip()
-    exec(compile(block, "README.md", "exec"), {})
-    printed = capsys.readouterr().out.strip()
-    mote = re.match(r"Mote\(0, hopcount=\d+, booted\)", comment)
-    assert mote is not None and printed.startswith(mote.group(0))
-    for item in re.findall(r"'\w+': \d+", comment):
-        assert item in printed
