@@ -253,10 +253,9 @@ _MALLOC_TRIM = _malloc_trim()
 def release_freed_memory() -> None:
     """Give the C heap's free pages back to the operating system (glibc's ``malloc_trim``; elsewhere nothing).
 
-    Drawing the links frees some 5 KB per mote of numpy temporaries (pairs, distances, draws). Once glibc has
-    freed one large block it raises its mmap threshold, so the later temporaries come from the heap and their
-    pages stay in the process, below the link arrays that are kept: at 16 000 motes 89 MiB of free heap. The
-    run reuses only part of it (its many small objects live in Python's own arenas), so without this about
-    35 MiB of it was still free, and resident, at the peak (docs/architecture.md, hot paths)."""
+    Drawing the links frees numpy temporaries (pairs, distances, draws). Once glibc has freed one large block it
+    raises its mmap threshold, so the later temporaries come from the heap and their pages stay in the process,
+    below the link arrays that are kept. The run reuses only part of it (its many small objects live in Python's
+    own arenas), so without this much of it stays free, and resident, at the peak (docs/performance.md)."""
     if _MALLOC_TRIM is not None:
         _MALLOC_TRIM(0)

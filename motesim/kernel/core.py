@@ -52,10 +52,9 @@ def _full_collections_paused() -> Iterator[None]:
     less often, then restore its thresholds.
 
     Booting a network allocates millions of objects that live as long as the simulation, and every full pass walks
-    all of them: at 10 000 motes eight such passes took 2 s of a 4 s boot. Scheduled events, frames and messages
-    live for milliseconds of simulated time, thousands of allocations: with the default young threshold (700) every
-    one of them was walked several times, a fifth of the 1000-mote flood's run time; every 20 000 allocations, most
-    are freed (by reference counting) before a collection sees them. Cyclic garbage is still collected, later;
+    all of them, several times during a boot. Scheduled events, frames and messages live for milliseconds of
+    simulated time, thousands of allocations: with the default young threshold (700) every one of them is walked
+    several times; every 20 000 allocations, most are freed (by reference counting) before a collection sees them. Cyclic garbage is still collected, later;
     older cyclic garbage waits for the first full pass after the run.
     """
     thresholds = gc.get_threshold()

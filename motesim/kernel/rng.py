@@ -22,9 +22,8 @@ def _key_words(parts: tuple[object, ...]) -> list[int]:
 
 class KeyedSeed(ISpawnableSeedSequence):
     """``SeedSequence(entropy=root, spawn_key=<the key's words>)`` held as the root seed and the stream's key: the
-    sequence is made only while it is used (seeding the generator, spawning). A kept SeedSequence costs some
-    500 bytes per stream (its pool array, entropy and spawn-key integers) and a network has two streams per mote
-    (docs/architecture.md, hot paths). A bit generator seeded with it draws the same numbers, and ``spawn``
+    sequence is made only while it is used (seeding the generator, spawning). A kept SeedSequence holds its pool
+    array, entropy and spawn-key integers, and a network has two streams per mote (docs/performance.md). A bit generator seeded with it draws the same numbers, and ``spawn``
     counts its children as the sequence would."""
 
     def __init__(self, root: int, key: tuple[object, ...]) -> None:

@@ -127,7 +127,7 @@ class RuleEngineC(Component):
     """Runs one compiled program on one mote. Ports are made per program by :func:`compile_program`."""
 
     # Slots, not the instance dictionary: with its ports, an engine has over 30 attributes, past what a shared-key
-    # dictionary holds, and a private dictionary costs 1.5 KB per mote (docs/architecture.md, hot paths).
+    # dictionary holds, and every engine would get a private dictionary (docs/performance.md, memory per mote).
     __slots__ = ("compiled", "program", "vars", "sensor_values", "_instances", "_executing", "_msgs", "_inflight",
                  "_outbox", "_holding", "_held", "_radio_ready", "_rng", "_fired", "_guard_truth", "_motor_waiter", "_cancels",
                  "_heat_waiter", "_converging", "_sent_log", "_refused_log", "_outcome_log", "table_refused",

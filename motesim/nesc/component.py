@@ -75,8 +75,8 @@ class Port:
     Every port is an instance of a subclass made once per interface, side and port name (:func:`_port_class`):
     the name, interface and side are class attributes, and the slots are the component, the provider a used
     port is wired to, and the interface's commands (a used port) or events (a provided port), where the wired
-    callables live. A network has some twenty ports per mote, so each port's size counts (docs/architecture.md,
-    hot paths).
+    callables live. A network has some twenty ports per mote, so each port's size counts (docs/performance.md,
+    memory per mote).
     """
 
     __slots__ = ("_component", "_peer")

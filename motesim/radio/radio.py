@@ -34,7 +34,7 @@ class Radio(CsmaMac):
     """A half-duplex radio with CSMA on one mote, over a :class:`~motesim.radio.medium.Medium`."""
 
     # The attributes of a clear-channel poll first: a poll touches one or two cache lines of the radio instead of
-    # the object and its separate attribute values (docs/architecture.md, "Hot paths").
+    # the object and its separate attribute values (docs/performance.md).
     __slots__ = ("_n_active", "_transmitting", "_quiet_since", "_idle_ticks", "_draws", "_congestion_low",
                  "_congestion_span", "_backoff_unit", "_cca_callback", "_in_backoff", "_turnaround",
                  "_transmit_callback", "profile", "_acked")

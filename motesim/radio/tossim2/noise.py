@@ -8,7 +8,7 @@ a uniform number, pick the reading by the key's cumulative distribution (the fir
 at least the draw, as ``sim_noise_gen``), then shift the reading's bin into the key. A key that never occurred in
 the trace falls back to the most frequent key (most readings; the first one in trace order among ties).
 
-Where TOSSIM keeps one hash table per mote (97 MB per mote for the 196 608-reading ``meyer-heavy`` trace), a
+Where TOSSIM keeps one hash table per mote (the sizes side by side: docs/tossim2.md), a
 :class:`NoiseModel` is a handful of flat arrays, and motes given identical readings share one model
 (:func:`model_for`). Keys become dense integer states and the chain a transition table: entry ``j`` of the
 arrays is one (key, next reading) pair with its cumulative probability ``cum[j]``, reading ``value[j]`` and
