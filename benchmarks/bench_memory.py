@@ -1,4 +1,4 @@
-"""Benchmark: where a large rule flood's memory goes, phase by phase (the memory table in docs/architecture.md).
+"""Benchmark: where a large rule flood's memory goes, phase by phase (the memory figures in docs/performance.md).
 
 Runs the CLI's default flood (as ``bench_rule_flood.py``) and prints, after building, starting (the links drawn),
 and every ``--every`` simulated seconds of the run, then after ``run_flood``'s measures: the process's resident

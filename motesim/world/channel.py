@@ -1,8 +1,7 @@
 """Link models whose radio links are cut by obstacles that block radio (``blocks_radio = true``: walls of a building).
 
-:class:`ObstructedEmpiricalChannel` and :class:`ObstructedUnitDiskChannel` drop every link drawn (at attach time
-and whenever a mote moves) whose straight line crosses a blocking rectangle or circle (:func:`blockers_of` a
-world): the two radios do not hear each other at all.
+:func:`obstructed` wraps a channel class so that every link drawn (at attach time and whenever a mote moves) whose
+straight line crosses a blocking rectangle or circle is dropped: the two radios do not hear each other at all.
 """
 
 from __future__ import annotations
