@@ -106,7 +106,7 @@ class _SenderLinks:
     same array objects (a model that changes links returns new arrays): the profile's error rates of every link,
     and the receivers' mote ids (made only when a trace needs them)."""
 
-    __slots__ = ("receivers", "ber", "_mote_ids", "_rates", "_noise")
+    __slots__ = ("receivers", "ber", "_mote_ids", "_rates", "_noise", "short_reads")
 
     def __init__(self, receivers: np.ndarray, ber: np.ndarray) -> None:
         self.receivers = receivers
@@ -114,6 +114,8 @@ class _SenderLinks:
         self._mote_ids: list[int] | None = None
         self._rates: tuple[RadioProfile, np.ndarray | None] | None = None
         self._noise: _SenderLinks | None = None
+        self.short_reads: dict[int, Any] = {}
+        """mica: :func:`~motesim.radio.mica_rx.early_finishers`' per-link tables, by payload length."""
 
     def noise_links(self) -> "_SenderLinks":
         """The links among these heard as noise only (BER 0.5), made on first use."""

@@ -66,15 +66,16 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
     rows = [j for j, (data, errors) in enumerate(received) if data is not None and errors]
     if not rows:
         return
-    ber = tx.ber_list
-    flip = effective_ber(np.array([ber[pending[j]] for j in rows]))
+    links = tx._links
+    assert links is not None
+    table = links.short_reads.get(length)
+    if table is None:
+        table = links.short_reads[length] = _short_reads(links.ber, length)
+    positions = [pending[j] for j in rows]
+    short, p_short, p_wrong = (column[positions] for column in table)
     sent = np.frombuffer(frame, dtype=np.uint8)
     bad = np.array([np.count_nonzero(np.frombuffer(received[j][0], dtype=np.uint8) != sent)  # type: ignore[arg-type]
                     for j in rows])
-    powers = flip[:, None] ** _WEIGHTS * (1.0 - flip[:, None]) ** (13 - _WEIGHTS)
-    short = powers @ wrong_decodes(length)[:length].T  # (rows, L'): the chance of decoding the length as L'
-    p_short = short.sum(axis=1)
-    p_wrong = 1.0 - secded_byte_ok(flip)
     rng = medium.rng
     draws = rng.random((2, len(rows)))
     # the length byte is one of the receiver's `bad` wrong bytes with chance bad / wire; wrong, it reads short with
@@ -99,6 +100,15 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
             ones = rng.random((stop - start) * 8) < effective_ber(np.array(link_ber[where[0]]))
             if ones.any():
                 received[j] = _overlaid(frame, length, coded, start, stop, np.packbits(ones))
+
+
+def _short_reads(ber: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per link of bit-error rate ``ber``: the chance of decoding a length byte ``length`` as each L' below it, their
+    sum, and the chance the byte decodes wrong at all."""
+    flip = effective_ber(ber)
+    powers = flip[:, None] ** _WEIGHTS * (1.0 - flip[:, None]) ** (13 - _WEIGHTS)
+    short = powers @ wrong_decodes(length)[:length].T
+    return short, short.sum(axis=1), 1.0 - secded_byte_ok(flip)
 
 
 def _overlaid(frame: bytes, length: int, coded: np.ndarray, start: int, stop: int,
