@@ -19,15 +19,16 @@ def _observer() -> tuple[object, int]:
     return obs, mission.robot.id
 
 
-def _tx(mote: int, time: int, seq: int) -> SimpleNamespace:
-    return SimpleNamespace(mote=mote, time=time, seq=seq, air_time=25 * MS, frame_length=36)
+def _tx(mote: int, time: int, seq: int, am_type: int = 0x21) -> SimpleNamespace:
+    return SimpleNamespace(mote=mote, time=time, seq=seq, air_time=25 * MS, frame_length=36, am_type=am_type)
 
 
 def test_replies_are_counted_by_message_not_by_a_time_window() -> None:
     """A sensor that heard the robot's query owes two sends: both count as replies even 3 s later; its third send,
-    and a send after its own count changed, are flood traffic."""
+    and a send after its own count changed, are flood traffic; its ack on the air is neither."""
     obs, robot = _observer()
     obs._on_rx_one(SimpleNamespace(src=robot, mote=5, outcome="ok", time=0, seq=1))
+    obs._on_tx(_tx(5, 1 * MS, 9, am_type=-1))  # its ack of the query (mica): no message, and owes no less
     for i, t in enumerate((3000, 3100, 3200)):
         obs._on_tx(_tx(5, t * MS, 10 + i))
     assert (obs.nav_messages, obs.messages) == (2, 3)

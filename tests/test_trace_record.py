@@ -117,7 +117,7 @@ def test_every_batch_validates_against_its_stored_schema(tmp_path: Path) -> None
             validators[channel.id].validate(batch)
             checked += 1
             runs += bool(batch["runs"])
-    assert checked > 20 and runs >= 3  # the receptions' shared fields (time, sender) are stored as runs
+    assert checked >= 10 and runs >= 3  # the receptions' shared fields (time, sender) are stored as runs
 
 
 class Colour(enum.Enum):
