@@ -134,8 +134,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def write_energy_figure(mission: Any, path: Path) -> None:
-    """The energy heat map of the static sensors (:func:`motesim.energy.figure.plot_energy`)."""
-    from motesim.energy.figure import plot_energy
+    """The energy heat map of the static sensors (:func:`motesim.plot.plot_energy`)."""
+    from motesim.plot import plot_energy
     from motesim.plot import field_from_simulation
 
     figure = field_from_simulation(mission.sim, mission.world, trajectory=mission.trajectory(),

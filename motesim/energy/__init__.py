@@ -1,5 +1,5 @@
 """Energy in joules: the platforms' current draws (:mod:`~motesim.energy.model`), per-mote accounting from state
-transitions (:mod:`~motesim.energy.accounting`) and the field's heat map (:mod:`~motesim.energy.figure`). See
+transitions (:mod:`~motesim.energy.accounting`); the field's heat map is :func:`motesim.plot.plot_energy`. See
 ``docs/energy.md``."""
 
 from motesim.energy.accounting import EnergyMeter, MoteEnergy, energy_columns
