@@ -225,24 +225,28 @@ class Medium:
             self._links[sender] = links
         return links
 
-    def put_on_air(self, sender: int, frame: bytes, air_time: int) -> Transmission:
-        """Put ``frame`` on the air from radio ``sender`` now; it ends ``air_time`` ticks later."""
-        links = self._sender_links(sender)
+    def _start(self, sender: int, frame: bytes, links: _SenderLinks, air_time: int) -> Transmission:
+        """What every transmission from ``sender`` begins with (a frame or an ack): a new sequence number, and the
+        sender stops hearing, so whatever it was receiving is lost to half duplex."""
         now = self.kernel.now
         seq = self._seq
         self._seq += 1
-        air_time += self._preamble
         tx = Transmission(seq, sender, frame, links.receivers, links.ber, now, now + air_time)
         tx._links = links
-        self.transmissions += 1
-        n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
-        # the sender stops hearing: whatever it was receiving is lost to half duplex
-        transmitting[sender] = True
-        meter = self.meter
-        if meter is not None:
-            meter.flip(sender)
-        if n_active[sender]:
+        self.transmitting[sender] = True
+        if self.meter is not None:
+            self.meter.flip(sender)
+        if self.n_active[sender]:
             self._spoil(sender, TRANSMITTING)
+        return tx
+
+    def put_on_air(self, sender: int, frame: bytes, air_time: int) -> Transmission:
+        """Put ``frame`` on the air from radio ``sender`` now; it ends ``air_time`` ticks later."""
+        air_time += self._preamble
+        tx = self._start(sender, frame, self._sender_links(sender), air_time)
+        self.transmissions += 1
+        now, seq, meter = tx.start, tx.seq, self.meter
+        n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
         # A receiver already hearing a signal makes this frame collide there (unless the link is noise only or
         # the receiver is transmitting) and spoils the frame it was hearing alone; on a quiet channel this frame is
         # the one it hears alone.
@@ -280,21 +284,10 @@ class Medium:
         only the listener has a reception to decide (outcome ``ack`` at every other receiver). ``noise_only``: it
         reaches only the receivers that hear ``sender`` as noise (a zero ack, :meth:`_zero_acks`)."""
         links = self._sender_links(sender)
-        if noise_only:
-            links = links.noise_links()
-        now = self.kernel.now
-        seq = self._seq
-        self._seq += 1
-        tx = Transmission(seq, sender, frame, links.receivers, links.ber, now, now + air_time)
-        tx._links = links
+        tx = self._start(sender, frame, links.noise_links() if noise_only else links, air_time)
         self.acks_sent += 1
+        now, seq, meter = tx.start, tx.seq, self.meter
         n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
-        transmitting[sender] = True
-        meter = self.meter
-        if meter is not None:
-            meter.flip(sender)
-        if n_active[sender]:
-            self._spoil(sender, TRANSMITTING)
         codes = tx.codes = [ACK] * len(tx.codes)
         for pos, receiver in enumerate(tx.receiver_list):
             busy = n_active[receiver]
