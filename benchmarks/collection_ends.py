@@ -24,7 +24,7 @@ def collections(scn: Any, seed: int) -> tuple[list[int], int]:
     """The durations (kernel ticks) of one mission's guides collections, and M in ticks."""
     from motesim.kernel.clock import TICKS_PER_SECOND
     from motesim.mission import Mission
-    from motesim.mission.firmware import collection_ms
+    from motesim.mission.firmware_choice import collection_ms
 
     mission = Mission(scn, seed)
     robot = mission.built.robot.id

@@ -3,7 +3,7 @@ robots getting the scenario's Propagate window."""
 
 from __future__ import annotations
 
-from motesim.mission.firmware import collection_ms, robot_firmware
+from motesim.mission.firmware_choice import collection_ms, robot_firmware
 from motesim.scenarios import load
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from motesim.experiments import claims as C
 from motesim.experiments.reproduce import EQ1, EXPERIMENTS, K_VALUES, PAPER, STRICT
-from motesim.mission.firmware import robot_firmware_name
+from motesim.mission.firmware_choice import robot_firmware_name
 from motesim.scenarios import load
 
 BY_NAME = {e.name: e for e in EXPERIMENTS}

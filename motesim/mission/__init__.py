@@ -9,9 +9,10 @@ The owner (the static sensor nearest the phenomenon) is told ``owner`` at ``run.
 the robot first hears the flood (its hop count becomes finite) and ends when its hop count becomes one (it heard the
 owner directly), or at ``run.max_time``.
 
-One module per job: :mod:`~motesim.mission.build` (scenario -> simulation, pure), :mod:`~motesim.mission.firmware`
-(which firmware), :mod:`~motesim.mission.observer` (what happened, from the bus), :mod:`~motesim.mission.metrics`
-(the numbers; every metric is defined there) and :mod:`~motesim.mission.mission` (the run loop and scripting hooks).
+One module per job: :mod:`~motesim.mission.build` (scenario -> simulation, pure),
+:mod:`~motesim.mission.firmware_choice` (which firmware the sensors and the robot run),
+:mod:`~motesim.mission.observer` (what happened, from the bus), :mod:`~motesim.mission.metrics` (the numbers; every
+metric is defined there) and :mod:`~motesim.mission.mission` (the run loop and scripting hooks).
 """
 
 from motesim.mission.build import Built, build, build_channel, build_topology, build_world

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from motesim.mission.build import Built, _bind_ids, _static_field
-from motesim.mission.firmware import is_anycast, robot_firmware, robot_settings
+from motesim.mission.firmware_choice import is_anycast, robot_firmware, robot_settings
 from motesim.robot.robot import Robot
 from motesim.scenarios import Scenario, ScenarioError
 from motesim.topology import Topology

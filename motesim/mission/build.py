@@ -16,7 +16,7 @@ import numpy as np
 
 from motesim.kernel.rng import RandomStreams
 from motesim.nesc.component import Configuration
-from motesim.mission.firmware import robot_firmware, sensor_firmware
+from motesim.mission.firmware_choice import robot_firmware, sensor_firmware
 from motesim.radio.channel import EmpiricalChannel
 from motesim.radio.lossybuilder import grid_positions
 from motesim.radio.lossychannel import LossyChannel

@@ -324,7 +324,7 @@ def measure(built: Built, obs: MissionObserver) -> Metrics:
     mission_start = ticks_to_seconds(obs.start_time) if obs.start_time is not None else None
     tta = ticks_to_seconds(obs.end_time - obs.start_time) \
         if obs.arrived and obs.start_time is not None and obs.end_time is not None else None
-    from motesim.mission.firmware import robot_firmware_name
+    from motesim.mission.firmware_choice import robot_firmware_name
 
     energy: dict[str, Any] = {}
     if built.sim.energy_meter is not None:

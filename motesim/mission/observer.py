@@ -87,7 +87,7 @@ class MissionObserver:
         self._max_air = 0
         self._rule_guides: list[tuple[int, int, float]] = []
         self.band: set[int] | None = None
-        from motesim.mission.firmware import robot_firmware_name
+        from motesim.mission.firmware_choice import robot_firmware_name
 
         item = next((it for r, it in zip(built.robots, scn["anycast.robots"]) if r is self.robot), None)
         self._rule_robot = robot_firmware_name(scn, item) == "rules"
