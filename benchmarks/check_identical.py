@@ -12,6 +12,11 @@ no listener and reports ``quiet``: a SHA-256 over what that run leaves behind (e
 counters, the medium's outcome counts, the kernel's clock and event count), which must match too. ``--only`` picks
 cases; the largest (``rules-mica-1000``) is the benchmarks' default flood at 1 000 motes. The ``mica`` cases run
 TOSSIM 1.x's mica (docs/radio.md); ``mica-padded`` keeps the model they ran before it, with the same fingerprints.
+
+The ``tython-*`` cases build a network as a Tython script's ``sim.exec(app, n, args)`` does (random places, a
+grid, ``-s``, ``-r=simple``, ``-rf``, ``-r=lossy``) and the ``tossim2-*`` cases as a TOSSIM 2 driver does (gains,
+noise readings, thresholds, MAC settings, boot times, an injected packet); they report the same fields, with
+``quiet`` a digest of the state the listened run leaves behind and of its dbg output.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import sys
 import time
 from dataclasses import dataclass
@@ -117,6 +123,134 @@ def fingerprint(case: Case) -> dict[str, Any]:
             "coverage": result.coverage, **quiet_fingerprint(case)}
 
 
+@dataclass(frozen=True)
+class CompatCase:
+    """A network built through ``tossim_compat``: ``sim.exec(app, motes, args)`` (``tython``) or a TOSSIM 2
+    driver (``tossim2``, ``motes`` a count of node ids spread by ``args``' stride)."""
+
+    name: str
+    kind: str  # "tython" or "tossim2"
+    app: str
+    motes: int
+    args: str = ""
+    limit: float = 12.0
+    nss: int = 0  # tython: write a LossyBuilder grid of this many motes, named by -rf=FILE or as lossy.nss
+
+
+COMPAT_CASES = (
+    CompatCase("tython-random-k", "tython", "CntToLedsAndRfm", 20, "-seed=3 -k=1.15 -b=2"),
+    CompatCase("tython-grid-s", "tython", "CntToLedsAndRfm", 16, "-seed=4 -grid=12 -s=10 -b=1"),
+    CompatCase("tython-simple", "tython", "CntToRfm", 10, "-seed=7 -r=simple -b=1"),
+    CompatCase("tython-rf-grid", "tython", "CntToLedsAndRfm", 12, "-seed=5 -rf={nss} -grid=8 -b=1", nss=16),
+    CompatCase("tython-lossy", "tython", "CntToLedsAndRfm", 9, "-seed=6 -r=lossy -b=1", nss=9),
+    CompatCase("tossim2-gains-noise", "tossim2", "RadioCountToLeds", 10, "stride=1"),
+    CompatCase("tossim2-sparse-ids", "tossim2", "BlinkToRadio", 5, "stride=3"),
+)
+
+
+def _record_digest(bus: Any) -> tuple[Any, list[int]]:
+    digest = hashlib.sha256()
+    count = [0]
+
+    def listen(topic: str, record: Any) -> None:
+        digest.update(repr((topic, record)).encode())
+        digest.update(b"\n")
+        count[0] += 1
+
+    bus.subscribe_all(listen)
+    return digest, count
+
+
+def _state_digest(sim: Simulation, dbg: str) -> str:
+    digest = hashlib.sha256()
+    for mote in sim:
+        radio = mote.radio
+        digest.update(repr((mote.id, mote.position, mote.on, sorted(mote.state.items()), radio.sent,
+                            getattr(radio, "received", None), getattr(radio, "crc_errors", None))).encode())
+    digest.update(repr((sim.stats(), sim.kernel.now, sim.kernel.last_event_time, dbg)).encode())
+    return digest.hexdigest()
+
+
+def _tython(case: CompatCase, workdir: str) -> dict[str, Any]:
+    import io
+    import os
+
+    from motesim.radio.lossybuilder import build as lossybuilder
+    from motesim.radio.nss import write_nss
+    from tossim_compat.sim_exec import load_image
+
+    args = case.args
+    cwd = os.getcwd()
+    if case.nss:
+        side = max(1, math.isqrt(case.nss - 1) + 1)
+        spacing = 8.0 if "-grid=8" in args else 10.0
+        path = os.path.join(workdir, "lossy.nss")
+        write_nss(lossybuilder("grid", -(-case.nss // side), side, spacing, seed=case.nss), path)
+        args = args.format(nss=path)
+    os.chdir(workdir)  # -r=lossy reads lossy.nss in the working directory
+    try:
+        image = load_image(f"apps/{case.app}/build/pc/main.exe", case.motes, args)
+    finally:
+        os.chdir(cwd)
+    sim = image.simulation
+    digest, count = _record_digest(sim.bus)
+    out = io.StringIO()
+    sim.add_channel("LedsC", out)
+    sim.run(case.limit)
+    return {"sha256": digest.hexdigest(), "records": count[0], "events": sim.kernel.events_run,
+            "quiet": _state_digest(sim, out.getvalue()), "quiet_events": sim.kernel.events_run}
+
+
+def _tossim2(case: CompatCase) -> dict[str, Any]:
+    import io
+
+    from tossim_compat.data import open_data
+    from tossim_compat.TOSSIM import Tossim
+
+    stride = int(case.args.removeprefix("stride="))
+    ids = [2 + stride * i for i in range(case.motes)]
+    t = Tossim([], app=case.app)
+    t.randomSeed(11 + stride)
+    r = t.radio()
+    for a in ids:
+        for b in ids:
+            if a != b and abs(a - b) <= 3 * stride:
+                r.add(a, b, -52.0 - 6.5 * abs(a - b) / stride - 0.25 * (a % 3))
+    with open_data("meyer-heavy.txt") as noise:
+        readings = [int(line) for line in noise.read().split()[:400]]
+    for k, node in enumerate(ids):
+        mote = t.getNode(node)
+        for value in readings[k * 7:k * 7 + 300]:
+            mote.addNoiseTraceReading(value)
+        mote.createNoiseModel()
+        mote.bootAtTime(1_000_000_000 + 123_456_789 * k)
+    r.setThreshold(-80.0, ids[1])
+    t.mac().setInitHigh(t.mac().initHigh() + 32)
+    out = io.StringIO()
+    t.addChannel("RadioCountToLedsC,BlinkToRadioC,LedsC,Boot", out)
+    sim = t.simulation
+    digest, count = _record_digest(sim.bus)
+    packet = t.newPacket()
+    packet.setType(6)
+    packet.setData(b"\x00\x07")
+    packet.deliver(ids[0], 3 * t.ticksPerSecond())
+    while t.time() < case.limit * t.ticksPerSecond() and t.runNextEvent():
+        pass
+    return {"sha256": digest.hexdigest(), "records": count[0], "events": sim.kernel.events_run,
+            "quiet": _state_digest(sim, out.getvalue()), "quiet_events": sim.kernel.events_run}
+
+
+def compat_fingerprint(case: CompatCase) -> dict[str, Any]:
+    import tempfile
+
+    if case.kind == "tossim2":
+        got = _tossim2(case)
+    else:
+        with tempfile.TemporaryDirectory() as workdir:
+            got = _tython(case, workdir)
+    return {**got, "coverage": None}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--save", metavar="JSON", help="write the fingerprints to this file")
@@ -126,11 +260,11 @@ def main() -> int:
     reference = json.loads(open(args.check).read()) if args.check else {}
     results: dict[str, Any] = {}
     failed = 0
-    for case in CASES:
+    for case in (*CASES, *COMPAT_CASES):
         if args.only and case.name not in args.only:
             continue
         t0 = time.process_time()
-        got = fingerprint(case)
+        got = fingerprint(case) if isinstance(case, Case) else compat_fingerprint(case)
         results[case.name] = got
         verdict = ""
         if args.check:
