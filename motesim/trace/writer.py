@@ -59,7 +59,9 @@ class TraceWriteError(MotesimError, RuntimeError):
 
 
 @dataclass
-class _Channel:
+class _McapChannel:
+    """An MCAP channel as the writer knows it (the recorder's ``_Channel`` is its view of the same bus channel)."""
+
     id: int
     topic: str
     codec: BatchCodec
@@ -75,7 +77,7 @@ class TraceWriter:
                               index_types=IndexType.ALL, use_chunking=True)
         self._flush_period = flush_period
         self._next_flush = flush_period
-        self._channels: dict[int, _Channel] = {}
+        self._channels: dict[int, _McapChannel] = {}
         self._schemas: dict[str, int] = {}
         self._fx_channels: dict[str, int] = {}
         self._sequence: dict[int, int] = {}  # the next message sequence number of every MCAP channel, by id
@@ -133,7 +135,7 @@ class TraceWriter:
         cid = self._writer.register_channel(topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=sid,
                                             metadata={"layout": LAYOUT_COLUMNS, "record_type": schema_name,
                                                       "description": description})
-        self._channels[key] = _Channel(cid, topic, BatchCodec.for_rows(names), tuple(names))
+        self._channels[key] = _McapChannel(cid, topic, BatchCodec.for_rows(names), tuple(names))
 
     def job_field(self, t: int, ids: list[int], x: list[float], y: list[float], tags: list[dict[str, Any]],
                   world: Any) -> None:
@@ -177,7 +179,8 @@ class TraceWriter:
             self._writer.flush()
             self._next_flush = (now // self._flush_period + 1) * self._flush_period
 
-    def _drop_noise(self, channel: _Channel, at: list[list[int]], parts: list[Any]) -> tuple[list[list[int]], list[Any]]:
+    def _drop_noise(self, channel: _McapChannel, at: list[list[int]],
+                    parts: list[Any]) -> tuple[list[list[int]], list[Any]]:
         """A batch without its records of outcome ``noise`` (``--trace-omit-noise``), counted in :attr:`omitted`."""
         if "outcome" not in channel.names:
             return at, parts
