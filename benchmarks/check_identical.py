@@ -107,8 +107,8 @@ def quiet_fingerprint(case: Case) -> dict[str, Any]:
     return {"quiet": digest.hexdigest(), "quiet_events": sim.kernel.events_run}
 
 
-def fingerprint(case: Case) -> dict[str, Any]:
-    topology, sim = _build(case)
+def _record_digest(bus: Any) -> tuple[Any, list[int]]:
+    """A SHA-256 fed every record the bus publishes from now on, and the count of them."""
     digest = hashlib.sha256()
     count = [0]
 
@@ -117,7 +117,13 @@ def fingerprint(case: Case) -> dict[str, Any]:
         digest.update(b"\n")
         count[0] += 1
 
-    sim.bus.subscribe_all(listen)
+    bus.subscribe_all(listen)
+    return digest, count
+
+
+def fingerprint(case: Case) -> dict[str, Any]:
+    topology, sim = _build(case)
+    digest, count = _record_digest(sim.bus)
     result = run_flood(sim, default_owner(topology), limit=case.limit, on_start=_scripted(case))
     return {"sha256": digest.hexdigest(), "records": count[0], "events": sim.kernel.events_run,
             "coverage": result.coverage, **quiet_fingerprint(case)}
@@ -146,19 +152,6 @@ COMPAT_CASES = (
     CompatCase("tossim2-gains-noise", "tossim2", "RadioCountToLeds", 10, "stride=1"),
     CompatCase("tossim2-sparse-ids", "tossim2", "BlinkToRadio", 5, "stride=3"),
 )
-
-
-def _record_digest(bus: Any) -> tuple[Any, list[int]]:
-    digest = hashlib.sha256()
-    count = [0]
-
-    def listen(topic: str, record: Any) -> None:
-        digest.update(repr((topic, record)).encode())
-        digest.update(b"\n")
-        count[0] += 1
-
-    bus.subscribe_all(listen)
-    return digest, count
 
 
 def _state_digest(sim: Simulation, dbg: str) -> str:

@@ -69,24 +69,30 @@ def grid(columns: int, rows: int, spacing: float = 10.0, origin: tuple[float, fl
 
 
 def disturbed_grid(columns: int, rows: int, spacing: float = 10.0, disturbance: float = 0.3,
-                   rng: np.random.Generator | None = None) -> Topology:
-    """A grid whose points move by independent uniform offsets of at most ``disturbance * spacing`` in x and y."""
+                   rng: np.random.Generator | None = None, origin: tuple[float, float] | None = None) -> Topology:
+    """A grid (:func:`grid`) whose points move by independent uniform offsets of at most ``disturbance *
+    spacing`` in x and y."""
     _check_length("disturbance", disturbance, allow_zero=True)
     if disturbance >= 0.5:
         raise TopologyError(f"disturbance must be below 0.5 of the spacing, got {disturbance!r}")
-    base = grid(columns, rows, spacing)
+    base = grid(columns, rows, spacing, origin)
     rng = rng if rng is not None else np.random.default_rng(0)
     offsets = rng.uniform(-disturbance * spacing, disturbance * spacing, size=base.positions.shape)
     return Topology(base.ids, base.positions + offsets)
 
 
-def uniform_random(count: int, width: float, height: float, rng: np.random.Generator | None = None) -> Topology:
-    """``count`` motes uniformly at random over a width x height rectangle."""
+def uniform_random(count: int, width: float, height: float, rng: np.random.Generator | None = None,
+                   pairs: bool = False) -> Topology:
+    """``count`` motes uniformly at random over a width x height rectangle: every x, then every y; ``pairs``:
+    each mote's x then its y (as Tython's ``sim.exec`` draws them)."""
     _check_count("count", count)
     _check_length("width", width)
     _check_length("height", height)
     rng = rng if rng is not None else np.random.default_rng(0)
-    positions = np.column_stack([rng.uniform(0, width, count), rng.uniform(0, height, count)])
+    if pairs:
+        positions = rng.uniform(0.0, (width, height), (count, 2))
+    else:
+        positions = np.column_stack([rng.uniform(0, width, count), rng.uniform(0, height, count)])
     return Topology(tuple(range(count)), positions)
 
 

@@ -14,6 +14,8 @@ The application is the one TOSSIM users expect: ``Tossim(..., app=NAME)`` if giv
 Differences from the real TOSSIM 2, on purpose: the random seed defaults to ``MOTESIM_SEED`` or 0 (TOSSIM seeds
 from the clock), so one seed fixes a run; there is no ``TOSSIM_MAX_NODES`` cap; motes must all exist (by
 ``getNode``, ``radio().add`` or ``bootAtTime``) before the first event runs, and noise models be created by then.
+At the first event the driver's nodes become scenario keys (:func:`network_scenario`) and motesim's one network
+builder, :func:`motesim.mission.build.build_network`, builds the network on the driver's gain table.
 """
 
 from __future__ import annotations
@@ -429,6 +431,17 @@ def _variable_list(variables: Any) -> list[str]:
     return [str(v) for v in variables]
 
 
+def network_scenario(nodes: list[int], seed: int) -> Any:
+    """The scenario keys of a TOSSIM 2 driver's network: its nodes (``topology.kind = "ids"``), TOSSIM 2's radio
+    (``radio.model = "gain"``, ``radio.profile = "cc2420"``), the seed, no mote booting by itself
+    (``run.booted = 0``: the driver boots them) and no energy accounting."""
+    from motesim.scenarios import from_dict
+
+    return from_dict({"run": {"seed": seed, "booted": 0}, "topology": {"kind": "ids", "ids": nodes},
+                      "radio": {"model": "gain", "profile": "cc2420"}, "energy": {"platform": "off"}},
+                     "tossim2", "Tossim")
+
+
 class Tossim:
     """The simulation (``Tossim([])``). See the module docstring for how the application is chosen."""
 
@@ -539,23 +552,21 @@ class Tossim:
         self._sim.kernel.schedule_at(max(ticks, self._sim.kernel.now), mote.power_on, priority=Priority.HARDWARE)
 
     def _start(self) -> None:
+        """Build the network the driver described: its nodes as scenario keys (``topology.kind = "ids"``, none
+        booting by itself, :func:`network_scenario`) through :func:`motesim.mission.build.build_network`, on the
+        driver's gain table and CSMA settings; then its noise models, thresholds and dbg channels on the built
+        medium and simulation."""
         if self._sim is not None:
             return
-        links, csma = self._links, self._csma
+        from motesim.mission.build import build_network
+        from motesim.radio.tossim2.gain import gain_medium_factory
+
+        network = build_network(network_scenario(sorted(self._nodes), self._seed),
+                                firmware=self._app, gain=gain_medium_factory(self._links, self._csma))
+        sim, medium = network.sim, network.sim.medium
+        assert isinstance(medium, GainMedium)
         thresholds = self._thresholds
-        made: list[GainMedium] = []
-
-        def make(kernel: Any, *_: Any) -> GainMedium:
-            medium = GainMedium(kernel, links, csma)
-            made.append(medium)
-            return medium
-
-        sim = Simulation(seed=self._seed, profile="cc2420", medium=make)
-        sim.radio_startup = 0  # TOSSIM's startDone is a posted task
-        medium = made[0]
-        for node in sorted(self._nodes):
-            sim.add_mote(node, 0.0, 0.0, self._app(), powered=False)
-            mote = self._nodes[node]
+        for node, mote in sorted(self._nodes.items()):
             if mote._model is not None:
                 medium.noise_models[node] = mote._model
             threshold = thresholds.get(node, thresholds.get(None))

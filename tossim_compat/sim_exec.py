@@ -24,7 +24,8 @@ placed on LossyBuilder's square grid at ``-grid=SPACING``, default 10 ft; links 
 are unused, as in TOSSIM), ``-a=MODEL`` (``generic``: random 10-bit readings until ``comm.setADCValue`` sets one;
 ``random``: always random, so setADCValue is refused), ``-gui`` and
 ``-nodbgout`` (accepted, no effect: motesim prints no dbg lines unless asked); and motesim's ``-k=K`` (range
-scaling factor) and ``-grid=SPACING``.
+scaling factor) and ``-grid=SPACING``. The options are scenario keys (:func:`network_scenario`), and the network
+is built by :func:`motesim.mission.build.build_network`, the builder of every command.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ from typing import Any
 
 from motesim.safeio import exists
 
-from tossim_compat.tython import TythonError
+from tossim_compat._base import TythonError
 
 
 @dataclass
@@ -143,12 +144,11 @@ def _random_adc(mote: Any) -> float:
 
 
 def load_image(firmware: Any, nummotes: int | None, args: str | None, call: str = "sim.exec") -> Image:
-    """Build the simulation ``sim.exec(firmware, nummotes, args)`` asks for (see the module docstring)."""
-    from motesim.radio.lossybuilder import square_grid_positions
-    from motesim.radio.lossychannel import LossyChannel
-    from motesim.radio.models import radio_model
-    from motesim.simulation import Simulation
-    from motesim.world import World
+    """Build the simulation ``sim.exec(firmware, nummotes, args)`` asks for (see the module docstring): TOSSIM's
+    options become scenario keys (:func:`network_scenario`) and :func:`motesim.mission.build.build_network`
+    builds the network, as it does for every command."""
+    from motesim.mission.build import build_network
+    from motesim.scenarios import ScenarioError
 
     if nummotes is not None and (isinstance(nummotes, bool) or not isinstance(nummotes, int)
                                  or not 0 <= nummotes <= MAX_MOTES):
@@ -162,59 +162,75 @@ def load_image(firmware: Any, nummotes: int | None, args: str | None, call: str 
     if not nummotes:
         raise TythonError(f"{call}: say how many motes to run: sim.exec(firmware, nummotes)")
     opts = _options(args, call)
-    seed = _number(opts, "seed", call, int, 0, 2**63 - 1) or 0
-    spread = _number(opts, "b", call)
-    rate = _number(opts, "l", call, float, 1e-9)
-    k = _number(opts, "k", call, float, 1e-9) or 1.0
-    # without -r, SimDriver's way: TOSSIM's lossy model with links drawn from positions (the empirical model)
-    model = opts.get("r", "lossy" if "rf" in opts else "empirical")
-    lossy = None
-    if model == "lossy":  # TOSSIM 1.x's lossy model: the links of a .nss file (-rf=FILE, else lossy.nss)
-        lossy = _lossy_file(opts, call)
-        channel: Any = LossyChannel(lossy)
-    elif "rf" in opts:
-        raise TythonError(f"{call}: -rf={opts['rf']} selects the lossy model, but -r={model} asks for another")
-    elif model == "empirical":
-        channel = radio_model("empirical", k=k).channel
-    elif model == "simple":
-        channel = radio_model("unit-disk", radius=1e6).channel  # TOSSIM's simple model: every mote hears every other, without errors
-    else:
-        raise TythonError(f"{call}: -r={model}: unknown radio model (lossy, empirical, simple)")
     adc = opts.get("a", "generic")
     if adc not in ("generic", "random"):
         raise TythonError(f"{call}: -a={adc}: unknown ADC model (generic, random)")
-    sim = Simulation(seed=seed, channel=channel, boot_spread=10.0 if spread is None else float(spread))
-    world = World(width=100.0, height=100.0)
-    spacing = _number(opts, "grid", call, float, 1e-9)
-    rng = sim.kernel.random.for_model("tython-placement")
-    side = math.ceil(math.sqrt(nummotes))
-    booting = _number(opts, "s", call, int)
-    grid = square_grid_positions(nummotes, spacing or 10.0) if lossy is not None else None
-    for i in range(nummotes):
-        if grid is not None:  # a .nss file's motes: where LossyBuilder's grid put them (links come from the file)
-            x, y = grid[i]
-        elif spacing:
-            x, y = (i % side) * spacing, (i // side) * spacing
-        else:
-            x, y = rng.uniform(0, world.width), rng.uniform(0, world.height)
-        sim.add_mote(i, float(x), float(y), config, powered=booting is None or i < booting)
-    world.install(sim)
-    sim.set_sensor("photo", _random_adc)  # TOSSIM's default ADC model: uniform 10-bit readings
-    limit = _number(opts, "t", call)
-    return Image(sim, world, None, rate, limit, adc == "random")
-
-
-def _lossy_file(opts: dict[str, str], call: str) -> Any:
-    """The topology of ``-rf=FILE`` (``lossy.nss`` in the working directory without it), read as TOSSIM 1.x does
-    but strictly: a missing or malformed file is an error (TOSSIM would fall back to one radio cell)."""
-    from motesim.radio.nss import NssError, read_nss
-
-    path = opts.get("rf", "lossy.nss")
+    scenario = network_scenario(opts, nummotes, call)
     try:
-        return read_nss(path)
-    except NssError as exc:
-        where = f"-rf={path}" if "rf" in opts else "-r=lossy reads lossy.nss in the working directory"
-        raise TythonError(f"{call}: {where}: {exc}") from None
+        network = build_network(scenario, firmware=lambda: config)  # one configuration shared by every mote
+    except ScenarioError as exc:
+        raise TythonError(f"{call}: {exc}") from None
+    network.sim.set_sensor("photo", _random_adc)  # TOSSIM's default ADC model: uniform 10-bit readings
+    rate = _number(opts, "l", call, float, 1e-9)
+    limit = _number(opts, "t", call)
+    return Image(network.sim, network.world, None, rate, limit, adc == "random")
+
+
+def _key_number(opts: dict[str, str], option: str, key: str, call: str, kind: type = float) -> Any:
+    """``-option=VALUE`` checked against the range of the scenario key it sets."""
+    from motesim.scenarios import BY_KEY
+
+    low, high = BY_KEY[key].range or (0.0, 1e9)
+    return _number(opts, option, call, kind, max(low, 1e-9) if BY_KEY[key].positive else low, high)
+
+
+def network_scenario(opts: dict[str, str], nummotes: int, call: str = "sim.exec") -> Any:
+    """The scenario keys of ``sim.exec``'s options (the Tython network on TinyViz's 100 x 100 ft field): ``-seed``
+    is ``run.seed``, ``-b`` ``run.boot_spread`` (default 10 s, as TOSSIM), ``-s`` ``run.booted``; the motes stand
+    at random (``topology.kind = "random"``, ``topology.draw = "tython"``), on a grid from (0, 0) (``-grid``:
+    ``topology.origin = "corner"``) or where LossyBuilder's square grid puts a ``.nss`` file's motes (``-rf``,
+    ``-r=lossy``: ``topology.kind = "nss"``); ``-r=empirical`` with ``-k`` is ``radio.k``, ``-r=simple`` the unit
+    disk beyond the field. No energy accounting (``energy.platform = "off"``)."""
+    from motesim.radio.lossybuilder import square_grid_shape
+    from motesim.scenarios import ScenarioError, from_dict
+    from motesim.scenarios.schema import EVERYWHERE
+
+    seed = _key_number(opts, "seed", "run.seed", call, int) or 0
+    spread = _key_number(opts, "b", "run.boot_spread", call)
+    k = _key_number(opts, "k", "radio.k", call) or 1.0
+    spacing = _key_number(opts, "grid", "topology.spacing", call)
+    booting = _number(opts, "s", call, int)
+    # without -r, SimDriver's way: TOSSIM's lossy model with links drawn from positions (the empirical model)
+    model = opts.get("r", "lossy" if "rf" in opts else "empirical")
+    if model not in ("lossy", "empirical", "simple"):
+        raise TythonError(f"{call}: -r={model}: unknown radio model (lossy, empirical, simple)")
+    if "rf" in opts and model != "lossy":
+        raise TythonError(f"{call}: -rf={opts['rf']} selects the lossy model, but -r={model} asks for another")
+    run = {"seed": seed, "boot_spread": 10.0 if spread is None else float(spread),
+           "booted": -1 if booting is None else min(booting, nummotes)}
+    radio: dict[str, Any] = {"model": "empirical", "k": 1.0}
+    topology: dict[str, Any] = {"motes": nummotes}
+    source = f"args {' '.join(f'-{o}={v}' for o, v in opts.items())!r}"
+    if model == "lossy":  # TOSSIM 1.x's lossy model: the links of a .nss file (-rf=FILE, else lossy.nss)
+        columns, rows = square_grid_shape(nummotes)  # LossyBuilder's square grid
+        topology.update(kind="nss", file=opts.get("rf", "lossy.nss"), spacing=spacing or 10.0, columns=columns,
+                        rows=rows)
+        radio["unnamed"] = "none"
+        source = f"-rf={opts['rf']}" if "rf" in opts else "-r=lossy reads lossy.nss in the working directory"
+    elif spacing:
+        side = math.ceil(math.sqrt(nummotes))
+        topology.update(kind="grid", spacing=spacing, origin="corner", columns=side, rows=-(-nummotes // side))
+    else:
+        topology.update(kind="random", draw="tython")
+    if model == "empirical":
+        radio["k"] = k
+    elif model == "simple":  # TOSSIM's simple model: every mote hears every other, without errors
+        radio.update(model="unit-disk", radius=EVERYWHERE)
+    try:
+        return from_dict({"run": run, "topology": topology, "radio": radio, "energy": {"platform": "off"}},
+                         "tython", source)
+    except ScenarioError as exc:
+        raise TythonError(f"{call}: {exc}") from None
 
 
 def _scenario(name: Any, nummotes: int | None, args: str | None, call: str) -> Image:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -14,6 +13,7 @@ from motesim.scenarios import MAX_MOTES
 from motesim.cli.errors import UsageError
 from motesim.radio.models import POSITION_MODELS
 from motesim.radio.profiles import PROFILES
+from motesim.radio.lossybuilder import square_grid_shape
 from motesim.radio.nss import NssError, read_nss
 from motesim.experiments.flood import TOPOLOGIES, topology_overrides
 from motesim.topology import TopologyError
@@ -142,10 +142,10 @@ def scenario_overrides(args: argparse.Namespace) -> list[str]:
              f"radio.radius={float(args.radius)!r}", "robot.x=0", "robot.y=0"]
     if args.nss is not None:
         count = read_nss(args.nss).n if args.motes is None else args.motes
-        side = max(1, math.isqrt(count - 1) + 1) if count > 0 else 1
+        columns, side = square_grid_shape(count)
         items += ["topology.kind=\"nss\"", f"topology.file={json.dumps(str(args.nss))}", f"topology.motes={count}",
                   f"topology.spacing={spacing!r}",
-                  f"topology.columns={-(-count // side)}", f"topology.rows={side}", "radio.unnamed=\"none\""]
+                  f"topology.columns={columns}", f"topology.rows={side}", "radio.unnamed=\"none\""]
         if args.topology != "grid":
             if args.topology in TOPOLOGIES:
                 raise UsageError(f"motesim flood: --nss places its motes on LossyBuilder's grid or where --topology "

@@ -21,7 +21,7 @@ from motesim.radio.channel import EmpiricalChannel
 from motesim.radio.lossybuilder import grid_positions
 from motesim.radio.lossychannel import LossyChannel
 from motesim.radio.lpl import LowPowerListening
-from motesim.radio.models import profile_model, radio_model
+from motesim.radio.models import MediumFactory, RadioSetup, profile_model, radio_model
 from motesim.radio.nss import LossyTopology, read_nss
 from motesim.radio.obstruction import Obstruction, blockers_of
 from motesim.robot.robot import Robot
@@ -64,15 +64,20 @@ LEGACY_DRAW = 0x70F0
 ``motesim flood --topology disturbed-grid`` has always drawn its positions from."""
 
 
+DRAW_STREAMS = {"kernel": "topology", "tython": "tython-placement"}
+"""The kernel stream each ``topology.draw`` but ``legacy`` draws from."""
+
+
 def topology_rng(scn: Scenario, sim: Simulation | None = None, seed: int | None = None) -> np.random.Generator:
     """The stream the random topology kinds draw from: the run's ``topology`` stream (``topology.draw =
-    "kernel"``), or the legacy flood stream of the same seed."""
+    "kernel"``), its ``tython-placement`` stream (``"tython"``), or the legacy flood stream of the same seed."""
     root = int(scn["run.seed"] if seed is None else seed) if sim is None else sim.kernel.random.seed
-    if scn["topology.draw"] == "legacy":
+    draw = scn["topology.draw"]
+    if draw == "legacy":
         return np.random.default_rng(np.random.SeedSequence(entropy=root, spawn_key=(LEGACY_DRAW,)))
     if sim is not None:
-        return sim.kernel.random.for_model("topology")
-    return RandomStreams(root).for_model("topology")
+        return sim.kernel.random.for_model(DRAW_STREAMS[draw])
+    return RandomStreams(root).for_model(DRAW_STREAMS[draw])
 
 
 def build_topology(scn: Scenario, sim: Simulation | None = None, seed: int | None = None) -> Topology:
@@ -82,14 +87,19 @@ def build_topology(scn: Scenario, sim: Simulation | None = None, seed: int | Non
     rng = topology_rng(scn, sim, seed)
     kind = topo["kind"]
     count = topo["motes"]
+    origin = (0.0, 0.0) if topo["origin"] == "corner" else None
     if kind == "grid":
-        result = grid(topo["columns"], topo["rows"], topo["spacing"])
+        result = grid(topo["columns"], topo["rows"], topo["spacing"], origin)
     elif kind == "disturbed":
-        result = disturbed_grid(topo["columns"], topo["rows"], topo["spacing"], topo["disturbance"], rng=rng)
+        result = disturbed_grid(topo["columns"], topo["rows"], topo["spacing"], topo["disturbance"], rng=rng,
+                                origin=origin)
     elif kind == "random":
         fld = scn.section("field")
         return _excluded(scn, uniform_random(count or topo["columns"] * topo["rows"], fld["width"], fld["height"],
-                                             rng=rng))
+                                             rng=rng, pairs=topo["draw"] == "tython"))
+    elif kind == "ids":
+        ids = tuple(int(i) for i in topo["ids"])
+        return _excluded(scn, Topology(ids, np.zeros((len(ids), 2))))
     elif kind == "nss":
         return _excluded(scn, _nss_topology(scn))
     else:
@@ -168,6 +178,9 @@ def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
     model = radio["model"]
     if model == "auto":
         model = profile_model(radio["profile"])
+    if model == "gain":
+        raise ScenarioError("radio.model = 'gain' has no link model of positions: its links are a TOSSIM 2 "
+                            "driver's gain table (build_radio)")
     if scn["topology.kind"] == "nss":
         if blockers:
             raise ScenarioError("topology.kind = 'nss' fixes every link of the static motes; obstacles that block "
@@ -192,6 +205,28 @@ def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
     if blockers:
         channel.add_effect(Obstruction(tuple(blockers)))
     return channel
+
+
+def build_radio(scn: Scenario, world: World, gain: MediumFactory | None = None) -> RadioSetup:
+    """The scenario's radio: :func:`build_channel` over the bit-error medium, or for ``radio.model = "gain"``
+    TOSSIM 2's gain medium ``gain`` (a TOSSIM 2 driver's: its gain table, noise and CSMA settings are the
+    driver's calls, :mod:`tossim_compat.TOSSIM`), which no other model takes."""
+    radio = scn.section("radio")
+    if radio["model"] != "gain":
+        if gain is not None:
+            raise ScenarioError(f"a TOSSIM 2 gain table was given, but radio.model = {radio['model']!r}; the gain "
+                                "table is radio.model = 'gain'")
+        return RadioSetup(build_channel(scn, world))
+    if gain is None:
+        raise ScenarioError("radio.model = 'gain' takes its links and noise from a TOSSIM 2 driver "
+                            "(tossim_compat.TOSSIM, docs/tossim2.md); a scenario cannot give them")
+    if radio["profile"] != "cc2420":
+        raise ScenarioError(f"radio.model = 'gain' is TOSSIM 2's CC2420 radio: it needs radio.profile = 'cc2420', "
+                            f"got {radio['profile']!r}")
+    if blockers_of(world) or radio["doi"] or radio["lpl_ms"]:
+        raise ScenarioError("radio.model = 'gain' takes no radio-blocking obstacles, radio.doi or radio.lpl_ms: "
+                            "its links are the gain table's")
+    return RadioSetup(None, gain)
 
 
 def build_lpl(scn: Scenario) -> LowPowerListening | None:
@@ -245,7 +280,7 @@ def validate(scenario: Scenario, seed: int | None = None) -> None:
     :class:`ScenarioError` the build would raise."""
     try:
         world = build_world(scenario)
-        build_channel(scenario, world)
+        build_radio(scenario, world)
         topology = build_topology(scenario, seed=seed)
         _check_robot(scenario, world, list(topology.ids))
         switched_off = world.switched_off(topology)
@@ -271,14 +306,18 @@ Firmware = Callable[[], Configuration]
 """A factory of one static mote's firmware."""
 
 
-def build_network(scenario: Scenario, seed: int | None = None, firmware: Firmware | None = None) -> Network:
+def build_network(scenario: Scenario, seed: int | None = None, firmware: Firmware | None = None,
+                  gain: MediumFactory | None = None) -> Network:
     """The scenario's static field alone, no robot: the network every command builds (``motesim flood``, flood
-    sweeps, the Tython loader). ``firmware``: what every static mote runs instead of the scenario's
-    ``sensors.firmware`` (rule files a command was given)."""
+    sweeps, Tython's ``sim.exec``, TOSSIM 2 drivers). ``firmware``: what every static mote runs instead of the
+    scenario's ``sensors.firmware`` (rule files a command was given, a Tython or TOSSIM 2 application);
+    ``gain``: the gain medium of ``radio.model = "gain"`` (a TOSSIM 2 driver's, :func:`build_radio`). A field
+    without motes has no owner (-1)."""
     try:
-        _, sim, world, topology, _ = _static_field(scenario, seed, firmware)
+        _, sim, world, topology, _ = _static_field(scenario, seed, firmware, gain)
         switched_off = list(world.install(sim, list(topology.ids)))
-        return Network(sim, world, topology, choose_owner(scenario, topology, world, switched_off), switched_off)
+        owner = choose_owner(scenario, topology, world, switched_off) if topology.ids else -1
+        return Network(sim, world, topology, owner, switched_off)
     except ScenarioError:
         raise
     except (TopologyError, WorldError, ValueError) as exc:
@@ -291,20 +330,25 @@ def build_field(scenario: Scenario, seed: int | None = None) -> tuple[Simulation
     return network.sim, network.owner
 
 
-def _static_field(scenario: Scenario, seed: int | None, firmware: Firmware | None = None
-                  ) -> tuple[int, Simulation, World, Topology, dict[str, Any]]:
+def _static_field(scenario: Scenario, seed: int | None, firmware: Firmware | None = None,
+                  gain: MediumFactory | None = None) -> tuple[int, Simulation, World, Topology, dict[str, Any]]:
     """The world, the simulation and the static sensors with their firmware (and its cache, which the robot's
     rule firmware shares): the part of a mission that :func:`build_network` builds alone."""
     seed = int(scenario["run.seed"] if seed is None else seed)
     world = build_world(scenario)
-    sim = Simulation(seed=seed, channel=build_channel(scenario, world), profile=scenario["radio.profile"],
+    radio = build_radio(scenario, world, gain)
+    sim = Simulation(seed=seed, **radio.simulation_kwargs(), profile=scenario["radio.profile"],
                      boot_spread=scenario["run.boot_spread"], lpl=build_lpl(scenario))
+    if radio.channel is None:
+        sim.radio_startup = 0  # TOSSIM 2's radio: startDone is a posted task
     if scenario["energy.platform"] != "off":
         sim.enable_energy(scenario["energy.platform"])
     topology = build_topology(scenario, sim)
     cache: dict[str, Any] = {}
-    for node_id, x, y in topology:
-        sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache) if firmware is None else firmware())
+    booted = scenario["run.booted"]
+    for index, (node_id, x, y) in enumerate(topology):
+        sim.add_mote(node_id, x, y, sensor_firmware(scenario, cache) if firmware is None else firmware(),
+                     powered=booted < 0 or index < booted)
     _bind_ids(sim)
     return seed, sim, world, topology, cache
 

@@ -76,11 +76,16 @@ def grid_positions(grid_x: int, grid_y: int, spacing: float) -> np.ndarray:
     return np.column_stack([10.0 + i * float(spacing), 10.0 + j * float(spacing)])
 
 
-def square_grid_positions(count: int, spacing: float) -> np.ndarray:
-    """The first ``count`` motes of LossyBuilder's grid with ``gridY = ceil(sqrt(count))``: where a ``.nss`` file
-    made by ``-t grid -d X Y -s spacing`` with ``X = ceil(count / gridY)`` puts them (the square grid's rule)."""
+def square_grid_shape(count: int) -> tuple[int, int]:
+    """``(X, Y)`` of the square grid holding ``count`` motes: ``Y = ceil(sqrt(count))``, ``X = ceil(count / Y)``."""
     side = max(1, math.isqrt(count - 1) + 1) if count > 0 else 1
-    return grid_positions(-(-count // side), side, spacing)[:count]
+    return -(-count // side), side
+
+
+def square_grid_positions(count: int, spacing: float) -> np.ndarray:
+    """The first ``count`` motes of LossyBuilder's grid of :func:`square_grid_shape`: where a ``.nss`` file made by
+    ``-t grid -d X Y -s spacing`` puts them (the square grid's rule)."""
+    return grid_positions(*square_grid_shape(count), spacing)[:count]
 
 
 def place(kind: str, grid_x: int, grid_y: int, spacing: float, rng: JavaRandom) -> np.ndarray:

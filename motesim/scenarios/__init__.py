@@ -169,17 +169,22 @@ def _check_value(path: str, value: Any) -> Any:
         if not low <= value <= high:
             unit = " (°C: not below absolute zero)" if low == ABSOLUTE_ZERO else ""
             raise ScenarioError(f"{path} must be from {low:g} to {high:g}{unit}, got {value!r}")
-    if param.key == "topology.exclude":
-        _check_exclude(value)
+    if param.key in ("topology.exclude", "topology.ids"):
+        _check_ids(param.key, value)
     elif param.key == "world.obstacles.points":
         value = _check_points(path, value)
     return value
 
 
-def _check_exclude(value: list[Any]) -> None:
+def _check_ids(key: str, value: list[Any]) -> None:
     for item in value:
         if isinstance(item, bool) or not isinstance(item, int) or not 0 <= item <= MAX_MOTES:
-            raise ScenarioError(f"topology.exclude lists mote ids (integers from 0 to {MAX_MOTES}), got {item!r}")
+            raise ScenarioError(f"{key} lists mote ids (integers from 0 to {MAX_MOTES}), got {item!r}")
+    seen: set[int] = set()
+    for item in value if key == "topology.ids" else ():
+        if item in seen:
+            raise ScenarioError(f"topology.ids names mote {item} twice")
+        seen.add(item)
 
 
 def _check_points(path: str, value: list[Any]) -> list[list[float]]:
@@ -320,6 +325,9 @@ def _cross_check(data: dict[str, Any]) -> None:
     if topo["kind"] == "nss" and not topo["file"]:
         raise ScenarioError("topology.kind = 'nss' needs topology.file (a TOSSIM 1.x .nss file of 'src:dst:BER' "
                             "lines)")
+    if topo["ids"] and topo["kind"] != "ids":
+        raise ScenarioError(f"topology.ids names the motes of topology.kind = 'ids'; topology.kind is "
+                            f"{topo['kind']!r}")
     if topo["positions"] and topo["kind"] != "nss":
         raise ScenarioError(f"topology.positions places the motes of a .nss topology; topology.kind is "
                             f"{topo['kind']!r}, not 'nss'")

@@ -21,6 +21,7 @@ from motesim.radio.models import POSITION_MODELS
 from motesim.radio.profiles import PROFILES
 
 FEET = 1e5  # 19 miles: beyond any sensor field
+EVERYWHERE = 1e6  # a radio range beyond any two motes' distance (at most FEET * 2 ** 1.5 apart)
 SECONDS = 1e7  # 116 days of simulated time
 ABSOLUTE_ZERO = -273.15  # degrees Celsius
 MAX_MOTES = 65534  # 16-bit AM addresses, 0xFFFF being broadcast
@@ -78,21 +79,30 @@ PARAMS: tuple[Param, ...] = (
     P("run.flood_start", float, 1.0, "when the owner is told about the event (s)", (0.0, SECONDS)),
     P("run.boot_spread", float, 0.0, "the motes boot at uniform random times over the first this many seconds",
       (0.0, SECONDS)),
+    P("run.booted", int, -1, "how many static motes boot by themselves, the first this many of the topology (-1: "
+      "all); the others stay off until switched on (Tython's `-s=N`; a TOSSIM 2 driver boots its motes, 0)",
+      (-1, MAX_MOTES)),
     P("field.width", float, 100.0, "the region's width (ft)", LENGTH, positive=True),
     P("field.height", float, 100.0, "the region's height (ft)", LENGTH, positive=True),
     P("topology.kind", str, "grid", "`grid`, `disturbed` (every sensor moved by up to `disturbance` x spacing), "
-      "`random` (uniform over the field), `file` (an `id x y` file), `nss` (a TOSSIM 1.x lossy topology, below)",
-      choices=("grid", "disturbed", "random", "file", "nss")),
+      "`random` (uniform over the field), `file` (an `id x y` file), `nss` (a TOSSIM 1.x lossy topology, below), "
+      "`ids` (the motes `topology.ids` names, all at (0, 0): links that are not drawn from positions, as "
+      "`radio.model = \"gain\"`'s)",
+      choices=("grid", "disturbed", "random", "file", "nss", "ids")),
     P("topology.columns", int, 10, "grid columns; ids row by row from the bottom-left", (1, MAX_MOTES),
       positive=True),
     P("topology.rows", int, 10, "grid rows", (1, MAX_MOTES), positive=True),
     P("topology.spacing", float, 10.0, "grid spacing (ft)", LENGTH, positive=True),
+    P("topology.origin", str, "centred", "where the grid kinds start: `centred` (the first mote half a spacing in "
+      "from the field's corner, so a 10 x 10 grid at 10 ft fills 100 x 100 ft) or `corner` (at (0, 0), as "
+      "Tython's `-grid=SPACING`)", choices=("centred", "corner")),
     P("topology.motes", int, 0, "how many motes (0: columns x rows): the first this many of the grid kinds' ids, "
       "this many `random` motes, the run's motes of an `nss` file (links of motes past them are unused)",
       (0, MAX_MOTES)),
     P("topology.draw", str, "kernel", "where `disturbed` and `random` draw positions: `kernel` (the run's "
-      "`topology` stream) or `legacy` (the stream `motesim flood --topology disturbed-grid` draws from, kept so "
-      "its seeds give the positions they always gave)", choices=("kernel", "legacy")),
+      "`topology` stream), `legacy` (the stream `motesim flood --topology disturbed-grid` draws from, kept so "
+      "its seeds give the positions they always gave) or `tython` (the run's `tython-placement` stream, each "
+      "mote's x then its y, as Tython's `sim.exec` places motes)", choices=("kernel", "legacy", "tython")),
     P("topology.disturbance", float, 0.3, "disturbed grid: max offset in x and y, as a fraction of the spacing "
       "(< 0.5)"),
     P("topology.file", str, "", "`id x y` file (relative to the scenario file) for `kind = \"file\"`; the `.nss` "
@@ -100,17 +110,21 @@ PARAMS: tuple[Param, ...] = (
     P("topology.positions", str, "", "`kind = \"nss\"` only: an `id x y` file placing its motes (default: "
       "LossyBuilder's grid rule)", file=True),
     P("topology.exclude", list, [], "mote ids to leave out"),
+    P("topology.ids", list, [], "`kind = \"ids\"`: the motes' ids, in this order (a TOSSIM 2 driver's nodes)"),
     P("radio.model", str, "auto", "`auto` (the profile's own: `empirical` for `mica`, `cc2420` for `cc2420`), "
       "`empirical` (TOSSIM 1.x's empirical bit-error model), `cc2420` (the CC2420 link model, "
       "[radio.md](radio.md#the-cc2420-link-model-motesimradiocc2420py); needs `radio.profile = \"cc2420\"`) or "
-      "`unit-disk`", choices=("auto", *POSITION_MODELS)),
+      "`unit-disk`; `gain` (TOSSIM 2's gain table and CPM noise, [tossim2.md](tossim2.md); needs `radio.profile = "
+      "\"cc2420\"`), only for a TOSSIM 2 driver's network: its links and noise are the driver's "
+      "(`tossim_compat.TOSSIM`), so a scenario run refuses it", choices=("auto", *POSITION_MODELS, "gain")),
     P("radio.k", float, 1.0, "range scaling factor (the paper's k: 1, 1.15, 1.3; larger is shorter)", (1e-3, 1e3),
       positive=True),
     P("radio.profile", str, "mica", "`mica` (TOSSIM 1.x as `make pc` builds it, the paper), `cc2420` (802.15.4 "
       "timing; its own link model unless `radio.model` says otherwise) or `mica-padded` (docs/radio.md)",
       choices=tuple(PROFILES)),
     P("radio.doi", float, 0.0, "degree of irregularity (direction-dependent range)", (0.0, 0.999)),
-    P("radio.radius", float, 15.0, "unit-disk radius (ft, divided by k)", LENGTH, positive=True),
+    P("radio.radius", float, 15.0, "unit-disk radius (ft, divided by k); up to 1e6 ft, beyond any field (every "
+      "mote hears every other: Tython's `-r=simple`)", (0.0, EVERYWHERE), positive=True),
     P("radio.unnamed", str, "empirical", "`kind = \"nss\"`: the links of motes the file does not name (the "
       "robot's): `empirical` (drawn from positions) or `none` (they hear nothing, as in TOSSIM 1.x)",
       choices=("empirical", "none")),
