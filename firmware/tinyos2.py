@@ -34,7 +34,7 @@ class LedsP(LedsC):
 
     def _show(self, n: int) -> None:
         mote = self.mote
-        if not mote.sim.dbg_outputs("LedsC") and not mote._dbg_topic.active:
+        if not mote.dbg_wanted("LedsC"):
             return  # nobody listens: skip formatting the line
         mote.dbg("LedsC", f"LEDS: Led{n} {'on' if self.mote.leds >> n & 1 else 'off'}.\n")
 

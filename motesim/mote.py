@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from motesim.events import DebugLine, ExternalEvent, LedsChanged, MoteBooted, MotePower, StateChanged
-from motesim.kernel.bus import EventBus, Topic
+from motesim.kernel.bus import EventBus
 from motesim.kernel.clock import format_time
 from motesim.kernel.core import Event, Priority, SimulationError
 from motesim.nesc import FAIL, SUCCESS, Status
@@ -243,10 +243,10 @@ class Mote:
         shown = "".join(f", {k}={format_value(v)}" for k, v in list(self.state.items())[:4])
         return f"Mote({self.id}{shown}, {self.power_state}{', robot' if 'robot' in self.tags else ''})"
 
-    @property
-    def _dbg_topic(self) -> Topic:
-        """The ``mote.dbg`` topic (hand-written firmware tests ``.active`` before formatting a line)."""
-        return self._topics.dbg
+    def dbg_wanted(self, channel: str) -> bool:
+        """Whether a :meth:`dbg` line on ``channel`` would be printed or published (firmware may skip formatting
+        one otherwise)."""
+        return bool(self.sim.dbg_outputs(channel)) or self._topics.dbg.active
 
     @property
     def power_state(self) -> str:

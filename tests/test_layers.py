@@ -28,3 +28,14 @@ def test_an_upward_import_breaks_the_contract() -> None:
     done = lint(import_the_cli)
     assert done.returncode != 0
     assert "motesim.kernel.clock -> motesim.cli.main" in done.stdout, done.stdout
+
+
+def test_no_import_points_up_even_in_annotations() -> None:
+    """Counting the imports under TYPE_CHECKING too, no module imports from a higher layer: components name their
+    mote by the nesc layer's ComponentMote, the energy meter its simulation by MeteredSimulation."""
+    import subprocess
+
+    script = Path(__file__).resolve().parent.parent / "benchmarks" / "import_layers.py"
+    done = subprocess.run([sys.executable, str(script), "-v"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "upward arrows 0 (and 0 type-only)" in done.stdout, done.stdout

@@ -23,7 +23,7 @@ the time each is lit while the mote is powered; sensor reads are counted.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from motesim.events import register_topic
 from motesim.kernel.clock import TICKS_PER_SECOND
@@ -31,7 +31,27 @@ from motesim.energy.model import Platform
 from motesim.radio.lpl import LowPowerListening
 
 if TYPE_CHECKING:
-    from motesim.simulation import Simulation
+    from motesim.kernel.bus import EventBus
+    from motesim.kernel.core import Kernel
+
+
+class MeteredMote(Protocol):
+    """What the meter reads of a mote (:class:`motesim.mote.Mote` is one): its id and how many event handlers it
+    ran."""
+
+    id: int
+    handled: int
+
+
+class MeteredSimulation(Protocol):
+    """What the meter uses of its simulation (:class:`motesim.simulation.Simulation` is one): the clock, the bus,
+    the medium and its motes by radio index."""
+
+    kernel: "Kernel"
+    bus: "EventBus"
+    medium: Any
+
+    def mote_at_index(self, index: int) -> MeteredMote: ...
 
 OFF, TX, ON = range(3)
 
@@ -72,7 +92,7 @@ class EnergyMeter:
     """The energy accounts of one simulation's motes (see the module docstring). Made by
     :meth:`Simulation.enable_energy <motesim.simulation.Simulation.enable_energy>`."""
 
-    def __init__(self, sim: "Simulation", platform: Platform) -> None:
+    def __init__(self, sim: MeteredSimulation, platform: Platform) -> None:
         self.sim = sim
         self.platform = platform
         self.lpl: LowPowerListening | None = getattr(sim.medium, "lpl", None)

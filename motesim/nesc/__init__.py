@@ -1,6 +1,6 @@
 """nesC-like component model: interfaces, modules, configurations and explicit wiring, with TinyOS status codes."""
 
-from motesim.nesc.component import Component, Configuration, Interface, Module, Port, Wiring, WiringError
+from motesim.nesc.component import Component, ComponentMote, Configuration, Interface, Module, Port, Wiring, WiringError
 from motesim.nesc.status import (
     EALREADY,
     EBUSY,
@@ -16,5 +16,5 @@ from motesim.nesc.status import (
 
 __all__ = [
     "EALREADY", "EBUSY", "ECANCEL", "EINVAL", "ENOACK", "EOFF", "ESIZE", "FAIL", "SUCCESS",
-    "Component", "Configuration", "Interface", "Module", "Port", "Status", "Wiring", "WiringError",
+    "Component", "ComponentMote", "Configuration", "Interface", "Module", "Port", "Status", "Wiring", "WiringError",
 ]

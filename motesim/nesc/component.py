@@ -17,12 +17,58 @@ an error at run time). Wiring mistakes raise :class:`WiringError` when the confi
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, ClassVar
+from typing import TYPE_CHECKING, Any, Callable, ClassVar, Protocol
+
+import numpy as np
 
 from motesim.errors import EX_SOFTWARE, MotesimError
 
 if TYPE_CHECKING:
-    from motesim.mote import Mote
+    from motesim.kernel.core import Event, Kernel
+    from motesim.nesc.status import Status
+
+
+class ComponentMote(Protocol):
+    """What a component may use of the mote it runs on (``Component.mote``; :class:`motesim.mote.Mote` is one):
+    its id and clock, its random streams, timers that a power cycle drops, tasks, LEDs, sensors, dbg lines, the
+    firmware's state, and its radio and simulation (typed in the layers above: ``Any`` here)."""
+
+    id: int
+    index: int
+    kernel: "Kernel"
+    sim: Any
+    radio: Any
+    wiring: "Wiring | None"
+    on: bool
+    booted: bool
+    leds: int
+    heading: float
+    state: dict[str, Any]
+    tags: dict[str, Any]
+    sensors: dict[str, Any]
+    rule_errors: int
+
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def position(self) -> tuple[float, float]: ...
+    def rng(self, purpose: str) -> np.random.Generator: ...
+    def schedule(self, delay: int, callback: Callable[..., Any], *args: Any, priority: int = ...) -> "Event": ...
+    def schedule_at(self, time: int, callback: Callable[..., Any], *args: Any, priority: int = ...) -> "Event": ...
+    def post(self, task: Callable[[], Any]) -> "Status": ...
+    def singleton(self, component_type: "type[Component]") -> Any: ...
+    def turn_on(self, delay: int = 0) -> None: ...
+    def turn_off(self) -> None: ...
+    def set_leds(self, value: int) -> None: ...
+    def read_sensor(self, name: str) -> float | None: ...
+    def register_external(self, name: str, handler: Callable[[Any], None]) -> None: ...
+    def dbg(self, channel: str, text: str) -> None: ...
+    def dbg_wanted(self, channel: str) -> bool: ...
+    def reject(self, reason: str) -> None: ...
+    def set_state(self, name: str, value: Any, parent: int | None = None) -> None: ...
+    def state_changed_in_place(self, name: str, parent: int | None, snapshot: Callable[[], Any]) -> None: ...
 
 
 class WiringError(MotesimError):
@@ -139,7 +185,7 @@ class Component:
     """True for a component that signals the mote's boot (TinyOS 2's MainC): its wiring lists it in
     :attr:`Wiring.booting`, and the mote calls its :meth:`signal_boot` once every component's ``init`` has run."""
 
-    def __init__(self, mote: "Mote", label: str | None = None) -> None:
+    def __init__(self, mote: ComponentMote, label: str | None = None) -> None:
         self.mote = mote
         self.label = label or type(self).__name__
         cls = type(self)
@@ -213,7 +259,7 @@ def _port_class(interface: type[Interface], provided: bool, name: str) -> type[P
 class Wiring:
     """Builds one mote's component graph: ``new`` instantiates, ``singleton`` shares, ``connect`` wires."""
 
-    def __init__(self, mote: "Mote") -> None:
+    def __init__(self, mote: ComponentMote) -> None:
         self.mote = mote
         self.components: list[Component] = []
         self.booting: list[Component] = []
@@ -308,7 +354,7 @@ class Configuration:
     def wire(self, w: Wiring) -> None:
         raise NotImplementedError
 
-    def build(self, mote: "Mote") -> Wiring:
+    def build(self, mote: ComponentMote) -> Wiring:
         """Instantiate and wire the components for ``mote``; raises WiringError on mistakes."""
         w = Wiring(mote)
         self.wire(w)

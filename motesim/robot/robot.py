@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, Callable
 from motesim.events import RobotCollision, RobotEscape, RobotForce, RobotGuides, RobotPose
 from motesim.kernel.clock import seconds_to_ticks
 from motesim.kernel.core import Priority
-from motesim.nesc import EBUSY, ECANCEL, FAIL, SUCCESS, Component, Status
+from motesim.nesc import EBUSY, ECANCEL, FAIL, SUCCESS, Component, ComponentMote, Status
 from motesim.robot.interfaces import HeatSourceDetector, Motor
 
 if TYPE_CHECKING:
@@ -292,7 +292,7 @@ class Robot:
                 f"hopcount={self.hopcount}, {state}, {self.temperature:.0f} °C)")
 
 
-def robot_of(mote: "Mote") -> Robot:
+def robot_of(mote: ComponentMote) -> Robot:
     robot = mote.tags.get("robot")
     if robot is None:
         raise RuntimeError(f"mote {mote.id} carries no robot: MotorC and HeatSourceDetectorC need a Robot")

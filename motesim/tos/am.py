@@ -11,17 +11,15 @@ instead (TinyOS 1.x's GenericComm; :mod:`motesim.tos.uart`), and frames arriving
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from motesim.events import SendDone
 from motesim.kernel.core import Priority
-from motesim.nesc import EBUSY, ECANCEL, EINVAL, EOFF, ESIZE, FAIL, SUCCESS, Component, Status
+from motesim.nesc import EBUSY, ECANCEL, EINVAL, EOFF, ESIZE, FAIL, SUCCESS, Component, ComponentMote, Status
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH, Message
 from motesim.tos.interfaces import AMPacket, AMSend, Packet, PacketAcknowledgements, Receive, SplitControl
 from motesim.tos.uart import TOS_UART_ADDR, SerialDispatch, uart_of
 
-if TYPE_CHECKING:
-    from motesim.mote import Mote
 
 
 _TASK = Priority.TASK  # looked up once: an enum attribute costs a dictionary walk per access
@@ -30,7 +28,7 @@ _TASK = Priority.TASK  # looked up once: an enum attribute costs a dictionary wa
 class _PacketCommands:
     """Packet, AMPacket and PacketAcknowledgements commands, shared by every AM component."""
 
-    mote: "Mote"
+    mote: ComponentMote
 
     def _max_payload(self) -> int:
         return self.mote.sim.data_length
@@ -72,7 +70,7 @@ class ActiveMessageC(_PacketCommands, SerialDispatch, Component):
     provides = {"SplitControl": SplitControl, "Packet": Packet, "AMPacket": AMPacket,
                 "PacketAcknowledgements": PacketAcknowledgements}
 
-    def __init__(self, mote: "Mote", label: str | None = None) -> None:
+    def __init__(self, mote: ComponentMote, label: str | None = None) -> None:
         super().__init__(mote, label)
         self._receivers: dict[int, list[Any]] = {}
         self._snoopers: dict[int, list[Any]] = {}
@@ -226,7 +224,7 @@ class AMSenderC(_PacketCommands, Component):
     provides = {"AMSend": AMSend, "Packet": Packet, "AMPacket": AMPacket,
                 "Acks": PacketAcknowledgements}
 
-    def __init__(self, mote: "Mote", am_type: int) -> None:
+    def __init__(self, mote: ComponentMote, am_type: int) -> None:
         super().__init__(mote, f"AMSenderC({am_type:#04x})")
         if not 0 <= am_type <= 255:
             raise ValueError(f"AM type must be 0..255, got {am_type}")
@@ -268,7 +266,7 @@ class AMReceiverC(Component):
     provides = {"Receive": Receive}
     snoop = False
 
-    def __init__(self, mote: "Mote", am_type: int) -> None:
+    def __init__(self, mote: ComponentMote, am_type: int) -> None:
         super().__init__(mote, f"{type(self).__name__}({am_type:#04x})")
         self.am_type = am_type
         mote.singleton(ActiveMessageC).register_receiver(am_type, self, snoop=self.snoop)

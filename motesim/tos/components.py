@@ -6,14 +6,12 @@ Naming follows TEP 3: public components end in ``C``. Timers count TinyOS's bina
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from motesim.kernel.core import Event, Priority
-from motesim.nesc import EBUSY, FAIL, SUCCESS, Component, Status
+from motesim.nesc import EBUSY, FAIL, SUCCESS, Component, ComponentMote, Status
 from motesim.tos.interfaces import Boot, Leds, Notify, Random, Read, Timer
 
-if TYPE_CHECKING:
-    from motesim.mote import Mote
 
 
 _TASK = Priority.TASK  # looked up once: an enum attribute costs a dictionary walk per access
@@ -35,7 +33,7 @@ class TimerMilliC(Component):
 
     provides = {"Timer": Timer}
 
-    def __init__(self, mote: "Mote", label: str | None = None) -> None:
+    def __init__(self, mote: ComponentMote, label: str | None = None) -> None:
         super().__init__(mote, label)
         self._event: Event | None = None
         self._t0 = 0
@@ -130,7 +128,7 @@ class SensorC(Component):
 
     provides = {"Read": Read}
 
-    def __init__(self, mote: "Mote", name: str = "temperature", latency: int = 0) -> None:
+    def __init__(self, mote: ComponentMote, name: str = "temperature", latency: int = 0) -> None:
         super().__init__(mote, f"SensorC({name})")
         self.name = name
         self.latency = latency
@@ -157,7 +155,7 @@ class ExternalEventC(Component):
 
     provides = {"Notify": Notify}
 
-    def __init__(self, mote: "Mote", name: str = "owner") -> None:
+    def __init__(self, mote: ComponentMote, name: str = "owner") -> None:
         super().__init__(mote, f"ExternalEventC({name})")
         self.name = name
         self.enabled = True

@@ -25,17 +25,15 @@ changes).
 from __future__ import annotations
 
 from collections import deque
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from motesim.events import UartMsg
 from motesim.kernel.clock import seconds_to_ticks
 from motesim.kernel.core import Priority
-from motesim.nesc import EBUSY, EINVAL, ESIZE, FAIL, SUCCESS, Component, Status
+from motesim.nesc import EBUSY, EINVAL, ESIZE, FAIL, SUCCESS, Component, ComponentMote, Status
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH, Message
 from motesim.tos.interfaces import AMSend, Receive
 
-if TYPE_CHECKING:
-    from motesim.mote import Mote
 
 TOS_UART_ADDR = 0x007E
 """TinyOS 1.x's ``TOS_UART_ADDR`` (tos/types/AM.h): an active message sent to it goes out of the serial port."""
@@ -55,7 +53,7 @@ class SerialDispatch:
 class UARTC(Component):
     """The mote's serial port (singleton): FIFO send with a fixed per-frame delay, and receive into the AM layer."""
 
-    def __init__(self, mote: "Mote", label: str | None = None) -> None:
+    def __init__(self, mote: ComponentMote, label: str | None = None) -> None:
         super().__init__(mote, label)
         self._queue: deque[tuple[Any, Message]] = deque()
         self._receivers: dict[int, list[Any]] = {}
@@ -119,7 +117,7 @@ class SerialAMSenderC(Component):
 
     provides = {"AMSend": AMSend}
 
-    def __init__(self, mote: "Mote", am_type: int) -> None:
+    def __init__(self, mote: ComponentMote, am_type: int) -> None:
         super().__init__(mote, f"SerialAMSenderC({am_type:#04x})")
         if not 0 <= am_type <= 255:
             raise ValueError(f"AM type must be 0..255, got {am_type}")
@@ -159,7 +157,7 @@ class SerialAMReceiverC(Component):
 
     provides = {"Receive": Receive}
 
-    def __init__(self, mote: "Mote", am_type: int) -> None:
+    def __init__(self, mote: ComponentMote, am_type: int) -> None:
         super().__init__(mote, f"SerialAMReceiverC({am_type:#04x})")
         self.am_type = am_type
         uart_of(mote).register_receiver(am_type, self)
@@ -169,7 +167,7 @@ class SerialAMReceiverC(Component):
         self.Receive.receive(msg, msg.payload(msg.payload_length), msg.payload_length)
 
 
-def uart_of(mote: "Mote") -> UARTC:
+def uart_of(mote: ComponentMote) -> UARTC:
     """The mote's UART (made on first use); the mote must have been wired (booted at least once)."""
     return mote.singleton(UARTC)
 
