@@ -456,3 +456,24 @@ def test_rf_option_errors(tmp_path):
         Tython().sim.exec("apps/CntToRfm/build/pc/main.exe", 2, f"-rf={bad}")
     with pytest.raises(TythonError, match="selects the lossy model, but -r=simple"):
         Tython().sim.exec("apps/CntToRfm/build/pc/main.exe", 2, f"-rf={bad} -r=simple")
+
+
+def test_packets_lists_tos_msgs_not_acks():
+    """``packets`` holds one RadioMsgSentEvent per TOS_Msg a mote sent, as TOSSIM 1.x's radio stack posts them
+    (MicaHighSpeedRadioM's packetSent task, with sendDone): the acks mica puts on the air are not among them."""
+    from motesim.radio.medium import ACK_AM_TYPE
+
+    t = session("apps/CntToLedsAndRfm/build/pc/main.exe", n=4, args="-b=0 -grid=10 -seed=2")
+    frames: dict[int, int] = {}
+    acks = []
+
+    def on_tx(rec):
+        if rec.am_type == ACK_AM_TYPE:
+            acks.append(rec.mote)
+        else:
+            frames[rec.mote] = frames.get(rec.mote, 0) + 1
+
+    t.simulation.bus.subscribe("radio.tx", on_tx)
+    t.comm.waitFor(5 * simtime.onesec)
+    assert acks and frames  # both on the air
+    assert {mote: len(t.packets[mote]) for mote in t.packets} == frames

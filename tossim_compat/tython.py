@@ -39,6 +39,7 @@ import numpy as np
 
 from motesim.kernel.clock import seconds_to_ticks, ticks_to_seconds
 from motesim.kernel.core import Priority
+from motesim.radio.medium import ACK_AM_TYPE
 from tossim_compat.arguments import ScriptFileError, ScriptIndexError, ScriptTypeError, ScriptValueError
 from tossim_compat._base import (
     DEFAULT_RUN_LIMIT,
@@ -226,6 +227,8 @@ class Tython:
             self.deliver(DebugMsgEvent(rec.mote, to_tossim(rec.time), rec.text, rec.channel))
 
     def _on_tx(self, rec: Any) -> None:
+        if rec.am_type == ACK_AM_TYPE:  # TOSSIM 1.x sends a RadioMsgSentEvent per TOS_Msg (packetSent), not per ack
+            return
         done = rec.time + rec.air_time
         sim = self.simulation
         assert sim is not None
