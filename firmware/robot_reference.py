@@ -16,6 +16,11 @@ Behaviour, rule by rule (messages are :mod:`motesim.firmware.wavefront`'s hop-co
 * Escape (Table IV): the thermometer, sampled every ``sample_ms``, reads above ``alert``: stop the motor, read the
   heat-source detector, ``force := e/|e| * escape_step``, drive it, then request guidance again.
 
+In an anycast scenario (``anycast=True``, docs/anycast.md) the robot also does what rules/anycast-robot.rules adds:
+before its mission a sensors' ``wave`` (AM type 0x23, ``<hopcount, epoch, owner>``) at least two smaller than my
+count updates it as CollectGuide would (which starts the mission), and once the radio is on the robot queries once
+(a robot switched on after the field settled hears no wave).
+
 When a collection period hears no guide (``out of field``) the robot drives its previous force again (or, with no
 previous force, asks again). ``accept`` (a set of mote ids, or None for all) restricts which sensors guide the
 robot: the navigation-band baseline. Nothing here reads coordinates; ``guide_filter``, an oracle the mission sets
@@ -52,6 +57,10 @@ from motesim.tos import (
 from motesim.firmware.wavefront import AM_HOPCOUNT, INFINITY
 
 _HOPCOUNT = struct.Struct("<h")
+AM_WAVE = 0x23
+"""The anycast field's message among static sensors (rules/anycast.rules): ``<int16 hopcount, uint16 epoch,
+uint16 owner>``."""
+_WAVE = struct.Struct("<hHH")
 
 IDLE, CONVERGING, COLLECTING, MOVING, DETECTING, ESCAPING, DONE = (
     "idle", "converging", "collecting", "moving", "detecting", "escaping", "done")
@@ -60,13 +69,15 @@ IDLE, CONVERGING, COLLECTING, MOVING, DETECTING, ESCAPING, DONE = (
 class RobotNavC(Component):
     uses = {"Boot": Boot, "RadioControl": SplitControl, "AMSend": AMSend, "Receive": Receive,
             "Timer": Timer, "PropTimer": Timer, "SampleTimer": Timer, "Motor": Motor,
-            "Detector": HeatSourceDetector, "Thermometer": Read}
+            "Detector": HeatSourceDetector, "Thermometer": Read, "WaveReceive": Receive}
+    optional = frozenset({"WaveReceive"})
 
     def __init__(self, mote: Mote, step: float = 10.0, escape_step: float = 10.0, alert: float = 80.0,
                  equation: int = 2, converge_ms: int = 3072, collect_ms: int = 1024, sample_ms: int = 102,
                  window_ms: int = 128, accept: frozenset[int] | None = None, max_steps: int = 500,
-                 quiet_ms: int | None = None, dynamic: dict[str, float] | None = None) -> None:
+                 quiet_ms: int | None = None, dynamic: dict[str, float] | None = None, anycast: bool = False) -> None:
         super().__init__(mote)
+        self.anycast = bool(anycast)
         self.step = float(step)
         self.dynamic = dynamic
         """The dynamic step (rules/dynamic-step.rules' parameters: first_step, step_min, step_max, turn_chord,
@@ -107,6 +118,9 @@ class RobotNavC(Component):
     def RadioControl_startDone(self, error: Status) -> None:
         if error != SUCCESS:
             self.RadioControl.start()
+        elif self.anycast:  # anycast-robot.rules' Wake: query the neighbours once
+            self._sends_left = 2
+            self.PropTimer.startOneShot(self._backoff())
 
     def RadioControl_stopDone(self, error: Status) -> None:
         pass
@@ -142,6 +156,23 @@ class RobotNavC(Component):
                 self._mission_done()
             elif not self.onmission:
                 self._start_mission()
+        return msg
+
+    def WaveReceive_receive(self, msg: Message, payload: memoryview, length: int) -> Message:
+        """anycast-robot.rules' HearWave: before the mission, the nearest owner's count from the sensors' wave."""
+        if self.phase == DONE or self.onmission or length < _WAVE.size:
+            return msg
+        if self.accept is not None and msg.src not in self.accept:
+            return msg
+        if self.guide_filter is not None and not self.guide_filter(msg.src):
+            return msg
+        h, _, _ = _WAVE.unpack_from(payload)
+        if h < 0:
+            self.mote.reject(f"wave from {msg.src}: hopcount {h} is negative")
+            return msg
+        if h <= self.hopcount - 2:
+            self._set_hopcount(h + 1, msg.src)
+            self._start_mission()
         return msg
 
     def _start_mission(self) -> None:
@@ -301,3 +332,5 @@ class RobotReferenceAppC(Configuration):
         w.connect(app.Motor, w.new(MotorC).Motor)
         w.connect(app.Detector, w.new(HeatSourceDetectorC).Detector)
         w.connect(app.Thermometer, w.new(SensorC, "temperature").Read)
+        if self.params.get("anycast"):
+            w.connect(app.WaveReceive, w.new(AMReceiverC, AM_WAVE).Receive)

@@ -95,8 +95,6 @@ def test_bad_anycast_items_are_refused() -> None:
         from_dict({"anycast": {"robots": [{"start": 10.0, "end": 5.0}]}})
     with pytest.raises(ScenarioError, match="unknown key"):
         from_dict({"anycast": {"robots": [{"speed": 3.0}]}})
-    with pytest.raises(ScenarioError, match="hand-written robot"):
-        Mission(from_dict({"anycast": {"robots": [{"firmware": "reference"}]}}))
 
 
 def test_cease_to_be_an_event_owner_is_the_unowned_event(rule_mote) -> None:  # type: ignore[no-untyped-def]

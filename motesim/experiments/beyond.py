@@ -83,6 +83,6 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("beyond-step", "Beyond: the dynamic step size vs fixed steps of 5-20 ft",
                _step_conditions(), _step,
                ("time_to_arrive", "l_t", "oscillation", "oscillation_step", "collisions", "messages",
-                "nav_messages", "steps", "arrived"),
+                "nav_messages", "steps", "arrived", "static_energy_j"),
                panels=tuple(f"{field} dynamic" for field in STEP_FIELDS)),
 )

@@ -1,10 +1,12 @@
 """Several owners and robots (docs/anycast.md): the build of an anycast mission and its per-robot results.
 
 A scenario that lists ``[[anycast.owners]]`` or ``[[anycast.robots]]`` is built here: the static sensors run
-rules/anycast.rules, every robot runs Table III (+ IV) with rules/anycast-robot.rules after it. Each owner is a
-phenomenon with a start time, an optional end time and an optional straight motion at ``speed`` ft/s towards
-``(to_x, to_y)``; the mote that owns it is the powered passable static sensor nearest to it (or ``id``), and the
-owners' schedule (:class:`OwnerPlan`) turns into external events: ``owner`` when a mote starts to own a
+rules/anycast.rules, every robot runs Table III (+ IV) with rules/anycast-robot.rules after it; with
+``anycast.assign = "claims"`` the sensors run rules/anycast-assign.rules and the robots load
+rules/anycast-assign-robot.rules first (a field per owner, robots' claims; docs/anycast.md, "Assignment"). Each
+owner is a phenomenon with a start time, an optional end time and an optional straight motion at ``speed`` ft/s
+towards ``(to_x, to_y)``; the mote that owns it is the powered passable static sensor nearest to it (or ``id``),
+and the owners' schedule (:class:`OwnerPlan`) turns into external events: ``owner`` when a mote starts to own a
 phenomenon, ``unowned`` when it owns none any more (the phenomenon ended or moved on to a nearer sensor). Each
 robot is a mote with its own start pose, start and end time (kept off until the start, switched off at the end),
 step, Eq., alert and step rule. Nothing here is random: the schedule is a function of the scenario and the

@@ -20,10 +20,22 @@ def is_anycast(scn: Scenario) -> bool:
     return bool(scn["anycast.owners"] or scn["anycast.robots"])
 
 
+def assigns(scn: Scenario) -> bool:
+    """Whether the anycast scenario assigns owners to robots (``anycast.assign = "claims"``): its sensors run
+    rules/anycast-assign.rules and its robots load rules/anycast-assign-robot.rules first (docs/anycast.md,
+    "Assignment")."""
+    if scn["anycast.assign"] == "none":
+        return False
+    if not is_anycast(scn):
+        raise ScenarioError(f"anycast.assign = {scn['anycast.assign']!r} needs [[anycast.owners]] or "
+                            "[[anycast.robots]]: assignment shares owners out between robots")
+    return True
+
+
 def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Configuration:
     """The static sensors' firmware: ``reference`` = :class:`motesim.firmware.wavefront.FloodAppC` (Tables I + II by hand),
     ``rules`` = the rule-compiled wavefront.rules + pull.rules (``sensors.pull = false``: Table I alone); an anycast
-    scenario (:func:`is_anycast`) runs anycast.rules."""
+    scenario (:func:`is_anycast`) runs anycast.rules, or anycast-assign.rules when it :func:`assigns`."""
     s = scn.section("sensors")
     pull = bool(s["pull"])
     if is_anycast(scn):
@@ -35,7 +47,8 @@ def sensor_firmware(scn: Scenario, cache: dict[str, Any] | None = None) -> Confi
             from motesim.firmware.rule_sensor import RuleSensorAppC
             from motesim.lang import load_program, paper_rules
 
-            cache["sensor"] = RuleSensorAppC(load_program(paper_rules("anycast"), {"window": f"{s['window_ms']} ms"}))
+            stem = "anycast-assign" if assigns(scn) else "anycast"
+            cache["sensor"] = RuleSensorAppC(load_program(paper_rules(stem), {"window": f"{s['window_ms']} ms"}))
         anycast: Configuration = cache["sensor"]
         return anycast
     if s["firmware"] == "rules":
@@ -121,12 +134,15 @@ def dynamic_step(r: dict[str, Any]) -> dict[str, float] | None:
 def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None,
                    robot: dict[str, Any] | None = None) -> Configuration:
     """The robot's firmware: ``rules`` = the rule-compiled robot.rules + escape.rules (Eq. (2) only; with
-    dynamic-step.rules between them for ``robot.step_rule = "dynamic"``, and anycast-robot.rules after them in an
-    anycast scenario), ``reference`` = :class:`motesim.firmware.robot_reference.RobotReferenceAppC` (Tables III + IV
-    by hand); ``auto`` (default) picks by :func:`robot_firmware_name`. ``robot``: one ``[[anycast.robots]]`` item."""
+    dynamic-step.rules between them for ``robot.step_rule = "dynamic"``; in an anycast scenario anycast-robot.rules
+    after them, or anycast-assign-robot.rules before them when it :func:`assigns`), ``reference`` =
+    :class:`motesim.firmware.robot_reference.RobotReferenceAppC` (Tables III + IV by hand; on the anycast field it
+    hears the wave too); ``auto`` (default) picks by :func:`robot_firmware_name`. ``robot``: one
+    ``[[anycast.robots]]`` item."""
     r = robot_settings(scn, robot)
     name = robot_firmware_name(scn, robot)
     dynamic = dynamic_step(r)
+    assign = assigns(scn)
     if name == "rules" and scn["navigation.guide"] != "field":
         raise ScenarioError("navigation.guide = 'band' needs robot.firmware = 'reference' (or 'auto'): the band "
                             "filter is part of the hand-written robot")
@@ -151,20 +167,24 @@ def robot_firmware(scn: Scenario, cache: dict[str, Any] | None = None,
             from motesim.lang import load_program, paper_rules
 
             files = ["robot"] + (["dynamic-step"] if dynamic is not None else []) + ["escape"]
-            files += ["anycast-robot"] if is_anycast(scn) else []
+            if assign:
+                files.insert(0, "anycast-assign-robot")
+            elif is_anycast(scn):
+                files.append("anycast-robot")
             settings.update({k: (f"{v} ft" if k.startswith(("step_m", "first")) else v)
                              for k, v in (dynamic or {}).items()})
             return RuleRobotAppC(load_program(paper_rules(*files), settings))
         except Exception as exc:
             raise _rules_error("robot", exc) from None
-    if is_anycast(scn):
-        raise ScenarioError("an anycast robot ([[anycast.robots]], [[anycast.owners]]) runs robot.firmware = "
-                            "'rules' (the hand-written robot does not read the sensors' wave message): Eq. (2), "
-                            "the field")
+    if assign:
+        raise ScenarioError("anycast.assign = 'claims' needs robot.firmware = 'rules' (or 'auto' with Eq. (2) and "
+                            "the field): the claims are rules/anycast-assign-robot.rules, the hand-written robot "
+                            "follows the nearest owner only")
     from motesim.firmware.robot_reference import RobotReferenceAppC
 
     quiet_ms, collect_ms = collection_ms(scn)
     return RobotReferenceAppC(step=r["step"], escape_step=r["escape_step"], alert=r["alert"],
                               equation=r["gradient"], converge_ms=round(r["converge"] * 1024),
                               collect_ms=collect_ms, quiet_ms=quiet_ms, sample_ms=max(1, round(r["sample"] * 1024)),
-                              window_ms=scn["sensors.window_ms"], max_steps=r["max_steps"], dynamic=dynamic)
+                              window_ms=scn["sensors.window_ms"], max_steps=r["max_steps"], dynamic=dynamic,
+                              **({"anycast": True} if is_anycast(scn) else {}))

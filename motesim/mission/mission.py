@@ -172,8 +172,8 @@ class Mission:
         if nav is not None and hasattr(nav, "accept"):
             nav.accept = frozenset(band)
 
-    def _robot_component(self) -> Any:
-        wiring = self.robot.mote.wiring
+    def _robot_component(self, robot: Robot | None = None) -> Any:
+        wiring = (self.robot if robot is None else robot).mote.wiring
         if wiring is None:
             return None
         for component in wiring.components:
@@ -214,8 +214,8 @@ class Mission:
                 return self.metrics()
             if progress is not None:
                 progress(sim.now, max_time)
-            nav = self._robot_component()
-            if nav is not None and getattr(nav, "phase", None) == "done" and not self.arrived:
+            navs = [self._robot_component(robot) for robot in self.robots]  # hand-written robots that gave up
+            if all(nav is not None and getattr(nav, "phase", None) == "done" for nav in navs) and not self.arrived:
                 break
         if not self.arrived:
             self._publish("timeout", f"t={sim.now:.1f} s")

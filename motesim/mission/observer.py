@@ -32,6 +32,9 @@ from motesim.radio.medium import ACK_AM_TYPE
 from motesim.robot.robot import Robot
 
 INFINITY = 0x7FFF
+GUIDE_RULES = frozenset({"CollectGuide", "CollectTowards"})
+"""The rule robot's rules that append a guide: Table III's, and its twin on the counts to a claimed owner
+(rules/anycast-assign-robot.rules)."""
 RACE_TICKS = seconds_to_ticks(0.001)
 """Frames that start less than this apart collide as a CSMA race: each sender sampled an idle channel."""
 
@@ -197,7 +200,7 @@ class MissionObserver:
             self.flood_messages += 1
 
     def _on_rule(self, rec: Any) -> None:
-        if rec.mote == self.robot_id and rec.rule == "CollectGuide":
+        if rec.mote == self.robot_id and rec.rule in GUIDE_RULES:
             b = rec.bindings
             if b.get("aoa") is not None:
                 self._rule_guides.append((int(b.get("nbr", b.get("sender", -1))), int(b["hopcount"]),

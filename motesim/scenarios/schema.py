@@ -217,6 +217,9 @@ PARAMS: tuple[Param, ...] = (
     P("world.walls.y0", float, 0.0, "one end (ft)", PLACE),
     P("world.walls.x1", float, 0.0, "the other end (ft)", PLACE),
     P("world.walls.y1", float, 0.0, "the other end (ft)", PLACE),
+    P("anycast.assign", str, "none", "`none`: every robot follows the field to its nearest owner; `claims`: robots "
+      "claim owners so that two robots go to the same owner only when there are more robots than owners "
+      "([anycast.md](anycast.md#assignment))", choices=("none", "claims")),
     P("anycast.owners", list, [], "`[[anycast.owners]]`: phenomena, each owned by the static sensor nearest to it "
       "([anycast.md](anycast.md)); listed, they replace `[phenomenon]`", items=True),
     P("anycast.owners.name", str, "owner", "label"),
@@ -242,9 +245,10 @@ PARAMS: tuple[Param, ...] = (
     P("anycast.robots.step", float, 10.0, "step size (ft; the first step of a dynamic step)", SMALL, positive=True),
     P("anycast.robots.escape_step", float, 10.0, "Escape's step size (ft)", SMALL, positive=True),
     P("anycast.robots.alert", float, 80.0, "alert threshold (°C)", HOT),
-    P("anycast.robots.gradient", int, 2, "Eq. (2); Eq. (1) needs the reference firmware, which anycast does not "
-      "run", choices=(1, 2)),
-    P("anycast.robots.firmware", str, "auto", "`auto` or `rules` (the anycast robot is rule firmware)",
+    P("anycast.robots.gradient", int, 2, "Eq. (2), or Eq. (1) (the reference firmware; not with `anycast.assign = "
+      "\"claims\"`)", choices=(1, 2)),
+    P("anycast.robots.firmware", str, "auto", "`auto`, `rules` or `reference` (the hand-written robot: the "
+      "nearest owner only, no claims)",
       choices=("auto", "rules", "reference")),
     P("anycast.robots.step_rule", str, "fixed", "`fixed` or `dynamic` (the `[robot]` section's dynamic-step keys)",
       choices=("fixed", "dynamic")),
