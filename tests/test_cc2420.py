@@ -112,3 +112,28 @@ def test_links_are_symmetric_at_attach():
     pairs = [(i, j) for i in range(30) for j in range(30) if i != j]
     assert all(channel.link_ber(i, j) == channel.link_ber(j, i) for i, j in pairs)
     assert len({channel.link_ber(i, j) for i, j in pairs}) > 100
+
+
+def test_walls_cut_cc2420_links_and_nothing_else():
+    """A radio-blocking wall drops exactly the cc2420 links whose line crosses it (at attach and after a move),
+    and every other link is drawn as without the wall; a corridors scenario on cc2420 builds with the walls."""
+    from motesim.radio.obstruction import Obstruction
+
+    positions = np.array([[0.0, 0.0], [30.0, 0.0], [0.0, 30.0], [30.0, 30.0]])
+    wall = Obstruction((("rect", (12.0, -5.0, 18.0, 5.0)),))
+    plain, walled = CC2420Channel(), CC2420Channel()
+    walled.add_effect(wall)
+    plain.attach(positions, np.random.default_rng(5))
+    walled.attach(positions, np.random.default_rng(5))
+    pairs = [(i, j) for i in range(4) for j in range(4) if i != j]
+    crossing = {(0, 1), (1, 0)}
+    assert all(plain.link_prr(i, j) > 0.0 for i, j in pairs)
+    assert all(walled.link_prr(i, j) == 0.0 for i, j in crossing)
+    assert all(walled.link_ber(i, j) == plain.link_ber(i, j) for i, j in pairs if (i, j) not in crossing)
+    walled.move(2, 30.0, -3.0)  # now the wall stands between 0 and 2 ...
+    assert walled.link_prr(0, 2) == 0.0 and walled.link_prr(2, 0) == 0.0
+    walled.move(2, 0.0, 30.0)  # ... and no longer does
+    assert walled.link_prr(0, 2) > 0.0
+    scn = load("corridors-grid", ["radio.profile=cc2420"])
+    channel = build_channel(scn, build_world(scn))
+    assert isinstance(channel, CC2420Channel) and any(isinstance(e, Obstruction) for e in channel.effects)

@@ -161,8 +161,9 @@ def build_world(scn: Scenario) -> World:
 
 
 def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
-    """``radio.model``: TOSSIM 1.x's empirical channel, the CC2420 model or the ideal unit disk, obstructed where the
-    world blocks (the CC2420 model is not); ``auto``: the profile's own (mica: empirical, cc2420: CC2420)."""
+    """``radio.model``: TOSSIM 1.x's empirical channel, the CC2420 model or the ideal unit disk, each obstructed
+    where the world blocks the radio (one :class:`Obstruction` effect); ``auto``: the profile's own (mica:
+    empirical, cc2420: CC2420)."""
     radio = scn.section("radio")
     blockers = blockers_of(world)
     model = radio["model"]
@@ -181,9 +182,6 @@ def build_channel(scn: Scenario, world: World) -> EmpiricalChannel:
         if radio["profile"] != "cc2420":
             raise ScenarioError(f"radio.model = 'cc2420' is the CC2420's link model: it needs radio.profile = "
                                 f"'cc2420', got {radio['profile']!r}")
-        if blockers:
-            raise ScenarioError("the cc2420 radio model has no radio-blocking obstacles (blocks_radio = true): use "
-                                "radio.model = 'empirical' or remove blocks_radio")
         if radio["doi"]:
             raise ScenarioError("radio.doi (irregularity) is an option of the empirical model, not of the cc2420 "
                                 "model")
