@@ -111,21 +111,31 @@ class EnergyMeter:
             self.flip(index)
 
     # -- the radio (called by the medium) ---------------------------------------------------------------------
-    def busy(self, index: int, now: int) -> None:
-        """A signal became audible at radio ``index`` on a quiet channel."""
-        self.busy_since[index] = now
+    def busy(self, indices: list[int], now: int) -> None:
+        """A signal became audible on a quiet channel at each of the radios ``indices`` (one call per frame)."""
+        busy_since = self.busy_since
+        for index in indices:
+            busy_since[index] = now
 
-    def quiet(self, index: int, now: int) -> None:
-        """The last audible signal at radio ``index`` ended."""
-        if self.state[index] == ON:
-            self._close_signal(index, now)
+    def quiet(self, indices: list[int], now: int) -> None:
+        """The last audible signal at each of the radios ``indices`` ended (one call per frame that ended)."""
+        state = self.state
+        if self.lpl is None:  # inlined: a frame on cc2420 ends at some 150 receivers
+            busy_since, since, period_rx = self.busy_since, self.since, self.period_rx
+            for index in indices:
+                if state[index] == ON:
+                    busy, on = busy_since[index], since[index]
+                    period_rx[index] += now - (busy if busy > on else on)
+            return
+        for index in indices:
+            if state[index] == ON:
+                self._close_signal(index, now)
 
     def _close_signal(self, index: int, now: int) -> None:
-        start = max(self.busy_since[index], self.since[index])
+        """With low-power listening: the receiving and the checks caught of the signal that ended at ``index``."""
         lpl = self.lpl
-        if lpl is None:
-            self.period_rx[index] += now - start
-            return
+        assert lpl is not None
+        start = max(self.busy_since[index], self.since[index])
         phase = self.phase[index]
         self.period_rx[index] += lpl.awake(start, now, phase)
         caught = lpl.checks(start, now, phase)

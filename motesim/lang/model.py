@@ -76,9 +76,13 @@ class MessageType:
     """Whether any field declares a range (received frames then get checked); fixed by the fields."""
     _has_bool: bool = field(init=False, compare=False, repr=False)
     _arrays: bool = field(init=False, compare=False, repr=False)
+    _bounds: tuple[tuple[int, Any, Any], ...] = field(init=False, compare=False, repr=False)
+    """(position, low, high) of every scalar field that declares a range."""
 
     def __post_init__(self) -> None:  # derived once: decode() and the range check run on every reception
         object.__setattr__(self, "ranged", any(f.low is not None for f in self.fields))
+        object.__setattr__(self, "_bounds", tuple((i, f.low, f.high) for i, f in enumerate(self.fields)
+                                                  if f.low is not None and f.length == 0))
         object.__setattr__(self, "_has_bool", any(f.type == "bool" for f in self.fields))
         object.__setattr__(self, "_arrays", any(f.length for f in self.fields))
 
@@ -106,9 +110,10 @@ class MessageType:
 
     def out_of_range(self, values: Sequence[Any]) -> str | None:
         """The first field whose value lies outside its declared range, as ``name=value``; None when all fit."""
-        for f, v in zip(self.fields, values):
-            if f.low is not None and f.length == 0 and not f.low <= v <= f.high:  # type: ignore[operator]
-                return f"{f.name}={v}"
+        for i, low, high in self._bounds:
+            v = values[i]
+            if not low <= v <= high:
+                return f"{self.fields[i].name}={v}"
         return None
 
     def _flatten(self, values: Sequence[Any]) -> list[Any]:

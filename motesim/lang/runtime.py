@@ -362,7 +362,15 @@ class RuleEngineC(Component):
                 bindings["value"] = public(loc["@value"])
             self._fired.publish(RuleFired(self.mote.kernel.now, self.mote.id, rule.name, trigger, bindings))
         self._watchdog.fired(rule.name, self.mote.kernel.now)
-        self._start(self._instances[rule.index], loc)
+        inst = self._instances[rule.index]
+        if not rule.actions and inst.waiting is None:
+            # ``do nothing`` (a flood's Ignore, most firings): what _start then _run leave, without the two calls
+            inst.gen += 1
+            inst.pc = 0
+            inst.running = False
+            inst.locals = _NO_LOCALS
+            return
+        self._start(inst, loc)
 
     def _start(self, inst: _Instance, loc: dict) -> None:
         inst.gen += 1

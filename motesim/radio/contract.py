@@ -76,11 +76,12 @@ class MacMedium(Protocol):
 
 class RadioMeter(Protocol):
     """What a medium tells an energy meter (:class:`motesim.energy.accounting.EnergyMeter`) of radio ``index``:
-    a signal became audible on a quiet channel (``busy``), the last audible signal ended (``quiet``), its power or
-    transmit flag may have changed (``flip``). A medium with a meter calls these at every such change."""
+    a signal became audible on a quiet channel (``busy``), the last audible signal ended (``quiet``), each told
+    once per frame for the radios ``indices`` it changed at (none of the meter's inputs changes in between); its
+    power or transmit flag may have changed (``flip``). A medium with a meter calls these at every such change."""
 
-    def busy(self, index: int, now: int) -> None: ...
-    def quiet(self, index: int, now: int) -> None: ...
+    def busy(self, indices: list[int], now: int) -> None: ...
+    def quiet(self, indices: list[int], now: int) -> None: ...
     def flip(self, index: int) -> None: ...
 
 

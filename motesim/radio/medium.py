@@ -253,6 +253,7 @@ class Medium:
         codes = tx.codes
         noise = NOISE_BER
         deaf = self.deaf_until  # mica: a receiver still reading a garbled frame ignores newcomers (0 elsewhere)
+        woke: list[int] = []
         for pos, receiver, ber in zip(range(len(codes)), tx.receiver_list, tx.ber_list):
             busy = n_active[receiver]
             if ber >= noise:
@@ -264,11 +265,12 @@ class Medium:
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
-                if meter is not None:
-                    meter.busy(receiver, now)
+                woke.append(receiver)
             elif sole_tx[receiver] >= 0:
                 self._spoil(receiver, COLLISION)
             n_active[receiver] = busy + 1
+        if meter is not None and woke:
+            meter.busy(woke, now)
         self._active[seq] = tx
         if self._tx_topic.active:
             end = min(len(frame) - 2, frame[0] + 1 - 2)
@@ -289,6 +291,7 @@ class Medium:
         now, seq, meter = tx.start, tx.seq, self.meter
         n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
         codes = tx.codes = [ACK] * len(tx.codes)
+        woke: list[int] = []
         for pos, receiver in enumerate(tx.receiver_list):
             busy = n_active[receiver]
             if receiver == listener:
@@ -303,11 +306,12 @@ class Medium:
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
-                if meter is not None:
-                    meter.busy(receiver, now)
+                woke.append(receiver)
             elif sole_tx[receiver] >= 0:
                 self._spoil(receiver, COLLISION)
             n_active[receiver] = busy + 1
+        if meter is not None and woke:
+            meter.busy(woke, now)
         self._active[seq] = tx
         if self._tx_topic.active:
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, ACK_AM_TYPE, b"",
@@ -326,15 +330,17 @@ class Medium:
         now = self.kernel.now
         seq = tx.seq
         n_active, sole_tx, quiet_since = self.n_active, self.sole_tx, self.quiet_since
+        quieted: list[int] = []
         for receiver in tx.receiver_list:
             active = n_active[receiver] - 1
             n_active[receiver] = active
             if not active:
                 quiet_since[receiver] = now
-                if meter is not None:
-                    meter.quiet(receiver, now)
+                quieted.append(receiver)
             if sole_tx[receiver] == seq:
                 sole_tx[receiver] = -1
+        if meter is not None and quieted:
+            meter.quiet(quieted, now)
         codes = tx.codes
         counts = self._counts
         others = len(codes)
@@ -433,13 +439,13 @@ class Medium:
         pending: list[int] = []
         receivers = tx.receiver_list
         meter = self.meter
+        quieted: list[int] = []
         for pos, receiver, code in zip(range(len(codes)), receivers, codes):
             active = n_active[receiver] - 1
             n_active[receiver] = active
             if not active:
                 quiet_since[receiver] = now
-                if meter is not None:
-                    meter.quiet(receiver, now)
+                quieted.append(receiver)
             if sole_tx[receiver] == seq:
                 sole_tx[receiver] = -1
             if code == PENDING:
@@ -447,6 +453,8 @@ class Medium:
                     pending.append(pos)
                 else:
                     codes[pos] = OFF
+        if meter is not None and quieted:
+            meter.quiet(quieted, now)
         publish = self._rx_topic.active
         deliveries: list[tuple[int, bytes, int]] = []
         if pending:
