@@ -80,12 +80,12 @@ def test_a_two_seed_report_says_its_verdicts_are_indicative(smoke: Path, capsys:
 
 def test_the_distribution_plot_puts_l_t_and_l_r_on_one_axis_with_the_ratio_1_line() -> None:
     """Figs. 9-10's distribution plot draws l_t and l_r on one axis labelled in feet, their ratio beside it with a
-    dashed line at 1, and its caption names the metrics, units and conditions."""
+    dashed line at 1, and its caption names the metrics, units, conditions and the seeds drawn."""
     from motesim.experiments.reproduce import distribution_figure
 
     e = next(e for e in EXPERIMENTS if e.name == "fig9-10")
     rows = {label: {seed: {"status": "ok", "l_t": 100.0 + seed, "l_r": 110.0, "ratio": (100.0 + seed) / 110,
-                           "l_t_owner": 120.0} for seed in (1, 2, 3)} for label in e.conditions}
+                           "l_t_owner": 120.0} for seed in (21, 22, 23)} for label in e.conditions}
     fig, caption = distribution_figure(e, rows)
     lengths, ratio = fig.axes[0], fig.axes[1]
     assert lengths.get_ylabel() == "length (ft)"
@@ -93,6 +93,7 @@ def test_the_distribution_plot_puts_l_t_and_l_r_on_one_axis_with_the_ratio_1_lin
     assert any(list(line.get_ydata()) == [1.0, 1.0] for line in ratio.get_lines())
     assert ratio.get_ylabel() == "ratio (l_t / l_r)"
     assert "l_t and l_r (ft, on one axis)" in caption and "rect-disturbed k=1.3" in caption and "ratio 1" in caption
+    assert "over seeds 21-23 of" in caption
 
 
 def test_figs_9_and_10_are_both_drawn_for_each_k() -> None:

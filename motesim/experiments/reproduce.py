@@ -596,7 +596,9 @@ def distribution_figure(e: Experiment, data: Rows) -> tuple[Any, str]:
     fig.tight_layout()
     names = ", ".join("l_t and l_r (ft, on one axis)" if isinstance(p, tuple) else
                       (f"{p} ({UNITS[p]})" if p in UNITS else p) for p in panels)
-    caption = (f"{e.short_title}: distribution over seeds 1-{n} of {names}, per condition ({', '.join(labels)}); "
+    seeds = sorted({seed for by_seed in data.values() for seed in by_seed})
+    span = f"seeds {seeds[0]}-{seeds[-1]}" if seeds else "no seeds"
+    caption = (f"{e.short_title}: distribution over {span} of {names}, per condition ({', '.join(labels)}); "
                "boxes span the quartiles, the line is the median, the triangle the mean"
                + ("; the dashed line is ratio 1, where the trajectory is as long as the routing path."
                   if any(isinstance(p, str) and p.startswith("ratio") for p in panels) else "."))
