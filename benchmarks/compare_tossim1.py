@@ -156,6 +156,49 @@ def mean_abs_link_difference(a: dict[tuple[int, int], tuple[int, int]], b: dict[
     return float(np.mean(diffs)) if diffs else 0.0
 
 
+def pooled(runs: list[dict[tuple[int, int], tuple[int, int]]]) -> dict[tuple[int, int], tuple[int, int]]:
+    """Per link (sent, received) summed over runs."""
+    out: dict[tuple[int, int], tuple[int, int]] = {}
+    for run in runs:
+        for pair, (sent, received) in run.items():
+            s, r = out.get(pair, (0, 0))
+            out[pair] = (s + sent, r + received)
+    return out
+
+
+def sends_and_receptions(links: dict[tuple[int, int], tuple[int, int]]) -> tuple[int, int]:
+    """(frames sent in the window, their receptions at any receiver) from one run's per-link counts."""
+    sent: dict[int, int] = {}
+    for (src, _), (count, _) in links.items():
+        sent[src] = count
+    return sum(sent.values()), sum(received for _, received in links.values())
+
+
+def link_spread_ratio(mine: list[dict[tuple[int, int], tuple[int, int]]],
+                      real: list[dict[tuple[int, int], tuple[int, int]]], resamples: int = 2000, seed: int = 0
+                      ) -> tuple[float, float, float, float, float]:
+    """The per-link target on several runs a side (docs/radio.md, "The held-out judgement"): (D_m, D_r, R = D_m /
+    D_r, the 95 % percentile bootstrap interval of R over senders). D_m is the mean over links of the mean
+    |PRR_m - PRR_r| over every (motesim, real) run pair, D_r the same over every pair of distinct real runs; links
+    are those with frames sent in every run."""
+    if len(real) < 2 or not mine:
+        raise ValueError("the per-link spread needs at least one motesim run and two real runs")
+    runs = mine + real
+    pairs = sorted(p for p in real[0] if all(p in run and run[p][0] for run in runs))
+    prr = np.array([[run[p][1] / run[p][0] for p in pairs] for run in runs])
+    m, r = prr[:len(mine)], prr[len(mine):]
+    d_m = np.abs(m[:, None, :] - r[None, :, :]).mean(axis=(0, 1))
+    upper = np.triu_indices(len(real), 1)
+    d_r = np.abs(r[:, None, :] - r[None, :, :])[upper].mean(axis=0)
+    senders, index = np.unique([p[0] for p in pairs], return_inverse=True)
+    sum_m = np.bincount(index, d_m, len(senders))
+    sum_r = np.bincount(index, d_r, len(senders))
+    draws = np.random.default_rng(seed).integers(0, len(senders), (resamples, len(senders)))
+    ratios = sum_m[draws].sum(axis=1) / sum_r[draws].sum(axis=1)
+    low, high = np.percentile(ratios, [2.5, 97.5])
+    return float(d_m.mean()), float(d_r.mean()), float(d_m.sum() / d_r.sum()), float(low), float(high)
+
+
 def loaded_test(mine: dict[float, tuple[int, int, int]], real: dict[float, tuple[int, int, int]],
                 min_links: int = 100) -> list[tuple[float, float, float, bool]]:
     """Per distance with at least ``min_links`` links on the real side: (distance, PRR_m, PRR_r, within 10 %)."""

@@ -8,11 +8,13 @@
     python benchmarks/tossim1_reference.py summary         # per-distance tables of the recorded CSVs (no build needed)
 
 Each experiment writes its per-link CSVs (``src,dst,sent,received``) into ``--out`` (default tests/data/tossim1)
-and merges its scalar figures into ``--out/reference.json`` under the experiment's name:
+and merges its scalar figures into ``--out/reference.json`` under the experiment's name (further seeds with the same
+settings join the runs recorded before):
 
 * ``linkprobe``: LinkProbe (-b=0) on grid5x5-10ft-seed1.nss (``--grid 10``: grid10x10-10ft-seed1.nss, recorded
   under "linkprobe10"; ``--length n``: the LinkProbe-L<n> build, recorded under "linkprobe_L<n>"), one CSV per seed;
-* ``cnt``: CntToLedsAndRfm (TOSSIM's default boot, -b=10) on grid10x10-10ft-seed1.nss, one CSV per seed;
+* ``cnt``: CntToLedsAndRfm (TOSSIM's default boot, -b=10) on grid10x10-10ft-seed1.nss, one CSV per seed
+  (``--grid 5``: grid5x5-10ft-seed1.nss, recorded under "cnt5");
 * ``acquisition``: LinkProbe on a clique whose every link has BER 0: the share of (frame, receiver) pairs with
   no start symbol detected, and with a start symbol but no reception (bit-clock or byte misalignment);
 * ``cpu``: CPU seconds per simulated second of the unmodified CntToLedsAndRfm, DBG=none, 100 motes (10 x 10) and
@@ -54,8 +56,14 @@ _PROBE = re.compile(r"^(\d+): LP (TXSTART|RXSTART|SEND|RECV)\b(.*)$")
 
 
 def _merge(out: Path, name: str, figures: dict[str, Any]) -> None:
+    """Record ``figures`` under ``name``; new seeds of an experiment recorded before with the same settings join its
+    ``runs`` (a seed recorded again is replaced)."""
     path = out / "reference.json"
     data: dict[str, Any] = json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
+    old = data.get(name)
+    if isinstance(old, dict) and "runs" in figures and {k: v for k, v in old.items() if k != "runs"} == {
+            k: v for k, v in figures.items() if k != "runs"}:
+        figures = {**figures, "runs": {**old["runs"], **figures["runs"]}}
     data[name] = figures
     path.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n", encoding="utf-8")
     print(f"{name}: {json.dumps(figures, sort_keys=True)}")
@@ -188,8 +196,9 @@ def main(argv: list[str] | None = None) -> int:
         command = sub.add_parser(name)
         command.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
         command.add_argument("--seconds", type=int, default=seconds)
+        command.add_argument("--grid", type=int, choices=(5, 10), default=5 if name == "linkprobe" else 10,
+                             help="grid5x5 or grid10x10")
         if name == "linkprobe":
-            command.add_argument("--grid", type=int, choices=(5, 10), default=5, help="grid5x5 or grid10x10")
             command.add_argument("--length", type=int, default=4, help="payload bytes (a LinkProbe-L<n> build)")
     command = sub.add_parser("acquisition")
     command.add_argument("--motes", type=int, default=10)
@@ -212,7 +221,8 @@ def main(argv: list[str] | None = None) -> int:
                     app, key, stem = f"LinkProbe-L{args.length}", f"{key}_L{args.length}", f"{stem}-L{args.length}"
                 _merge(args.out, key, _per_link(args, app, grid, stem, 0))
             case "cnt":
-                _merge(args.out, "cnt", _per_link(args, real.CNT_APP, GRID10, "cnt-grid10x10", None))
+                grid, key = (GRID10, "cnt") if args.grid == 10 else (GRID5, "cnt5")
+                _merge(args.out, key, _per_link(args, real.CNT_APP, grid, f"cnt-grid{args.grid}x{args.grid}", None))
             case "acquisition":
                 _merge(args.out, "acquisition", acquisition(args.real, args.motes, args.seconds))
             case "cpu":
@@ -235,6 +245,8 @@ def main(argv: list[str] | None = None) -> int:
                 if any(args.out.glob("linkprobe-grid5x5-L29-seed*.csv")):
                     summary(args.out, "linkprobe-grid5x5-L29", GRID5, 5, length=29)
                 summary(args.out, "cnt-grid10x10", GRID10, 10)
+                if any(args.out.glob("cnt-grid5x5-seed*.csv")):
+                    summary(args.out, "cnt-grid5x5", GRID5, 5)
             case other:
                 raise AssertionError(other)
     except MotesimError as error:
