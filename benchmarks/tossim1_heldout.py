@@ -1,7 +1,7 @@
 """The held-out judgement of the per-link and loaded TOSSIM 1.x targets (docs/radio.md, "The held-out judgement").
 
     python benchmarks/tossim1_heldout.py power              # interval widths from the earlier recorded seeds only
-    python benchmarks/tossim1_heldout.py judge [C25 C100 L100 L25]   # motesim seeds 11-15 against the real ones
+    python benchmarks/tossim1_heldout.py judge [C25 C100 L100 L25] [--cache DIR]  # motesim seeds 11-15 vs the real
 
 ``judge`` runs motesim on each configuration's seeds and compares them with the real TOSSIM 1.x's runs on the
 same seeds, recorded in tests/data/tossim1/ (``tossim1_reference.py``; SOURCES.md), with the pre-registered
@@ -83,9 +83,22 @@ def real_runs(config: HeldOut, seeds: tuple[int, ...] | None = None) -> list[Lin
     return [read_links(DATA / f"{config.stem}-seed{seed}.csv") for seed in (seeds or config.seeds)]
 
 
-def motesim_runs(config: HeldOut) -> list[Links]:
+def motesim_runs(config: HeldOut, cache: Path | None = None) -> list[Links]:
+    """motesim's runs of ``config``; with ``cache``, each run's per-link CSV is read from there if present, else
+    written there (``motesim-{stem}-seed{N}.csv``)."""
     top = topology(config)
-    return [compare.run_motesim(top, config.app, config.seconds, seed).links for seed in config.seeds]
+    runs = []
+    for seed in config.seeds:
+        path = None if cache is None else cache / f"motesim-{config.stem}-seed{seed}.csv"
+        if path is not None and path.exists():
+            runs.append(read_links(path))
+            continue
+        result = compare.run_motesim(top, config.app, config.seconds, seed)
+        print(f"motesim {config.name} seed {seed}: {result.cpu_s:.2f} CPU-s", file=sys.stderr)
+        if path is not None:
+            compare.write_csv(result, path)
+        runs.append(result.links)
+    return runs
 
 
 @dataclass(frozen=True)
@@ -204,6 +217,8 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("power")
     command = sub.add_parser("judge")
     command.add_argument("configs", nargs="*", metavar="CONFIG", help=", ".join(c.name for c in CONFIGS) + " (default: all)")
+    command.add_argument("--cache", type=Path, help="folder to keep motesim's per-link CSVs in and reuse them from")
+    command.add_argument("--motesim-only", action="store_true", help="only run (and cache) the motesim side")
     args = parser.parse_args(argv)
     if args.command == "power":
         power()
@@ -214,8 +229,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(str(error))
     ok = True
     for config in configs:
+        mine = motesim_runs(config, args.cache)
+        if args.motesim_only:
+            continue
         real = real_runs(config)
-        mine = motesim_runs(config)
         verdicts = judge(config, mine, real)
         _print(config, mine, real, verdicts)
         ok &= verdicts.met
