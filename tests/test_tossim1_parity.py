@@ -9,6 +9,7 @@ import os
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from motesim.radio.lossybuilder import square_grid_positions
@@ -74,3 +75,21 @@ def test_loaded_cnt_to_leds_and_rfm_matches_the_real() -> None:
     verdicts = heldout.judge(config, heldout.motesim_runs(config), heldout.real_runs(heldout.config_named("L100")))
     assert len(verdicts.loaded_rows) == 13, verdicts.loaded_rows
     assert verdicts.met, verdicts
+
+
+def test_link_spread_ratio_tells_an_offset_model_from_a_faithful_one() -> None:
+    """The held-out per-link statistic on synthetic binomial runs: a model drawn like the real one gives an interval
+    around 1 that ends below 1.10, one whose every link is off by 0.15 in PRR an interval above 1.10."""
+    rng = np.random.default_rng(3)
+    pairs = [(s, d) for s in range(30) for d in range(30) if s != d]
+    prr = rng.uniform(0.2, 0.8, len(pairs))
+
+    def runs(p: np.ndarray, k: int) -> list[Links]:
+        got = rng.binomial(50, p, (k, len(pairs)))
+        return [{pair: (50, int(got[i, j])) for j, pair in enumerate(pairs)} for i in range(k)]
+
+    real = runs(prr, 5)
+    *_, low, high = compare.link_spread_ratio(runs(prr, 5), real)
+    assert low <= 1.0 <= high <= heldout.RATIO_MARGIN, (low, high)
+    *_, low, _ = compare.link_spread_ratio(runs(np.clip(prr + 0.15, 0, 1), 5), real)
+    assert low > heldout.RATIO_MARGIN, low

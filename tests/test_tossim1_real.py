@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 from pathlib import Path
@@ -113,3 +114,18 @@ def test_recorded_linkprobe_reference_is_consistent() -> None:
         sent = {int(r["src"]): int(r["sent"]) for r in rows}
         assert sum(sent.values()) == run["sends"]
         assert all(int(r["received"]) <= int(r["sent"]) for r in rows)
+
+
+def test_recording_more_seeds_joins_the_runs_recorded_with_the_same_settings(tmp_path: Path) -> None:
+    """tossim1_reference's reference.json keeps the seeds recorded before when new seeds of the same experiment
+    and settings are recorded, and replaces the entry when the settings differ."""
+    import tossim1_reference as reference  # type: ignore[import-not-found]
+
+    settings = {"nss": "a.nss", "app": "LinkProbe", "seconds": 300, "boot_spread": 0}
+    reference._merge(tmp_path, "linkprobe", {**settings, "runs": {"1": {"sends": 1}}})
+    reference._merge(tmp_path, "linkprobe", {**settings, "runs": {"11": {"sends": 2}}})
+    data = json.loads((tmp_path / "reference.json").read_text(encoding="utf-8"))
+    assert data["linkprobe"]["runs"] == {"1": {"sends": 1}, "11": {"sends": 2}}
+    reference._merge(tmp_path, "linkprobe", {**settings, "seconds": 60, "runs": {"12": {"sends": 3}}})
+    data = json.loads((tmp_path / "reference.json").read_text(encoding="utf-8"))
+    assert data["linkprobe"]["runs"] == {"12": {"sends": 3}}
