@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from motesim.lang.runtime import RuleEngineC
 from motesim.mission import Mission
 from motesim.mission.anycast import fleet_row
 from motesim.scenarios import ScenarioError, from_dict
@@ -71,6 +72,23 @@ def test_a_moving_owner_hands_over_from_sensor_to_sensor() -> None:
     m.sim.run(until=60.0)
     assert set(_sensors(m, "nearest").values()) == {plan.motes[-1]}
     assert set(_sensors(m, "epoch").values()) == {2}
+
+
+def test_a_robots_query_repairs_counts_that_missed_the_wave() -> None:
+    """Sensors whose counts stayed too high (they missed every copy of a wave, as in the corridors when a later
+    owner's flood is lost) are corrected once a robot queries near them: a neighbour that overhears a reply two
+    larger than its count announces its wave, and the stale sensors take it (without that they keep the count)."""
+    m = _field([{"x": 0.0, "y": 0.0}], [{"x": 55.0, "y": 30.0, "start": 40.0}])
+    m.sim.run(until=30.0)
+    far = [i for i in m.static_ids if i % 6 >= 4]
+    engines = {i: next(c for c in m.sim.motes[i].wiring.components if isinstance(c, RuleEngineC)) for i in far}
+    truth = {i: e.vars["hopcount"] for i, e in engines.items()}
+    for i, e in engines.items():
+        e.vars["hopcount"] = truth[i] + 4                 # stale: no wave of the field will come again
+    m.sim.run(until=39.0)
+    assert all(e.vars["hopcount"] == truth[i] + 4 for i, e in engines.items())   # quiet until the robot queries
+    m.sim.run(until=50.0)
+    assert all(e.vars["hopcount"] <= truth[i] + 1 for i, e in engines.items())
 
 
 def test_robots_pick_the_nearest_owner_and_report_per_robot_rows() -> None:
