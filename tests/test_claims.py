@@ -118,3 +118,11 @@ def test_the_paper_value_band_can_return_each_verdict() -> None:
     assert C.within(list(rng.normal(12.5, 0.3, 20)), 12.56, 0.15, "d").verdict == C.REPRODUCED
     assert C.within(list(rng.normal(8.0, 0.3, 20)), 12.56, 0.15, "d").verdict == C.REFUTED
     assert C.within(list(rng.normal(10.7, 3.0, 6)), 12.56, 0.15, "d").verdict == C.INCONCLUSIVE
+
+
+def test_seeds_needed_names_a_count_or_says_none_would_do() -> None:
+    """An undecided difference gets the seed count that would decide it, and a nil one (two conditions that ran
+    identically, a float-rounding mean) says no feasible count would, instead of a 33-digit number."""
+    assert "about 17 seeds" in C.seeds_needed(C.Interval(1.0, -1.0, 3.0, 4))
+    nil = C.seeds_needed(C.Interval(-2e-15, -4.2, 4.2, 40))
+    assert "not even 1,000,000 seeds" in nil and "about" not in nil

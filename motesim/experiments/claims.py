@@ -114,12 +114,18 @@ def paired_less(a: dict[int, float | None], b: dict[int, float | None], what: st
     return Verdict(verdict, rule, figure, p_less, p_more)
 
 
+MAX_SEEDS_NEEDED = 1_000_000
+"""Beyond this many seeds :func:`seeds_needed` says no feasible number would decide a claim."""
+
+
 def seeds_needed(d: Interval) -> str:
     """How many seeds would narrow the interval to exclude 0 if the observed mean and spread held: the interval's
     half-width shrinks as 1/sqrt(n)."""
-    if d.mean is None or d.low is None or d.high is None or d.mean == 0:
+    if d.mean is None or d.low is None or d.high is None:
         return ""
     half = (d.high - d.low) / 2
+    if abs(d.mean) * MAX_SEEDS_NEEDED ** 0.5 <= half * d.n ** 0.5:
+        return f"; not even {MAX_SEEDS_NEEDED:,} seeds would decide it (the mean difference is nil beside its spread)"
     needed = math.ceil(d.n * (half / abs(d.mean)) ** 2) + 1
     return f"; about {needed} seeds would decide it if this mean difference is real"
 
