@@ -36,3 +36,20 @@ def test_set_checks_list_item_fields_against_the_table():
         load("corridors-grid", ["world.obstacles.0.shape=hexagon"])
     with pytest.raises(ScenarioError, match=r"unknown key 'robot\.stepp' \(did you mean 'robot\.step'\?\)"):
         load("fire-building", ["robot.stepp=3"])
+
+
+def test_the_doc_writer_refuses_a_missing_or_unmarked_file(tmp_path, capsys) -> None:
+    """`python -m motesim.scenarios --write FILE` names a missing file or one without the reference's markers and
+    exits 2, instead of a traceback, and leaves the unmarked file as it was."""
+    import pytest
+
+    from motesim.scenarios.__main__ import main
+    with pytest.raises(SystemExit) as missing:
+        main(["--write", str(tmp_path / "absent.md")])
+    assert missing.value.code == 2 and "absent.md: cannot read it" in capsys.readouterr().err
+    plain = tmp_path / "plain.md"
+    plain.write_text("no markers here\n")
+    with pytest.raises(SystemExit) as unmarked:
+        main(["--write", str(plain)])
+    assert unmarked.value.code == 2 and "no generated reference" in capsys.readouterr().err
+    assert plain.read_text() == "no markers here\n"

@@ -22,7 +22,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--write", type=Path, metavar="FILE", help="update the reference in FILE in place")
     args = parser.parse_args(argv)
     if args.write is not None:
-        args.write.write_text(replace_reference(args.write.read_text()))
+        try:
+            text = args.write.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            parser.error(f"--write {args.write}: cannot read it ({exc.__class__.__name__}: {exc})")
+        if DOC_BEGIN not in text or DOC_END not in text:
+            parser.error(f"--write {args.write}: it has no generated reference to replace (the markers "
+                         f"{DOC_BEGIN!r} and {DOC_END!r} are docs/scenarios.md's)")
+        args.write.write_text(replace_reference(text), encoding="utf-8")
     elif args.doc:
         print(reference())
     else:
