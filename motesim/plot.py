@@ -180,12 +180,7 @@ def plot_field(figure: FieldFigure, out: str | os.PathLike[str] | None = None, *
     ax.set_ylabel("y (ft)")
     if figure.title:
         ax.set_title(figure.title)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=4, fontsize=7, frameon=False)
-    fig.tight_layout()
-    if out is not None:
-        save_figure(fig, out, dpi)
-    return fig
+    return _finish_field(fig, ax, out, dpi, legend_columns=4)
 
 
 def draw_world(ax: Any, figure: FieldFigure) -> None:
@@ -207,6 +202,18 @@ def draw_world(ax: Any, figure: FieldFigure) -> None:
         ax.plot([fire["x"]], [fire["y"]], marker="*", color="red", markersize=14, zorder=5)
     for wall in figure.walls:
         ax.plot([wall[0], wall[2]], [wall[1], wall[3]], color="black", linewidth=3, zorder=2)
+
+
+def _finish_field(fig: "Figure", ax: Any, out: str | os.PathLike[str] | None, dpi: int,
+                  legend_columns: int) -> "Figure":
+    """A field figure's common end: its legend (if anything is labelled) below the axes, the layout tightened, and
+    the file written when ``out`` is given."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=legend_columns, fontsize=7, frameon=False)
+    fig.tight_layout()
+    if out is not None:
+        save_figure(fig, out, dpi)
+    return fig
 
 
 def save_figure(fig: "Figure", out: str | os.PathLike[str], dpi: int) -> None:
@@ -289,9 +296,4 @@ def plot_energy(figure: FieldFigure, joules: Mapping[int, float], out: str | os.
     ax.set_ylabel("y (ft)")
     total = sum(values)
     ax.set_title(f"{figure.title}\nstatic sensors: {total:.2f} J in all, {max(values, default=0.0):.3f} J at most")
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=3, fontsize=7, frameon=False)
-    fig.tight_layout()
-    if out is not None:
-        save_figure(fig, out, dpi)
-    return fig
+    return _finish_field(fig, ax, out, dpi, legend_columns=3)
