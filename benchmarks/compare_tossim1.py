@@ -27,7 +27,7 @@ import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from scipy.stats import chi2
@@ -54,9 +54,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from tossim1_real import RealResult as SideResult  # noqa: E402  # one result type for both sides
 
 def run_motesim(topology: LossyTopology, app: str, seconds: float, seed: int, boot_spread: float | None = None,
-                profile: str = "mica", count: bool = True) -> SideResult:
+                profile: str = "mica", count: bool = True,
+                listeners: "dict[str, Callable[[Any], None]] | None" = None) -> SideResult:
     """Run ``app`` on every mote of ``topology`` for ``seconds`` and count its frames per link (``count=False``:
-    only the run's cost, with nobody listening to the bus)."""
+    only the run's cost, with nobody listening to the bus); ``listeners``: more bus subscribers, by topic."""
     if app not in APPS:
         raise ValueError(f"unknown application {app!r} (known: {', '.join(APPS)})")
     spread = (0.0 if app == "LinkProbe" else 10.0) if boot_spread is None else boot_spread
@@ -90,6 +91,8 @@ def run_motesim(topology: LossyTopology, app: str, seconds: float, seed: int, bo
     if count:
         sim.bus.subscribe("radio.tx", on_tx)
         sim.bus.subscribe("radio.rx", on_rx)
+    for topic, listener in (listeners or {}).items():
+        sim.bus.subscribe(topic, listener)
     cpu = time.process_time()
     sim.run(until=seconds)
     cpu = time.process_time() - cpu

@@ -77,6 +77,16 @@ def test_loaded_cnt_to_leds_and_rfm_matches_the_real() -> None:
     assert verdicts.met, verdicts
 
 
+def test_loaded_clique_receptions_per_send_match_the_real() -> None:
+    """The loaded target on the 25-mote grid (a near-clique with the channel saturated, where late finishers and the
+    send countdown stopping during receptions matter most) on the first held-out seed only: motesim seed 11
+    against the real seeds 11-15 pooled, receptions per send within 5 %."""
+    config = _first_seed("L25")
+    verdicts = heldout.judge(config, heldout.motesim_runs(config), heldout.real_runs(heldout.config_named("L25")))
+    assert verdicts.per_send is not None
+    assert verdicts.met, verdicts
+
+
 def test_link_spread_ratio_tells_an_offset_model_from_a_faithful_one() -> None:
     """The held-out per-link statistic on synthetic binomial runs: a model drawn like the real one gives an interval
     around 1 that ends below 1.10, one whose every link is off by 0.15 in PRR an interval above 1.10."""

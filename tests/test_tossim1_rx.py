@@ -72,3 +72,24 @@ def test_collided_frames_pass_the_crc_at_a_rate_consistent_with_the_real(monkeyp
     expected = result.false_passes / result.receptions * 2.0**-16 * real_receptions
     p = 2 * min(poisson.cdf(real_passes, expected), poisson.sf(real_passes - 1, expected))
     assert p > 0.05, (expected, real_passes)
+
+
+def test_late_finishers_stay_deaf_past_the_frame_for_at_most_the_full_tos_msg() -> None:
+    """Lossy receivers whose length byte decodes long read on past a 4-byte frame's end: some are deaf after it
+    ends, none longer than the 3 x 25 coded bytes a full 29-byte TOS_Msg adds (MicaHighSpeedRadioM's longest read)."""
+    links = {(0, q): 0.05 for q in range(1, 13)}
+    sim = Simulation(seed=5, channel=LossyChannel(LossyTopology(13, links)), profile="mica")
+    for i in range(13):
+        sim.add_mote(i, 0.0, 0.0, ProbeAppC((5,), (5,)))
+    ends: list[int] = []
+    sim.bus.subscribe("radio.tx", lambda record: ends.append(record.time + record.air_time)
+                      if record.mote == 0 and record.am_type == 5 else None)
+    sim.run(0.01)
+    late = []
+    for _ in range(200):
+        assert probe(sim, 0).send(5, AM_BROADCAST_ADDR, b"\x00\x01\x02\x03") == SUCCESS
+        sim.run(0.05)
+        late.append(max(sim.medium.deaf_until) - ends[-1])
+    coded_byte = 8 * sim.profile.bit_time
+    assert sum(1 for d in late if d > 0) >= 10
+    assert max(late) <= (3 * 25 - 2) * coded_byte

@@ -5,6 +5,7 @@
 #   $WORK/apps/LinkProbe/build/pc/main.exe          (4-byte payload)
 #   $WORK/apps/LinkProbe-L<n>/build/pc/main.exe     (n-byte payload, n in $LENGTHS)
 #   $WORK/apps/CntToLedsAndRfmLog/build/pc/main.exe
+#   $WORK/apps/CntToLedsAndRfmTx/build/pc/main.exe
 #   $WORK/apps/CntToLedsAndRfm/build/pc/main.exe    (copied from tinyos-1.x/apps)
 # Needs $WORK/env.sh from docs/tossim1.md (TOSROOT, MAKERULES, PATH with ncc).
 set -eu
@@ -27,4 +28,5 @@ for n in $LENGTHS; do
   build "LinkProbe-L$n" "$HERE/LinkProbe" "-DLINKPROBE_LEN=$n"
 done
 build CntToLedsAndRfmLog "$HERE/CntToLedsAndRfmLog" ""
+build CntToLedsAndRfmTx "$HERE/CntToLedsAndRfmTx" ""
 build CntToLedsAndRfm "$TOSROOT/apps/CntToLedsAndRfm" ""

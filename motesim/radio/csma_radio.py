@@ -81,6 +81,13 @@ class CsmaRadio(CsmaMac):
         self._finish(ECANCEL)
         return SUCCESS
 
+    def pause(self) -> bool:
+        """A reception begins: a MAC whose send countdown stops while it receives stops it (mica); here nothing."""
+        return False
+
+    def resume(self) -> None:
+        """The reception :meth:`pause` stopped the countdown for is over."""
+
     def _schedule(self, delay: int, callback: Callable[[], None]) -> None:
         # Radio events need no power-cycle guard: set_power(False) cancels the one pending radio event.
         kernel = self._kernel

@@ -152,6 +152,10 @@ class Medium:
         self.radios: list[CsmaRadio] = []
         self.rng = kernel.random.for_model("medium")
         self._active: dict[int, Transmission] = {}
+        self._paused: dict[int, list[int]] = {}
+        """mica: per frame on the air, the radios whose send countdown stopped when they began receiving it."""
+        self._late: dict[int, int] = {}
+        """mica: the late finishers of the frame being settled (position -> coded bytes read past its end)."""
         self._seq = 0
         self._counts = [0] * len(OUTCOMES)
         self._links: list[_SenderLinks | None] = []
@@ -271,6 +275,11 @@ class Medium:
             n_active[receiver] = busy + 1
         if meter is not None and woke:
             meter.busy(woke, now)
+        if self.zero_acks:  # mica: ChannelMonC stops sampling, and its send countdown with it, while a mote receives
+            radios = self.radios
+            paused = [r for r, code in zip(tx.receiver_list, codes) if code == PENDING and radios[r].pause()]
+            if paused:
+                self._paused[seq] = paused
         self._active[seq] = tx
         if self._tx_topic.active:
             end = min(len(frame) - 2, frame[0] + 1 - 2)
@@ -369,7 +378,10 @@ class Medium:
         with :data:`~motesim.radio.mica_rx.FALSE_PASS` and delivers that instead (returned as deliveries)."""
         codes = tx.codes
         now = self.kernel.now
-        lockers = [(i, now) for i, code in enumerate(codes) if code == CRC]
+        late, self._late = self._late, {}
+        coded_byte = 8 * self.profile.bit_time
+        # a late finisher's ack slot starts after the coded bytes it read past the CRC (the strength pulse's 2 first)
+        lockers = [(i, now + max(0, late.get(i, 0) - 2) * coded_byte) for i, code in enumerate(codes) if code == CRC]
         passed: list[tuple[int, bytes, int]] = []
         if tx.spoiled:
             ber = tx.ber_list
@@ -461,7 +473,7 @@ class Medium:
             profile = self.profile
             received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile, pending))
             if self.zero_acks:
-                early_finishers(self, tx, pending, received)
+                self._late = early_finishers(self, tx, pending, received)
             radios = self.radios
             ber = tx.ber_list
             for i, (data, errors) in zip(pending, received):
@@ -473,6 +485,11 @@ class Medium:
                     deliveries.append((i, data, errors))
         if self.zero_acks:
             deliveries += self._zero_acks(tx)
+            paused = self._paused.pop(seq, None)
+            if paused:  # ChannelMonC restarts after the reception and its ack slot (a late finisher's later)
+                deaf, radios = self.deaf_until, self.radios
+                for receiver in paused:
+                    self.kernel.push(max(now, deaf[receiver]) + ACK_AIR_TIME, _RADIO, radios[receiver].resume, ())
         counts = self._counts
         for code in range(len(counts)):  # eight C-level scans beat one Python loop over some 70 codes
             counts[code] += codes.count(code)

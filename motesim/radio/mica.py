@@ -56,13 +56,37 @@ class RandomLFSR:
 class MicaRadio(CsmaRadio):
     """The mica MAC on one mote (see the module docstring), over a bit-error :class:`~motesim.radio.medium.Medium`."""
 
-    __slots__ = ("lfsr", "awaiting_ack_from")
+    __slots__ = ("lfsr", "awaiting_ack_from", "_paused_left", "_resumed_at")
 
     def __init__(self, mote: "RadioMote", index: int, medium: "Medium") -> None:
         super().__init__(mote, index, medium)
         self.lfsr = RandomLFSR(mote.id)
         self.awaiting_ack_from = -1
         """The radio index whose ack this radio listens for (-1: none)."""
+        self._paused_left = -1
+        """Ticks of the send countdown left while ChannelMonC is stopped for a reception (-1: not paused)."""
+        self._resumed_at = -1
+        """When ChannelMonC last restarted after a reception: its sample history is empty from then."""
+
+    def pause(self) -> bool:
+        """A frame's reception begins (ChannelMonC stops sampling): a send countdown in progress stops with it."""
+        event = self._event
+        if not self._in_backoff or event is None or self._paused_left >= 0 or not event.pending:
+            return False
+        self._paused_left = event.time - self._kernel.now
+        event.cancel()
+        return True
+
+    def resume(self) -> None:
+        """ChannelMonC samples again (the reception and its ack slot are over): the countdown goes on from where
+        it stopped, over an empty sample history."""
+        left = self._paused_left
+        if left < 0:
+            return
+        self._paused_left = -1
+        self._resumed_at = self._kernel.now
+        if self._frame is not None and self._in_backoff:
+            self._schedule(left, self._cca)
 
     def send(self, frame: bytes, done: "SendDone") -> Status:
         if not self.on:
@@ -73,6 +97,7 @@ class MicaRadio(CsmaRadio):
         self._done = done
         self._acked = False
         self._in_backoff = True
+        self._paused_left = -1  # a frame cancelled while paused leaves no countdown behind
         self._schedule(((self.lfsr.rand() & 0x3F) + 100 - 1) * self._backoff_unit, self._cca)
         return SUCCESS
 
@@ -80,7 +105,9 @@ class MicaRadio(CsmaRadio):
         kernel = self._kernel
         now = kernel.now
         index = self.index
-        if self._n_active[index] or self._transmitting[index] or now - self._quiet_since[index] < self._idle_ticks:
+        quiet = self._quiet_since[index]
+        if self._n_active[index] or self._transmitting[index] or (now - quiet < self._idle_ticks
+                                                                   and quiet > self._resumed_at):
             time = now + ((self.lfsr.rand() & 0x1FF) + 50 - 1) * self._backoff_unit
             callback = self._cca_callback
         else:
@@ -110,6 +137,7 @@ class MicaRadio(CsmaRadio):
 
     def _powered_off(self) -> None:
         self.awaiting_ack_from = -1
+        self._paused_left = -1
 
     def deliver(self, data: bytes, tx: "Transmission", ber: float) -> bool:
         """As :meth:`CsmaRadio.deliver`; a good frame to this mote or to broadcast is acked on the air."""

@@ -1,6 +1,7 @@
 """What a TOSSIM 1.x mica receiver reads beyond the per-byte statistics: early finishers and collided frames.
 
 **Early finishers.** Receivers whose length byte decodes short finish early and spoil the frame for the others.
+**Late finishers.** Receivers whose length byte decodes long read on past the frame, deaf, and zero-ack late.
 
 MicaHighSpeedRadioM reads the length byte (the fifth of TinyOS 1.x's header) and, if it decodes to a value below 29,
 reads that many payload bytes and the two CRC bytes. A receiver whose length byte decoded to L' below the frame's
@@ -15,7 +16,10 @@ wrong byte had it in the length byte and decoded it short (exact: the byte's wro
 :func:`~motesim.radio.secded.wrong_decodes`), then, bit for bit, the 1s their zero acks put on the coded bytes of each
 intact reception they overlap (ack slot from one byte after the early finisher's last byte, 40 bits), decoded and
 put through the real CRC-16: a reception spoiled this way fails its CRC or, rarely, passes it with wrong payload
-bytes.
+bytes. A wrong length byte that decodes to L' above L (for a 4-byte payload, nearly every wrong decode) makes the
+receiver read 3·(min(L', 29) − L) coded bytes past the frame's CRC: it hears no new frame until then, and its ack slot
+(zeros) comes that much later, over whatever is on the air by then. :func:`early_finishers` draws them from the same
+uniform as the early ones and returns them; the medium makes them deaf and puts their zero acks on the air late.
 
 **Collided frames.** A receiver locked onto a frame that another signal then overlaps reads on: the OR of the
 signals' bits through the SEC-DED decoder, a length, then the CRC-16 over what it decoded against the two bytes it
@@ -44,6 +48,7 @@ ACK_SLOT_BYTES = 5
 """The bytes an acking (or zero-acking) receiver keeps its transmitter on (MicaHighSpeedRadioM: ACK_CNT + 1)."""
 _TOS1_HEADER = 5  # addr (2), type, group, length
 _WEIGHTS = np.arange(14)
+_DATA_LENGTH = 29  # TinyOS 1.x's TOSH_DATA_LENGTH: a length byte decoding to this or more reads the full TOS_Msg
 
 
 def tos1_bytes(frame: bytes, length: int) -> bytes:
@@ -54,25 +59,27 @@ def tos1_bytes(frame: bytes, length: int) -> bytes:
 
 
 def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
-                    received: list[tuple[bytes | None, int]]) -> None:
+                    received: list[tuple[bytes | None, int]]) -> dict[int, int]:
     """Apply early finishers' zero acks to ``received`` (the receptions of ``tx`` at positions ``pending``, as
-    :meth:`RadioProfile.corrupt` drew them), in place."""
+    :meth:`RadioProfile.corrupt` drew them), in place. Returns the late finishers: position -> the coded bytes
+    each reads past the frame's CRC (its length byte decoded long)."""
     frame = tx.frame
     profile = medium.profile
     wire = profile.wire_bytes(len(frame))
     length = wire - TOS1_OVERHEAD
+    late: dict[int, int] = {}
     if length <= 0:
-        return
+        return late
     rows = [j for j, (data, errors) in enumerate(received) if data is not None and errors]
     if not rows:
-        return
+        return late
     links = tx._links
     assert links is not None
     table = links.short_reads.get(length)
     if table is None:
         table = links.short_reads[length] = _short_reads(links.ber, length)
     positions = [pending[j] for j in rows]
-    short, p_short, p_wrong = (column[positions] for column in table)
+    short, p_short, p_wrong, long, p_long = (column[positions] for column in table)
     sent = np.frombuffer(frame, dtype=np.uint8)
     bad = np.array([np.count_nonzero(np.frombuffer(received[j][0], dtype=np.uint8) != sent)  # type: ignore[arg-type]
                     for j in rows])
@@ -81,8 +88,14 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
     # the length byte is one of the receiver's `bad` wrong bytes with chance bad / wire; wrong, it reads short with
     # chance p_short / p_wrong
     early = draws[0] * wire * p_wrong < bad * p_short
+    # or, with chance p_long / p_wrong, reads long: L' from the same draw, rescaled
+    for k in np.flatnonzero(~early & (draws[0] * wire * p_wrong < bad * (p_short + p_long))).tolist():
+        u = (draws[0, k] * wire * p_wrong[k] / bad[k] - p_short[k]) / p_long[k]
+        cumulative = np.cumsum(long[k]) / p_long[k]
+        extra = min(int(np.searchsorted(cumulative, u, side="right")), len(cumulative) - 1) + 1
+        late[pending[rows[k]]] = 3 * extra
     if not early.any():
-        return
+        return late
     coded = encode(tos1_bytes(frame, length))
     intact = [j for j, (data, _) in enumerate(received) if data is frame]
     for k in np.flatnonzero(early).tolist():
@@ -100,15 +113,25 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
             ones = rng.random((stop - start) * 8) < effective_ber(np.array(link_ber[where[0]]))
             if ones.any():
                 received[j] = _overlaid(frame, length, coded, start, stop, np.packbits(ones))
+    return late
 
 
-def _short_reads(ber: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _short_reads(ber: np.ndarray, length: int) -> tuple[np.ndarray, ...]:
     """Per link of bit-error rate ``ber``: the chance of decoding a length byte ``length`` as each L' below it, their
-    sum, and the chance the byte decodes wrong at all."""
+    sum, the chance the byte decodes wrong at all, and the chance of each read length L' above it (L + 1 .. 29, a
+    value of 29 or more reads the full TOS_Msg) and their sum."""
     flip = effective_ber(ber)
     powers = flip[:, None] ** _WEIGHTS * (1.0 - flip[:, None]) ** (13 - _WEIGHTS)
-    short = powers @ wrong_decodes(length)[:length].T
-    return short, short.sum(axis=1), 1.0 - secded_byte_ok(flip)
+    wrong = wrong_decodes(length)
+    short = powers @ wrong[:length].T
+    above = wrong[length + 1:].copy()
+    if length + 1 <= _DATA_LENGTH:
+        above[_DATA_LENGTH - length - 1] = above[_DATA_LENGTH - length - 1:].sum(axis=0)
+        above = above[:_DATA_LENGTH - length]
+    else:
+        above = above[:0]
+    long = powers @ above.T
+    return short, short.sum(axis=1), 1.0 - secded_byte_ok(flip), long, long.sum(axis=1)
 
 
 def _overlaid(frame: bytes, length: int, coded: np.ndarray, start: int, stop: int,
