@@ -4,6 +4,9 @@
   channel is idle when the last 12 samples (600 us) were silent, and the frame goes on the air one bit time later.
   Busy: wait ``(rand() & 0x1ff) + 50`` samples and check again, without limit. ChannelMon counts down to 1, so a
   wait of W samples checks W - 1 samples later.
+* ChannelMon counts only while it samples: a frame's reception stops it (:meth:`MicaRadio.pause`, from the medium
+  as the frame starts) and the count goes on after the frame and its ack slot (:meth:`MicaRadio.resume`), over an
+  empty sample history, so only what is heard after that makes the channel busy.
 * After its frame the sender listens for an ack (150 ticks of the 4 MHz clock, then 5 byte times) before
   sendDone, broadcast or not; a unicast is acked when its destination's ack reached it with the 7 bits
   MicaHighSpeedRadioM compares intact and nothing else on the air there.
