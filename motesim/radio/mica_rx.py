@@ -77,9 +77,9 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
     assert links is not None
     table = links.short_reads.get(length)
     if table is None:
-        table = links.short_reads[length] = _short_reads(links.ber, length)
+        table = links.short_reads[length] = _read_chances(links.ber, length)
     positions = [pending[j] for j in rows]
-    short, p_short, p_wrong, long, p_long = (column[positions] for column in table)
+    p_short, p_wrong, p_long = (column[positions] for column in table)
     sent = np.frombuffer(frame, dtype=np.uint8)
     bad = np.array([np.count_nonzero(np.frombuffer(received[j][0], dtype=np.uint8) != sent)  # type: ignore[arg-type]
                     for j in rows])
@@ -91,7 +91,7 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
     # or, with chance p_long / p_wrong, reads long: L' from the same draw, rescaled
     for k in np.flatnonzero(~early & (draws[0] * wire * p_wrong < bad * (p_short + p_long))).tolist():
         u = (draws[0, k] * wire * p_wrong[k] / bad[k] - p_short[k]) / p_long[k]
-        cumulative = np.cumsum(long[k]) / p_long[k]
+        cumulative = np.cumsum(_read_lengths(links.ber[positions[k]], length)[1]) / p_long[k]
         extra = min(int(np.searchsorted(cumulative, u, side="right")), len(cumulative) - 1) + 1
         late[pending[rows[k]]] = 3 * extra
     if not early.any():
@@ -99,7 +99,7 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
     coded = encode(tos1_bytes(frame, length))
     intact = [j for j, (data, _) in enumerate(received) if data is frame]
     for k in np.flatnonzero(early).tolist():
-        cumulative = np.cumsum(short[k]) / p_short[k]
+        cumulative = np.cumsum(_read_lengths(links.ber[positions[k]], length)[0]) / p_short[k]
         finished = min(int(np.searchsorted(cumulative, draws[1, k], side="right")), length - 1)
         start = 3 * (finished + TOS1_OVERHEAD) + 1
         stop = min(start + ACK_SLOT_BYTES, 3 * wire)
@@ -116,22 +116,27 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
     return late
 
 
-def _short_reads(ber: np.ndarray, length: int) -> tuple[np.ndarray, ...]:
-    """Per link of bit-error rate ``ber``: the chance of decoding a length byte ``length`` as each L' below it, their
-    sum, the chance the byte decodes wrong at all, and the chance of each read length L' above it (L + 1 .. 29, a
-    value of 29 or more reads the full TOS_Msg) and their sum."""
-    flip = effective_ber(ber)
-    powers = flip[:, None] ** _WEIGHTS * (1.0 - flip[:, None]) ** (13 - _WEIGHTS)
+def _read_chances(ber: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per link of bit-error rate ``ber``, for a length byte ``length``: the chance it decodes short (to some L'
+    below it), the chance it decodes wrong at all, and the chance it decodes long. Cached per sender and length, so
+    only these three columns are kept; a row's distribution over L' is :func:`_read_lengths`, drawn when needed."""
+    short, long = _read_lengths(ber, length)
+    return short.sum(axis=-1), 1.0 - secded_byte_ok(effective_ber(ber)), long.sum(axis=-1)
+
+
+def _read_lengths(ber: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray]:
+    """For links (or one link) of bit-error rate ``ber``: the chance of decoding a length byte ``length`` as each L'
+    below it, and as each read length L' above it (L + 1 .. 29, a value of 29 or more reads the full TOS_Msg)."""
+    flip = np.asarray(effective_ber(ber))[..., None]
+    powers = flip ** _WEIGHTS * (1.0 - flip) ** (13 - _WEIGHTS)
     wrong = wrong_decodes(length)
-    short = powers @ wrong[:length].T
     above = wrong[length + 1:].copy()
     if length + 1 <= _DATA_LENGTH:
         above[_DATA_LENGTH - length - 1] = above[_DATA_LENGTH - length - 1:].sum(axis=0)
         above = above[:_DATA_LENGTH - length]
     else:
         above = above[:0]
-    long = powers @ above.T
-    return short, short.sum(axis=1), 1.0 - secded_byte_ok(flip), long, long.sum(axis=1)
+    return powers @ wrong[:length].T, powers @ above.T
 
 
 def _overlaid(frame: bytes, length: int, coded: np.ndarray, start: int, stop: int,
