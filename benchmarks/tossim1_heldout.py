@@ -1,7 +1,7 @@
 """The held-out judgement of the per-link and loaded TOSSIM 1.x targets (docs/radio.md, "The held-out judgement").
 
     python benchmarks/tossim1_heldout.py power              # interval widths from the earlier recorded seeds only
-    python benchmarks/tossim1_heldout.py judge [C25 C100 L100 L25] [--cache DIR]  # motesim seeds 11-15 vs the real
+    python benchmarks/tossim1_heldout.py judge [C25 C100 L100 L25 C100F] [--cache DIR]  # motesim vs the real runs
 
 ``judge`` runs motesim on each configuration's seeds and compares them with the real TOSSIM 1.x's runs on the
 same seeds, recorded in tests/data/tossim1/ (``tossim1_reference.py``; SOURCES.md), with the pre-registered
@@ -35,6 +35,7 @@ RATIO_MARGIN = 1.10  # the per-link target: the 95 % interval's upper end of D_m
 LOADED_MARGIN = 0.10  # relative, per distance with at least LOADED_MIN_LINKS links
 LOADED_MIN_LINKS = 100
 PER_SEND_MARGIN = 0.05
+DISTANCE_P = 0.05  # the by-distance chi-square is met when p exceeds this
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,8 @@ class HeldOut:
     stem: str  # the real runs are DATA / f"{stem}-seed{N}.csv"
     seconds: float
     seeds: tuple[int, ...]
+    by_distance_judged: bool = False
+    """The chi-square by distance is a judged target here (C100F), not only reported."""
 
     @property
     def loaded(self) -> bool:
@@ -58,6 +61,8 @@ CONFIGS = (
     HeldOut("C100", "LinkProbe", "grid10x10-10ft-seed1.nss", "linkprobe-grid10x10", 300.0, SEEDS[:3]),
     HeldOut("L100", "CntToLedsAndRfm", "grid10x10-10ft-seed1.nss", "cnt-grid10x10", 60.0, SEEDS),
     HeldOut("L25", "CntToLedsAndRfm", "grid5x5-10ft-seed1.nss", "cnt-grid5x5", 60.0, SEEDS),
+    HeldOut("C100F", "LinkProbe", "grid10x10-10ft-seed1.nss", "linkprobe-grid10x10", 300.0, (16, 17, 18),
+            by_distance_judged=True),
 )
 
 
@@ -109,10 +114,13 @@ class Verdicts:
     loaded_rows: list[tuple[float, float, float, bool]]  # distance, PRR_m, PRR_r, within the margin
     per_send: tuple[float, float] | None  # motesim, real (pooled)
     chi2: tuple[float, int, float] | None  # X, df, p
+    chi2_judged: bool = False
 
     @property
     def met(self) -> bool:
         ok = self.ratio is None or self.ratio[4] <= RATIO_MARGIN
+        if self.chi2_judged:
+            ok &= self.chi2 is not None and self.chi2[2] > DISTANCE_P
         ok &= all(good for *_, good in self.loaded_rows)
         if self.per_send is not None:
             ok &= abs(self.per_send[0] / self.per_send[1] - 1) <= PER_SEND_MARGIN
@@ -133,7 +141,7 @@ def judge(config: HeldOut, mine: list[Links], real: list[Links]) -> Verdicts:
         rows = compare.loaded_test(mine_d, real_d, LOADED_MIN_LINKS)
         return Verdicts(None, rows, (per_send(mine), per_send(real)), None)
     x, df, p, _ = compare.distance_test(mine_d, real_d)
-    return Verdicts(compare.link_spread_ratio(mine, real), [], None, (x, df, p))
+    return Verdicts(compare.link_spread_ratio(mine, real), [], None, (x, df, p), config.by_distance_judged)
 
 
 def _print(config: HeldOut, mine: list[Links], real: list[Links], verdicts: Verdicts) -> None:
@@ -162,8 +170,9 @@ def _print(config: HeldOut, mine: list[Links], real: list[Links], verdicts: Verd
               + ("; excess detected (lower end > 1)" if low > 1 else ""))
     if verdicts.chi2 is not None:
         x, df, p = verdicts.chi2
-        print(f"by distance (also reported): X = {x:.2f}, {df} df, p = {p:.3f}  ->  {'met' if p > 0.05 else 'not met'}"
-              " (p > 0.05)")
+        kind = "judged" if verdicts.chi2_judged else "also reported"
+        print(f"by distance ({kind}): X = {x:.2f}, {df} df, p = {p:.3g}  ->  "
+              f"{'met' if p > DISTANCE_P else 'not met'} (p > {DISTANCE_P})")
     for d, pm, pr, good in verdicts.loaded_rows:
         print(f"loaded PRR at {d:5.2f} ft: motesim {pm:.4f}, real {pr:.4f}  ->  {'met' if good else 'NOT MET'} "
               f"({LOADED_MARGIN:.0%})")

@@ -3,6 +3,7 @@
     python benchmarks/tossim1_reference.py --real DIR linkprobe --seeds 1 2 3 4 5 --seconds 300
     python benchmarks/tossim1_reference.py --real DIR cnt --seeds 1 2 3 --seconds 60
     python benchmarks/tossim1_reference.py --real DIR acquisition --motes 10 --seconds 600
+    python benchmarks/tossim1_reference.py --real DIR star --seconds 60 --seed 3
     python benchmarks/tossim1_reference.py --real DIR cpu --seconds 30    # and --seconds 60
     python benchmarks/tossim1_reference.py --real DIR airtime
     python benchmarks/tossim1_reference.py summary         # per-distance tables of the recorded CSVs (no build needed)
@@ -17,6 +18,9 @@ settings join the runs recorded before):
   (``--grid 5``: grid5x5-10ft-seed1.nss, recorded under "cnt5");
 * ``acquisition``: LinkProbe on a clique whose every link has BER 0: the share of (frame, receiver) pairs with
   no start symbol detected, and with a start symbol but no reception (bit-clock or byte misalignment);
+* ``star``: LinkProbe on a star: mote 0 hears motes 1-99 (groups of 24-25 at BER 0.05, 0.1, 0.2, 0.3), no other
+  link, so nothing but its own bit errors touches a frame at mote 0: per BER the frames, start symbols detected
+  at mote 0 and frames received (the acquisition probability measured alone, docs/tossim1.md);
 * ``cpu``: CPU seconds per simulated second of the unmodified CntToLedsAndRfm, DBG=none, 100 motes (10 x 10) and
   400 motes (20 x 20), recorded as "cpu_<seconds>s";
 * ``airtime``: the air time of every LinkProbe build (payload lengths), from DBG=radio;
@@ -39,6 +43,7 @@ import os
 import re
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -86,28 +91,49 @@ def _per_link(args: argparse.Namespace, app: str, nss: Path, stem: str, spread: 
     return {"nss": nss.name, "app": app, "seconds": args.seconds, "boot_spread": spread, "runs": runs}
 
 
-def acquisition(real_dir: Path, motes: int, seconds: int) -> dict[str, Any]:
-    """LinkProbe on a BER-0 clique: per (frame, receiver) whether a start symbol was detected and the frame received."""
+STAR_BERS = (0.05, 0.1, 0.2, 0.3)
+"""The star's BER groups: senders 1-24, 25-49, 50-74, 75-99."""
+
+
+def star_links() -> dict[tuple[int, int], float]:
+    """The star of the ``star`` experiment: sender s -> mote 0 at the BER of its group, nothing else."""
+    return {(s, 0): STAR_BERS[min(3, s // 25)] for s in range(1, 100)}
+
+
+def _run_probe(real_dir: Path, links: dict[tuple[int, int], float], motes: int, seconds: int,
+               seed: int) -> tuple[list[str], float]:
+    """LinkProbe (-b=0) on ``links`` (written to a temporary .nss file) with DBG=usr1: its lines and CPU seconds."""
     exe = real.app_executable(real_dir, real.PROBE_APP)
-    with tempfile.TemporaryDirectory(prefix="tossim1-acq-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="tossim1-probe-") as tmp:
         workdir = Path(tmp)
-        nss = workdir / "clique.nss"
-        nss.write_text(
-            "".join(f"{i}:{j}:0.0\n" for i in range(motes) for j in range(motes) if i != j), encoding="ascii"
-        )
+        nss = workdir / "links.nss"
+        nss.write_text("".join(f"{i}:{j}:{ber}\n" for (i, j), ber in links.items()), encoding="ascii")
         output = workdir / "stdout.txt"
         cpu_s = real._execute(
-            exe, [f"-t={seconds}", "-b=0", "-seed=1", f"-rf={nss}", str(motes)], "usr1", workdir, output, 3600.0
+            exe, [f"-t={seconds}", "-b=0", f"-seed={seed}", f"-rf={nss}", str(motes)], "usr1", workdir, output, 3600.0
         )
-        lines = output.read_text(encoding="ascii", errors="replace").splitlines()
+        return output.read_text(encoding="ascii", errors="replace").splitlines(), cpu_s
+
+
+@dataclass(frozen=True)
+class _Frames:
+    """Per frame sent in the window, (sender, TXSTART tick): who detected its start symbol (RXSTART, with the tick
+    after TXSTART) and who received it (RECV), attributed to the last frame begun before the line."""
+
+    frames: list[tuple[int, int]]
+    detected: dict[tuple[int, int, int], int]
+    received: set[tuple[int, int, int]]
+    unmatched: int
+
+
+def _frames(lines: list[str], seconds: int) -> _Frames:
     parsed = real.parse_output(lines, seconds)
     start = max(parsed.boots.values()) + round(real.MARGIN_S * real.TICKS_PER_S)
     end = round((seconds - real.MARGIN_S) * real.TICKS_PER_S)
     current: tuple[int, int] | None = None  # (sender, tick of its TXSTART)
-    detected: set[tuple[int, int, int]] = set()  # (sender, TXSTART tick, receiver)
+    frames: list[tuple[int, int]] = []
+    detected: dict[tuple[int, int, int], int] = {}
     received: set[tuple[int, int, int]] = set()
-    offsets: dict[tuple[int, int, int], int] = {}  # (sender, TXSTART tick, receiver) -> start-symbol tick - TXSTART
-    frames = 0
     for line in lines:
         match = _PROBE.match(line)
         if match is None:
@@ -117,32 +143,56 @@ def acquisition(real_dir: Path, motes: int, seconds: int) -> dict[str, Any]:
         if kind == "TXSTART":
             current = (mote, tick)
             if start < tick < end:
-                frames += 1
+                frames.append(current)
         elif current is not None and start < current[1] < end:
             if kind == "RXSTART":
-                detected.add((current[0], current[1], mote))
-                offsets[(current[0], current[1], mote)] = tick - current[1]
+                detected[(current[0], current[1], mote)] = tick - current[1]
             elif kind == "RECV":
                 received.add((current[0], current[1], mote))
-    pairs = frames * (motes - 1)
+    return _Frames(frames, detected, received, parsed.unmatched)
+
+
+def acquisition(real_dir: Path, motes: int, seconds: int) -> dict[str, Any]:
+    """LinkProbe on a BER-0 clique: per (frame, receiver) whether a start symbol was detected and the frame received."""
+    lines, cpu_s = _run_probe(real_dir, {(i, j): 0.0 for i in range(motes) for j in range(motes) if i != j},
+                              motes, seconds, 1)
+    seen = _frames(lines, seconds)
+    pairs = len(seen.frames) * (motes - 1)
     by_offset: dict[str, list[int]] = {}  # detection offset (ticks after TXSTART) -> [detected, received]
-    for key, offset in sorted(offsets.items(), key=lambda item: item[1]):
+    for key, offset in sorted(seen.detected.items(), key=lambda item: item[1]):
         counts = by_offset.setdefault(str(offset), [0, 0])
         counts[0] += 1
-        counts[1] += key in received
+        counts[1] += key in seen.received
     return {
         "detected_by_offset_ticks": by_offset,
         "motes": motes,
         "seconds": seconds,
-        "frames": frames,
+        "frames": len(seen.frames),
         "frame_receiver_pairs": pairs,
-        "start_symbol_missed": pairs - len(detected),
-        "detected_not_received": len(detected - received),
-        "received": len(received),
-        "loss_rate": round(1 - len(received) / pairs, 5),
-        "unmatched": parsed.unmatched,
+        "start_symbol_missed": pairs - len(seen.detected),
+        "detected_not_received": len(set(seen.detected) - seen.received),
+        "received": len(seen.received),
+        "loss_rate": round(1 - len(seen.received) / pairs, 5),
+        "unmatched": seen.unmatched,
         "cpu_s": round(cpu_s, 2),
     }
+
+
+def star(real_dir: Path, seconds: int, seed: int) -> dict[str, Any]:
+    """LinkProbe on :func:`star_links`: per BER group, frames to mote 0, start symbols it detected, frames it got."""
+    links = star_links()
+    lines, cpu_s = _run_probe(real_dir, links, 100, seconds, seed)
+    seen = _frames(lines, seconds)
+    groups: dict[str, list[int]] = {str(ber): [0, 0, 0] for ber in STAR_BERS}
+    for sender, tick in seen.frames:
+        if (sender, 0) not in links:
+            continue  # mote 0's own frames reach nobody
+        counts = groups[str(links[(sender, 0)])]
+        counts[0] += 1
+        counts[1] += (sender, tick, 0) in seen.detected
+        counts[2] += (sender, tick, 0) in seen.received
+    return {"seconds": seconds, "seed": seed, "by_ber": groups, "columns": ["frames", "start_symbols", "received"],
+            "unmatched": seen.unmatched, "cpu_s": round(cpu_s, 2)}
 
 
 def _grid_distance(src: int, dst: int, grid_y: int, spacing: float = 10.0) -> float:
@@ -203,6 +253,9 @@ def main(argv: list[str] | None = None) -> int:
     command = sub.add_parser("acquisition")
     command.add_argument("--motes", type=int, default=10)
     command.add_argument("--seconds", type=int, default=600)
+    command = sub.add_parser("star")
+    command.add_argument("--seconds", type=int, default=60)
+    command.add_argument("--seed", type=int, default=3)
     command = sub.add_parser("cpu")
     command.add_argument("--seconds", type=int, default=30)
     command.add_argument("--seed", type=int, default=1)
@@ -225,6 +278,8 @@ def main(argv: list[str] | None = None) -> int:
                 _merge(args.out, key, _per_link(args, real.CNT_APP, grid, f"cnt-grid{args.grid}x{args.grid}", None))
             case "acquisition":
                 _merge(args.out, "acquisition", acquisition(args.real, args.motes, args.seconds))
+            case "star":
+                _merge(args.out, "acquisition_star", star(args.real, args.seconds, args.seed))
             case "cpu":
                 figures: dict[str, Any] = {}
                 for nss, motes in ((GRID10, 100), (GRID20, 400)):

@@ -11,12 +11,8 @@ from motesim import AM_BROADCAST_ADDR, SUCCESS, Simulation
 from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.radio.lossychannel import LossyChannel
 from motesim.radio.nss import LossyTopology
-from motesim.radio.profiles import (
-    MICA,
-    acquisition_probability,
-    effective_ber,
-    secded_byte_ok,
-)
+from motesim.radio.mica_acquisition import acquisition_probability
+from motesim.radio.profiles import MICA, effective_ber, secded_byte_ok
 from probe import ProbeAppC, probe
 
 BYTE_TIME = 200e-6  # 8 bits at 40 kbit/s

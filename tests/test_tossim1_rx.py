@@ -1,20 +1,24 @@
-"""What a TOSSIM 1.x mica receiver reads beyond the per-byte statistics (motesim/radio/mica_rx.py): early finishers'
-zero acks on BER-0 links, and collided frames passing the CRC-16, against the recorded real TOSSIM 1.x."""
+"""What a TOSSIM 1.x mica receiver reads beyond the per-byte statistics: its acquisition of a frame
+(motesim/radio/mica_acquisition.py), early finishers' zero acks on BER-0 links and over the receiver's own corrected
+errors, and collided frames passing the CRC-16 (motesim/radio/mica_rx.py), against the recorded real TOSSIM 1.x."""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from scipy.stats import poisson
 
 from motesim import AM_BROADCAST_ADDR, SUCCESS, Simulation
-from motesim.radio import medium
+from motesim.radio import medium, mica_acquisition, mica_rx, secded
 from motesim.radio.lossychannel import LossyChannel
 from motesim.radio.nss import LossyTopology
+from motesim.radio.profiles import effective_ber
 from probe import ProbeAppC, probe
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
@@ -93,3 +97,110 @@ def test_late_finishers_stay_deaf_past_the_frame_for_at_most_the_full_tos_msg() 
     coded_byte = 8 * sim.profile.bit_time
     assert sum(1 for d in late if d > 0) >= 10
     assert max(late) <= (3 * 25 - 2) * coded_byte
+
+
+def _channel_monitor(ber: float, trials: int, phase: int, rng: np.random.Generator) -> np.ndarray:
+    """A bit-for-bit replica of ChannelMonC's idle and start-symbol states (tos/platform/pc/ChannelMonC.nc) over the
+    start bytes and then silence, ``trials`` receivers at once: the sample each detected the start symbol at (-1:
+    none). Sample j reads bit 2j + ``phase``; each bit of the start bytes arrives flipped with ``ber``."""
+    bits = np.zeros(200, dtype=np.int64)
+    bits[:96] = mica_acquisition.start_bits()
+    heard = bits ^ (rng.random((trials, len(bits))) < ber) * (np.arange(len(bits)) < 96)
+    rows = np.arange(trials)
+    state = np.zeros(trials, dtype=np.int8)  # 0 idle, 1 start-symbol search, 2 detected
+    search = np.zeros((trials, 2), dtype=np.int64)  # CM_search[0], CM_search[1]
+    last = rng.integers(0, 2, trials)  # CM_lastBit, never reset
+    budget = np.zeros(trials, dtype=np.int64)
+    detected = np.full(trials, -1)
+    for j in range(90):
+        sample = heard[:, 2 * j + phase]
+        idle, searching = state == 0, state == 1
+        search[idle, 0] = (search[idle, 0] << 1 | sample[idle]) & 0xFFFF
+        preamble = idle & ((search[:, 0] & 0x777) == 0x707)
+        budget[searching] -= 1
+        gave_up = searching & (budget == 0)
+        current = (search[rows, last] << 1 | sample) & 0x1FF
+        hit = searching & ~gave_up & (current == 0x135)
+        shift = searching & ~gave_up & ~hit
+        search[rows[shift], last[shift]] = current[shift]
+        last[shift] ^= 1
+        state[gave_up] = 0
+        state[hit], detected[hit] = 2, j
+        state[preamble], budget[preamble] = 1, 30
+        search[preamble] = 0
+    return detected
+
+
+@pytest.mark.parametrize("ber", [0.03, 0.1])
+def test_acquisition_is_the_exact_chance_of_channel_monitor_detecting_where_the_bit_clock_aligns(ber: float) -> None:
+    """The Markov chain's acquisition probability agrees (4 standard errors) with a bit-for-bit replica of
+    ChannelMonC detecting the start symbol at sample 42 or 43, at both sample phases."""
+    rng = np.random.default_rng(7)
+    expected = float(mica_acquisition.acquisition_probability(np.array(ber)))
+    for phase in (0, 1):
+        detected = _channel_monitor(ber, 6000, phase, rng)
+        got = float(np.isin(detected, mica_acquisition.ALIGNED_SAMPLES).mean())
+        assert abs(got - expected) <= 4 * math.sqrt(expected * (1 - expected) / 6000), (phase, got, expected)
+
+
+def test_the_bit_clock_reads_the_first_coded_bit_only_after_a_detection_at_sample_42_or_43() -> None:
+    """RadioTimingC's wait and window put the first read on bit 96 (the first coded bit) after a detection at sample
+    42 or 43 at every phase off the bit edges, after sample 41 only for a tenth of the phases, never after another."""
+    bits = np.concatenate([mica_acquisition.start_bits(), np.zeros(64, dtype=np.uint8)])
+    aligned = {phase: [j for j in range(60) if mica_acquisition.read_start(j, phase, bits) == 96]
+               for phase in range(1, 200) if phase != 100}
+    assert all(set(samples) - {41} == set(mica_acquisition.ALIGNED_SAMPLES) for samples in aligned.values())
+    assert sum(41 in samples for samples in aligned.values()) == 19
+
+
+def test_acquisition_interpolant_is_exact_between_its_nodes() -> None:
+    """The Chebyshev interpolant of the acquisition polynomial equals the Markov chain's value off its nodes."""
+    ber = np.array([0.0, 0.0021, 0.0472, 0.123, 0.5, 0.77])
+    exact = mica_acquisition.detection_distribution(ber)[list(mica_acquisition.ALIGNED_SAMPLES)].sum(axis=0)
+    assert np.allclose(mica_acquisition.acquisition_probability(ber), exact, atol=1e-10, rtol=0)
+    assert exact[0] == 1.0 and exact[-1] < 1e-6
+
+
+def test_acquisition_matches_the_real_star_and_the_old_eight_bit_rule_does_not() -> None:
+    """On the recorded real star (mote 0 hearing 99 senders over links of BER 0.05-0.3 and nothing else) the start
+    symbols mote 0 detected per frame agree with the exact acquisition probability (4 standard errors) in every
+    group; (1 - b)^8 is 4 standard errors off in at least one."""
+    star = json.loads((DATA / "reference.json").read_text())["acquisition_star"]
+    old_off = False
+    for ber, (frames, detected, _) in star["by_ber"].items():
+        flip = effective_ber(np.array(float(ber)))
+        exact = float(mica_acquisition.acquisition_probability(flip))
+        assert abs(detected - frames * exact) <= 4 * math.sqrt(frames * exact * (1 - exact)) + 1, (ber, detected)
+        old = float((1 - flip) ** 8)
+        old_off |= abs(detected - frames * old) > 4 * math.sqrt(frames * old * (1 - old))
+    assert old_off
+
+
+def test_a_receivers_own_corrected_errors_decide_whether_an_early_finishers_one_spoils_its_frame() -> None:
+    """A single 1 OR-ed onto a read 0 bit of a coded byte is corrected when the receiver had no error of its own in
+    that byte, and spoils the frame (CRC failure) when it had a harmless one there."""
+    frame = bytes(range(12)) + b"\x00\x01\x02\x03" + b"\x00\x00"
+    coded = secded.encode(mica_rx.tos1_bytes(frame, 4))
+    where = slice(6, 9)  # the type byte's three coded bytes
+    zeros = [m for m in secded.harmless_errors()[1] if not (coded[where] & m).any()]  # single errors on read 0s
+    one, own = np.zeros_like(coded), np.zeros_like(coded)
+    one[where] = zeros[0]
+    sent = secded.decode(coded[where])
+    own[where] = next(m for m in zeros[1:] if secded.decode(coded[where] ^ (m | zeros[0])) != sent)
+    assert mica_rx._overlaid(frame, 4, coded, one, np.zeros_like(coded))[0] is frame
+    spoiled, wrong = mica_rx._overlaid(frame, 4, coded, one, own)
+    assert spoiled != frame and wrong > 0
+
+
+def test_own_errors_given_an_intact_reception_decode_right_with_the_conditional_weights() -> None:
+    """The errors drawn for an intact reception never change a decoded byte, and their mean weight per byte is
+    the harmless patterns' conditional mean at that BER (within 5 %)."""
+    rng = np.random.default_rng(3)
+    coded = secded.encode(bytes(range(40)))
+    ber = 0.04
+    weights = np.array([len(t) * ber**w * (1 - ber) ** (13 - w) for w, t in enumerate(secded.harmless_errors())])
+    expected = float((weights * np.arange(14)).sum() / weights.sum()) * 40
+    drawn = [mica_rx._own_errors(coded, ber, rng) for _ in range(300)]
+    assert all(secded.decode(coded ^ e) == secded.decode(coded) for e in drawn)
+    mean = np.mean([int(np.unpackbits(e).sum()) for e in drawn])
+    assert abs(mean - expected) <= 0.05 * expected

@@ -26,7 +26,8 @@ from motesim.radio.channel import NOISE_BER, ChannelModel
 from motesim.radio.message import AM_BROADCAST_ADDR, HEADER_LENGTH
 from motesim.radio.outcomes import ACK, COLLISION, CRC, NOISE, OFF, OK, OUTCOMES, PENDING, SYNC, TRANSMITTING
 from motesim.radio.mica_rx import FALSE_PASS, early_finishers, false_pass_frame
-from motesim.radio.profiles import RadioProfile, acquisition_probability, effective_ber
+from motesim.radio.mica_acquisition import acquisition_probability
+from motesim.radio.profiles import RadioProfile, effective_ber
 
 if TYPE_CHECKING:
     from motesim.radio.contract import RadioMeter, RadioMote
@@ -371,10 +372,10 @@ class Medium:
     def _zero_acks(self, tx: Transmission) -> list[tuple[int, bytes, int]]:
         """TOSSIM 1.x's quirk (MicaHighSpeedRadioM's ACK_SEND_STATE): every receiver that acquired the frame but
         did not get it intact (a CRC failure, or a collision while it was locked onto the frame, acquired with
-        :func:`~motesim.radio.profiles.acquisition_probability`) still switches to transmit for the 5-byte ack slot,
-        sending 0 bits. Only bit errors turn them into energy: at the receivers that hear it as noise (BER 0.5),
-        half of them arrive as 1s, which corrupts what those hear and keeps their carrier sense busy; over a link
-        with few errors a stray 1 or two is left out. A receiver spoiled while locked passes the CRC on what it read
+        :func:`~motesim.radio.mica_acquisition.acquisition_probability`) still switches to transmit for the 5-byte
+        ack slot, sending 0 bits. Only bit errors turn them into energy: at the receivers that hear it as noise
+        (BER 0.5), half of them arrive as 1s, which corrupts what those hear and keeps their carrier sense busy; over
+        a link with few errors a stray 1 or two is left out. A receiver spoiled while locked passes the CRC on what it read
         with :data:`~motesim.radio.mica_rx.FALSE_PASS` and delivers that instead (returned as deliveries)."""
         codes = tx.codes
         now = self.kernel.now

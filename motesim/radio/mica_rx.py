@@ -14,12 +14,17 @@ bit error (none in a clique of BER-0 links, more where more lossy neighbours hea
 :func:`early_finishers` applies it to the receptions a medium has just drawn for one frame: which receivers with a
 wrong byte had it in the length byte and decoded it short (exact: the byte's wrong decodes enumerated, see
 :func:`~motesim.radio.secded.wrong_decodes`), then, bit for bit, the 1s their zero acks put on the coded bytes of each
-intact reception they overlap (ack slot from one byte after the early finisher's last byte, 40 bits), decoded and
-put through the real CRC-16: a reception spoiled this way fails its CRC or, rarely, passes it with wrong payload
-bytes. A wrong length byte that decodes to L' above L (for a 4-byte payload, nearly every wrong decode) makes the
-receiver read 3·(min(L', 29) − L) coded bytes past the frame's CRC: it hears no new frame until then, and its ack slot
-(zeros) comes that much later, over whatever is on the air by then. :func:`early_finishers` draws them from the same
-uniform as the early ones and returns them; the medium makes them deaf and puts their zero acks on the air late.
+intact reception they overlap (ack slot from one byte after the early finisher's last byte, 40 bits). The 1s are
+OR-ed onto the coded bytes as that receiver got them, with its own bit errors: given that every byte decoded right,
+each byte's errors are one of the decoder's harmless patterns (:func:`~motesim.radio.secded.harmless_errors`), drawn
+with its chance, so a 1 that alone would be corrected spoils a byte whose one correctable error was already used. The
+result is decoded and put through the real CRC-16: a reception spoiled this way fails its CRC or, rarely, passes it
+with wrong payload bytes.
+
+A wrong length byte that decodes to L' above L (for a 4-byte payload, nearly every wrong decode) makes the receiver
+read 3·(min(L', 29) − L) coded bytes past the frame's CRC: it hears no new frame until then, and its ack slot (zeros)
+comes that much later, over whatever is on the air by then. :func:`early_finishers` draws them from the same uniform
+as the early ones and returns them; the medium makes them deaf and puts their zero acks on the air late.
 
 **Collided frames.** A receiver locked onto a frame that another signal then overlaps reads on: the OR of the
 signals' bits through the SEC-DED decoder, a length, then the CRC-16 over what it decoded against the two bytes it
@@ -37,7 +42,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from motesim.radio.profiles import TOS1_OVERHEAD, effective_ber, secded_byte_ok
-from motesim.radio.secded import decode, encode, wrong_decodes
+from motesim.radio.secded import decode, encode, harmless_errors, wrong_decodes
 
 if TYPE_CHECKING:
     from motesim.radio.medium import Medium, Transmission
@@ -98,6 +103,7 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
         return late
     coded = encode(tos1_bytes(frame, length))
     intact = [j for j, (data, _) in enumerate(received) if data is frame]
+    heard_ones = np.zeros((len(intact), 3 * wire), dtype=np.uint8)
     for k in np.flatnonzero(early).tolist():
         cumulative = np.cumsum(short[k]) / p_short[k]
         finished = min(int(np.searchsorted(cumulative, draws[1, k], side="right")), length - 1)
@@ -106,14 +112,36 @@ def early_finishers(medium: "Medium", tx: "Transmission", pending: list[int],
         if start >= stop:
             continue
         receivers, link_ber = medium.channel.audible(tx.receiver_list[pending[rows[k]]])
-        for j in intact:
+        for i, j in enumerate(intact):
             where = np.flatnonzero(receivers == tx.receiver_list[pending[j]])
             if not len(where) or link_ber[where[0]] <= 0.0:
                 continue
             ones = rng.random((stop - start) * 8) < effective_ber(np.array(link_ber[where[0]]))
             if ones.any():
-                received[j] = _overlaid(frame, length, coded, start, stop, np.packbits(ones))
+                heard_ones[i, start:stop] |= np.packbits(ones)
+    for i in np.flatnonzero(heard_ones.any(axis=1)).tolist():
+        j = intact[i]
+        own = float(effective_ber(np.array(links.ber[pending[j]])))
+        received[j] = _overlaid(frame, length, coded, heard_ones[i], _own_errors(coded, own, rng))
     return late
+
+
+def _own_errors(coded: np.ndarray, ber: float, rng: np.random.Generator) -> np.ndarray:
+    """The bit errors of a reception over a link with ``ber`` in ``coded`` (three coded bytes per byte), given that
+    every byte decoded right: per byte one of the harmless error patterns of :func:`~motesim.radio.secded.
+    harmless_errors`, drawn with its chance ``ber^w (1 - ber)^(13 - w)``."""
+    errors = np.zeros_like(coded)
+    if ber <= 0.0:
+        return errors
+    tables = harmless_errors()
+    weights = np.array([len(t) * ber**w * (1.0 - ber) ** (13 - w) for w, t in enumerate(tables)])
+    count = len(coded) // 3
+    drawn = rng.choice(len(tables), size=count, p=weights / weights.sum())
+    for byte, weight in enumerate(drawn.tolist()):
+        if weight:
+            table = tables[weight]
+            errors[3 * byte:3 * byte + 3] = table[int(rng.integers(len(table)))]
+    return errors
 
 
 def _short_reads(ber: np.ndarray, length: int) -> tuple[np.ndarray, ...]:
@@ -134,25 +162,22 @@ def _short_reads(ber: np.ndarray, length: int) -> tuple[np.ndarray, ...]:
     return short, short.sum(axis=1), 1.0 - secded_byte_ok(flip), long, long.sum(axis=1)
 
 
-def _overlaid(frame: bytes, length: int, coded: np.ndarray, start: int, stop: int,
-              ones: np.ndarray) -> tuple[bytes, int]:
-    """The reception of ``frame`` when ``ones`` are OR-ed into its coded bytes ``start:stop``: the frame itself if
-    every byte still decodes right; else, through the real CRC, the frame with a broken CRC (failed) or with the
-    wrong payload bytes and a resealed CRC (a false pass); and the number of wrong bits."""
-    heard = coded.copy()
-    heard[start:stop] |= ones
-    first, last = start // 3, (stop - 1) // 3 + 1
-    sent = coded_bytes = decode(coded[3 * first:3 * last])
-    got = decode(heard[3 * first:3 * last])
+def _overlaid(frame: bytes, length: int, coded: np.ndarray, ones: np.ndarray,
+              errors: np.ndarray) -> tuple[bytes, int]:
+    """The reception of ``frame`` when ``ones`` (a mask over its coded bytes) are OR-ed into its coded bytes as
+    received, with their own harmless bit ``errors``: the frame itself if every byte still decodes right; else,
+    through the real CRC, the frame with a broken CRC (failed) or with the wrong payload bytes and a resealed CRC (a
+    false pass); and the number of wrong bits."""
+    heard = (coded ^ errors) | ones
+    sent = decode(coded)
+    got = decode(heard)
     if got == sent:
         return frame, 0
-    tos1 = bytearray(decode(coded))
-    tos1[first:last] = got
-    wrong = sum((a ^ b).bit_count() for a, b in zip(got, coded_bytes))
-    if binascii.crc_hqx(bytes(tos1[:length + _TOS1_HEADER]), 0) != int.from_bytes(tos1[-2:], "little"):
+    wrong = sum((a ^ b).bit_count() for a, b in zip(got, sent))
+    if binascii.crc_hqx(got[:length + _TOS1_HEADER], 0) != int.from_bytes(got[-2:], "little"):
         return frame[:-2] + bytes(b ^ 0xFF for b in frame[-2:]), wrong
     body = bytearray(frame[:-2])
-    body[12:12 + length] = tos1[_TOS1_HEADER:_TOS1_HEADER + length]
+    body[12:12 + length] = got[_TOS1_HEADER:_TOS1_HEADER + length]
     return bytes(body) + binascii.crc_hqx(bytes(body[1:]), 0).to_bytes(2, "little"), wrong
 
 

@@ -7,7 +7,8 @@
 ``mica`` is TOSSIM 1.x's mica radio as ``make pc`` builds it (``tos/platform/pc``: MicaHighSpeedRadioM,
 ChannelMonC, SecDedEncoding, SpiByteFifoC; docs/radio.md): 40 kbit/s; on the air the 12 raw start bytes, then
 length + 7 bytes (5-byte header, payload, CRC-16) each SEC-DED coded into 3 bytes, then a 2-byte strength pulse;
-every bit flips with the link's BER both ways. A frame is acquired with :func:`acquisition_probability` and each
+every bit flips with the link's BER both ways. A frame is acquired with
+:func:`~motesim.radio.mica_acquisition.acquisition_probability` (exact: ChannelMonC's search as a Markov chain) and each
 coded byte decodes right with :func:`secded_byte_ok` (exact: the decoder's 13 used bits enumerated); wrong bytes
 go to the real CRC check, which lets some through. A receiver whose length byte decoded short spoils the frame for
 the others (:mod:`motesim.radio.mica_rx`, applied by the medium). The MAC is :class:`~motesim.radio.mica.MicaRadio`.
@@ -29,6 +30,7 @@ import numpy as np
 
 from motesim.kernel.clock import TICKS_PER_SECOND
 from motesim.radio.message import FOOTER_LENGTH, HEADER_LENGTH
+from motesim.radio.mica_acquisition import acquisition_probability
 from motesim.radio.secded import wrong_decodes
 
 
@@ -212,18 +214,6 @@ def secded_byte_ok(ber: np.ndarray) -> np.ndarray:
         if count:
             ok += count * ber**weight * q ** (13 - weight)
     return ok
-
-
-ACQUISITION_BITS = 8
-"""How many bits acquisition effectively needs right (fitted, docs/radio.md: ChannelMonC's preamble and start-symbol
-search sample 18 bits but over two interleaved phases and up to 29 samples, so it tolerates some errors). With no bit
-error acquisition never fails, whatever the phase of the receiver's sample clock (measured, docs/radio.md); frames
-lost on BER-0 links are the early finishers' (:mod:`motesim.radio.mica_rx`)."""
-
-
-def acquisition_probability(ber: np.ndarray) -> np.ndarray:
-    """The chance a receiver acquires a frame over a link with ``ber``: every acquisition bit right."""
-    return (1.0 - np.asarray(ber, dtype=float)) ** ACQUISITION_BITS
 
 
 def effective_ber(ber: np.ndarray) -> np.ndarray:

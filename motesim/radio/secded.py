@@ -4,7 +4,7 @@ A byte is sent as three coded bytes: parity, high and low. The decoder reads 13 
 the 8 data bits, one of each data bit's Manchester pair), computes the syndrome and flips the one bit whose column
 it names (a data bit or a parity bit); any other syndrome leaves the value as it is. :func:`decode` is that decoder
 on arrays of coded bytes, :func:`encode` the encoder, :func:`wrong_decodes` how many error patterns of each weight
-turn a byte into each wrong value.
+turn a byte into each wrong value, :func:`harmless_errors` the error patterns that still decode right.
 """
 
 from __future__ import annotations
@@ -91,3 +91,28 @@ def wrong_decodes(value: int) -> np.ndarray:
             counts[got, pattern.bit_count()] += 1
     counts.flags.writeable = False
     return counts
+
+
+def _mask_of_pattern(pattern: int) -> tuple[int, int, int]:
+    """The coded bytes' bits (parity, high, low) that an error ``pattern`` over the decoder's 13 bits flips."""
+    parity = (pattern & 0x3) | (pattern & 0xC) << 1 | (pattern & 0x10) << 2
+    data = pattern >> 5
+    high = low = 0
+    for bit in range(4):
+        low |= (data >> bit & 1) << (2 * bit)
+        high |= (data >> (bit + 4) & 1) << (2 * bit)
+    return parity, high, low
+
+
+@lru_cache(maxsize=1)
+def harmless_errors() -> tuple[np.ndarray, ...]:
+    """The error patterns over the decoder's 13 bits after which a coded byte still decodes right (the same for
+    every byte: the code is linear), by weight 0..13: per weight a (k, 3) array of their coded-byte masks."""
+    masks: list[list[tuple[int, int, int]]] = [[] for _ in range(14)]
+    for pattern in range(1 << 13):
+        if _DECODE13[_read_bits(*_encode_one(0)) ^ pattern] == 0:
+            masks[pattern.bit_count()].append(_mask_of_pattern(pattern))
+    tables = tuple(np.array(m, dtype=np.uint8).reshape(-1, 3) for m in masks)
+    for table in tables:
+        table.flags.writeable = False
+    return tables
