@@ -153,11 +153,13 @@ def test_the_bit_clock_reads_the_first_coded_bit_only_after_a_detection_at_sampl
     assert sum(41 in samples for samples in aligned.values()) == 19
 
 
-def test_acquisition_interpolant_is_exact_between_its_nodes() -> None:
-    """The Chebyshev interpolant of the acquisition polynomial equals the Markov chain's value off its nodes."""
+def test_stored_acquisition_coefficients_are_the_markov_chains_and_exact_between_nodes() -> None:
+    """The stored Chebyshev coefficients are those the Markov chain gives, and evaluated off the interpolation nodes
+    they equal the chain's own acquisition probability (1 at BER 0, below 10^-6 past BER 0.5)."""
+    assert np.allclose(mica_acquisition.chebyshev_coefficients(), mica_acquisition._COEFFICIENTS, atol=1e-14, rtol=0)
     ber = np.array([0.0, 0.0021, 0.0472, 0.123, 0.5, 0.77])
     exact = mica_acquisition.detection_distribution(ber)[list(mica_acquisition.ALIGNED_SAMPLES)].sum(axis=0)
-    assert np.allclose(mica_acquisition.acquisition_probability(ber), exact, atol=1e-10, rtol=0)
+    assert np.allclose(mica_acquisition.acquisition_probability(ber), exact, atol=1e-12, rtol=0)
     assert exact[0] == 1.0 and exact[-1] < 1e-6
 
 

@@ -27,13 +27,11 @@ TOSSIM 1.x's receive path (``tos/platform/pc/``), for a receiver searching an ot
 as one distribution, and per preamble detection time the two search registers as two independent distributions
 (they read disjoint samples), with the give-up returning register 0's content to the idle state (register 0 is
 either of the two with equal weight). The chance of acquisition is a polynomial in b of degree at most the number of
-samples read (44), so :func:`acquisition_probability` evaluates its Chebyshev interpolant through 64 exact values,
-exact to rounding over [0, 1].
+samples read (44): :func:`chebyshev_coefficients` interpolates it through 64 exact values over [0, 1], and
+:func:`acquisition_probability` evaluates the stored coefficients.
 """
 
 from __future__ import annotations
-
-from functools import lru_cache
 
 import numpy as np
 
@@ -111,14 +109,33 @@ def detection_distribution(ber: np.ndarray, horizon: int = _HORIZON, phase: int 
     return detected
 
 
-@lru_cache(maxsize=1)
-def _interpolant() -> np.polynomial.Chebyshev:
+def chebyshev_coefficients() -> np.ndarray:
+    """The acquisition polynomial's Chebyshev coefficients over b in [0, 1], from :func:`detection_distribution` at
+    64 Chebyshev points (exact for a polynomial of degree <= 63), the first :data:`_KEPT` of them (the rest are below
+    10^-13): :data:`_COEFFICIENTS` is their stored value."""
     nodes = np.polynomial.chebyshev.chebpts2(_NODES) * 0.5 + 0.5
     values = detection_distribution(nodes)[list(ALIGNED_SAMPLES)].sum(axis=0)
-    return np.polynomial.Chebyshev.fit(nodes, values, _NODES - 1, domain=[0.0, 1.0])
+    return np.polynomial.Chebyshev.fit(nodes, values, _NODES - 1, domain=[0.0, 1.0]).coef[:_KEPT]
+
+
+_KEPT = 32
+_COEFFICIENTS = np.array((
+    0.17012323633102092, -0.31550256446540453, 0.25042658283381286, -0.1673599115617625, 0.09023007901738901,
+    -0.03436441830103334, 0.003138681422674211, 0.008810013080294233, -0.009825186813673444, 0.006808672806208912,
+    -0.003608320035545822, 0.0015190725504280968, -0.0004941796574767627, 0.00010625852104979382,
+    -1.9067212545265941e-07, -1.352326513849514e-05, 8.167141509887177e-06, -3.2950093397915666e-06,
+    1.0563988671119405e-06, -2.867907108435585e-07, 6.962345974597068e-08, -1.638292882615406e-08,
+    4.099957522895046e-09, -1.1100313311708029e-09, 2.968639470304639e-10, -6.982999582121655e-11,
+    1.305790440212611e-11, -1.7316132832892682e-12, 1.6567042338533128e-13, -5.297091237899392e-14,
+    3.661224826195165e-14, -1.718268313543788e-14,
+))
+"""What :func:`chebyshev_coefficients` computes (about 0.7 CPU-s), stored; tests/test_tossim1_rx.py checks them."""
 
 
 def acquisition_probability(ber: np.ndarray) -> np.ndarray:
     """The chance a receiver acquires a frame over a link with ``ber`` (the flip probability TOSSIM 1.x applies):
-    detects its start symbol where the bit clock then reads the frame from its first coded bit (exact)."""
-    return np.clip(_interpolant()(np.asarray(ber, dtype=float)), 0.0, 1.0)
+    detects its start symbol where the bit clock then reads the frame from its first coded bit (exact to 10^-12; 1
+    exactly at BER 0, so that a clean link draws nothing)."""
+    b = np.asarray(ber, dtype=float)
+    value = np.clip(np.polynomial.chebyshev.chebval(2.0 * b - 1.0, _COEFFICIENTS), 0.0, 1.0)
+    return np.where(b <= 0.0, 1.0, value)
