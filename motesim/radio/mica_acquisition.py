@@ -28,10 +28,12 @@ as one distribution, and per preamble detection time the two search registers as
 (they read disjoint samples), with the give-up returning register 0's content to the idle state (register 0 is
 either of the two with equal weight). The chance of acquisition is a polynomial in b of degree at most the number of
 samples read (44): :func:`chebyshev_coefficients` interpolates it through 64 exact values over [0, 1], and
-:func:`acquisition_probability` evaluates the stored coefficients.
+:func:`acquisition_probability` looks up the stored coefficients' values at TOSSIM's flip probabilities.
 """
 
 from __future__ import annotations
+
+from functools import lru_cache
 
 import numpy as np
 
@@ -132,10 +134,22 @@ _COEFFICIENTS = np.array((
 """What :func:`chebyshev_coefficients` computes (about 0.7 CPU-s), stored; tests/test_tossim1_rx.py checks them."""
 
 
+@lru_cache(maxsize=1)
+def _table() -> tuple[np.ndarray, np.ndarray]:
+    """The stored polynomial at every flip probability TOSSIM 1.x can apply (multiples of 10^-5, 0 to 1): one
+    vectorised evaluation, so that a reception costs a lookup."""
+    grid = np.arange(_STEPS + 1) / _STEPS
+    values = np.clip(np.polynomial.chebyshev.chebval(2.0 * grid - 1.0, _COEFFICIENTS), 0.0, 1.0)
+    values[0] = 1.0
+    return grid, values
+
+
+_STEPS = 100_000
+
+
 def acquisition_probability(ber: np.ndarray) -> np.ndarray:
-    """The chance a receiver acquires a frame over a link with ``ber`` (the flip probability TOSSIM 1.x applies):
-    detects its start symbol where the bit clock then reads the frame from its first coded bit (exact to 10^-12; 1
-    exactly at BER 0, so that a clean link draws nothing)."""
-    b = np.asarray(ber, dtype=float)
-    value = np.clip(np.polynomial.chebyshev.chebval(2.0 * b - 1.0, _COEFFICIENTS), 0.0, 1.0)
-    return np.where(b <= 0.0, 1.0, value)
+    """The chance a receiver acquires a frame over a link with ``ber`` (the flip probability TOSSIM 1.x applies, a
+    multiple of 10^-5): detects its start symbol where the bit clock then reads the frame from its first coded bit
+    (exact to 10^-12 there, 1 at BER 0; linear in between)."""
+    grid, values = _table()
+    return np.interp(np.asarray(ber, dtype=float), grid, values)
