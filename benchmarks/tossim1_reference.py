@@ -4,6 +4,7 @@
     python benchmarks/tossim1_reference.py --real DIR cnt --seeds 1 2 3 --seconds 60
     python benchmarks/tossim1_reference.py --real DIR acquisition --motes 10 --seconds 600
     python benchmarks/tossim1_reference.py --real DIR star --seconds 60 --seed 3
+    python benchmarks/tossim1_reference.py --real DIR overlay --seconds 60 --seed 4
     python benchmarks/tossim1_reference.py --real DIR cpu --seconds 30    # and --seconds 60
     python benchmarks/tossim1_reference.py --real DIR airtime
     python benchmarks/tossim1_reference.py summary         # per-distance tables of the recorded CSVs (no build needed)
@@ -21,6 +22,10 @@ settings join the runs recorded before):
 * ``star``: LinkProbe on a star: mote 0 hears motes 1-99 (groups of 24-25 at BER 0.05, 0.1, 0.2, 0.3), no other
   link, so nothing but its own bit errors touches a frame at mote 0: per BER the frames, start symbols detected
   at mote 0 and frames received (the acquisition probability measured alone, docs/tossim1.md);
+* ``overlay``: LinkProbe where early finishers abound: senders 0-9 each heard by motes 10-69 at BER 0.1 and by
+  70-84 at BER 0 and 85-99 at BER 0.04, motes 10-69 heard by 70-99 at BER 0.03, no other link: per class of
+  receiver (BER 0.1, 0, 0.04) the frames of senders 0-9 sent and received (early finishers' zero acks over the
+  receivers' own corrected errors, docs/radio.md);
 * ``cpu``: CPU seconds per simulated second of the unmodified CntToLedsAndRfm, DBG=none, 100 motes (10 x 10) and
   400 motes (20 x 20), recorded as "cpu_<seconds>s";
 * ``airtime``: the air time of every LinkProbe build (payload lengths), from DBG=radio;
@@ -178,6 +183,28 @@ def acquisition(real_dir: Path, motes: int, seconds: int) -> dict[str, Any]:
     }
 
 
+OVERLAY_CLASSES = {"0.1": range(10, 70), "0.0": range(70, 85), "0.04": range(85, 100)}
+"""The overlay experiment's receivers of senders 0-9, by the BER they hear those senders at."""
+
+
+def overlay_links() -> dict[tuple[int, int], float]:
+    """The topology of the ``overlay`` experiment (module docstring)."""
+    links = {(s, r): float(ber) for s in range(10) for ber, receivers in OVERLAY_CLASSES.items() for r in receivers}
+    links.update({(e, r): 0.03 for e in OVERLAY_CLASSES["0.1"] for r in range(70, 100)})
+    return links
+
+
+def overlay(real_dir: Path, seconds: int, seed: int) -> dict[str, Any]:
+    """LinkProbe on :func:`overlay_links`: per receiver class, frames of senders 0-9 sent to it and received."""
+    lines, cpu_s = _run_probe(real_dir, overlay_links(), 100, seconds, seed)
+    parsed = real.parse_output(lines, seconds)
+    classes = {ber: [sum(parsed.sent.get(s, 0) for s in range(10) for _ in receivers),
+                     sum(parsed.received.get((s, r), 0) for s in range(10) for r in receivers)]
+               for ber, receivers in OVERLAY_CLASSES.items()}
+    return {"seconds": seconds, "seed": seed, "by_ber": classes, "columns": ["sent", "received"],
+            "unmatched": parsed.unmatched, "cpu_s": round(cpu_s, 2)}
+
+
 def star(real_dir: Path, seconds: int, seed: int) -> dict[str, Any]:
     """LinkProbe on :func:`star_links`: per BER group, frames to mote 0, start symbols it detected, frames it got."""
     links = star_links()
@@ -256,6 +283,9 @@ def main(argv: list[str] | None = None) -> int:
     command = sub.add_parser("star")
     command.add_argument("--seconds", type=int, default=60)
     command.add_argument("--seed", type=int, default=3)
+    command = sub.add_parser("overlay")
+    command.add_argument("--seconds", type=int, default=60)
+    command.add_argument("--seed", type=int, default=4)
     command = sub.add_parser("cpu")
     command.add_argument("--seconds", type=int, default=30)
     command.add_argument("--seed", type=int, default=1)
@@ -280,6 +310,8 @@ def main(argv: list[str] | None = None) -> int:
                 _merge(args.out, "acquisition", acquisition(args.real, args.motes, args.seconds))
             case "star":
                 _merge(args.out, "acquisition_star", star(args.real, args.seconds, args.seed))
+            case "overlay":
+                _merge(args.out, "overlay", overlay(args.real, args.seconds, args.seed))
             case "cpu":
                 figures: dict[str, Any] = {}
                 for nss, motes in ((GRID10, 100), (GRID20, 400)):

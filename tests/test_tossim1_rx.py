@@ -23,6 +23,7 @@ from probe import ProbeAppC, probe
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
 import compare_tossim1 as compare  # noqa: E402
+import tossim1_reference  # noqa: E402
 from test_tossim1_parity import _real, _topology  # noqa: E402
 
 DATA = Path(__file__).parent / "data" / "tossim1"
@@ -206,3 +207,21 @@ def test_own_errors_given_an_intact_reception_decode_right_with_the_conditional_
     assert all(secded.decode(coded ^ e) == secded.decode(coded) for e in drawn)
     mean = np.mean([int(np.unpackbits(e).sum()) for e in drawn])
     assert abs(mean - expected) <= 0.05 * expected
+
+
+def test_early_finishers_over_own_errors_match_the_real_overlay_run() -> None:
+    """On the recorded real overlay run (senders heard by 60 lossy motes at BER 0.1 and by 30 more at BER 0 or
+    0.04, the 60 heard by the 30 at BER 0.03), motesim's PRR at the BER-0.04 and the BER-0 receivers, one 60-s run,
+    is within 3 standard errors of the real one's."""
+    real = json.loads((DATA / "reference.json").read_text())["overlay"]["by_ber"]
+    links = tossim1_reference.overlay_links()
+    result = compare.run_motesim(LossyTopology(100, links), "LinkProbe", 60.0, seed=1)
+    for ber, receivers in tossim1_reference.OVERLAY_CLASSES.items():
+        if ber == "0.1":
+            continue
+        sent = sum(result.links[(s, r)][0] for s in range(10) for r in receivers)
+        got = sum(result.links[(s, r)][1] for s in range(10) for r in receivers)
+        real_sent, real_got = real[ber]
+        pooled = (got + real_got) / (sent + real_sent)
+        error = math.sqrt(pooled * (1 - pooled) * (1 / sent + 1 / real_sent))
+        assert abs(got / sent - real_got / real_sent) <= 3 * error, (ber, got / sent, real_got / real_sent)
