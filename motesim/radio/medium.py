@@ -375,8 +375,9 @@ class Medium:
         :func:`~motesim.radio.mica_acquisition.acquisition_probability`) still switches to transmit for the 5-byte
         ack slot, sending 0 bits. Only bit errors turn them into energy: at the receivers that hear it as noise
         (BER 0.5), half of them arrive as 1s, which corrupts what those hear and keeps their carrier sense busy; over
-        a link with few errors a stray 1 or two is left out. A receiver spoiled while locked passes the CRC on what it read
-        with :data:`~motesim.radio.mica_rx.FALSE_PASS` and delivers that instead (returned as deliveries)."""
+        a link with few errors a stray 1 or two is left out. A receiver spoiled while locked passes the CRC on what
+        it read with :data:`~motesim.radio.mica_rx.FALSE_PASS` and delivers that instead (returned as
+        deliveries)."""
         codes = tx.codes
         now = self.kernel.now
         late, self._late = self._late, {}
