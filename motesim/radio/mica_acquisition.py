@@ -83,12 +83,14 @@ def detection_distribution(ber: np.ndarray, horizon: int = _HORIZON, phase: int 
         one = (1.0 - b) if bits[2 * j + phase] else b
         zero = 1.0 - one
         alive = []
+        gave_up = np.zeros((512, len(b)))
         for search in searches:
             begun, mass, odd, even = search
             k = j - begun
             if k == SEARCH_BUDGET:
-                # give up: CM_search[0] is either register, equally likely; the other must not have hit either
-                idle[:512] += 0.5 * mass * (odd * even.sum(axis=0) + even * odd.sum(axis=0))
+                # give up, dropping this sample: CM_search[0] is either register, equally likely; the other must not
+                # have hit either
+                gave_up += 0.5 * mass * (odd * even.sum(axis=0) + even * odd.sum(axis=0))
                 continue
             register = odd if k % 2 else even
             shifted = np.empty_like(register)
@@ -104,6 +106,7 @@ def detection_distribution(ber: np.ndarray, horizon: int = _HORIZON, phase: int 
         moved[1::2] = one * (idle[:1024] + idle[1024:])
         preamble = moved[_PREAMBLE_STATES].sum(axis=0)  # the new history shows the preamble: search
         moved[_PREAMBLE_STATES] = 0.0
+        moved[:512] += gave_up
         idle = moved
         fresh = np.zeros((512, len(b)))
         fresh[0] = 1.0
