@@ -7,7 +7,7 @@ from simutil import *
 import simtime
 from net.tinyos.sim.event import *
 
-sim.exec("fire-building", 0, "-seed=3")
+sim.exec("fire-building", 0, "-seed=1")
 
 robot = motes[len(motes) - 1]          # the robot is the last mote
 broken = [44, 45, 46]                  # three sensors that never work
