@@ -25,12 +25,12 @@ CORES = 2
 
 
 def main() -> int:
-    from motesim.experiments.reproduce import EXPERIMENTS, NAMES
+    from motesim.experiments.reproduce import EXPERIMENTS
     from motesim.experiments.runner import run_spec
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, default=1, help="seeds timed per condition (default 1)")
-    parser.add_argument("--only", nargs="+", default=[], choices=NAMES, metavar="NAME")
+    parser.add_argument("--only", nargs="+", default=[], choices=[e.name for e in EXPERIMENTS], metavar="NAME")
     parser.add_argument("--no-figures", action="store_true", help="do not time the seed-1 figures")
     parser.add_argument("--sweep", action="store_true", help="also time `motesim reproduce` on the same seeds")
     args = parser.parse_args()

@@ -48,7 +48,7 @@ def collections(scn: Any, seed: int) -> tuple[list[int], int]:
 
 
 def main() -> int:
-    from motesim.experiments.reproduce import EXPERIMENTS, NAMES
+    from motesim.experiments.reproduce import EXPERIMENTS
     from motesim.kernel.clock import TICKS_PER_SECOND
     from motesim.scenarios import load
 
@@ -56,7 +56,7 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=40)
     parser.add_argument("--seed-start", type=int, default=21)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
-    parser.add_argument("--only", nargs="+", default=["fig9-10"], choices=NAMES, metavar="NAME")
+    parser.add_argument("--only", nargs="+", default=["fig9-10"], choices=[e.name for e in EXPERIMENTS], metavar="NAME")
     parser.add_argument("--all-conditions", action="store_true", help="also the Eq. (1) and other conditions")
     parser.add_argument("--condition", action="append", default=[], metavar="LABEL",
                         help="only this condition (repeatable), e.g. 'rect-grid k=1.0'")

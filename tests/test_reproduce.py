@@ -10,7 +10,7 @@ import pytest
 
 from motesim.cli.main import main
 from motesim.experiments import claims as C
-from motesim.experiments.reproduce import EXPERIMENTS, NAMES
+from motesim.experiments.reproduce import EXPERIMENTS, names
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +63,7 @@ def test_a_rerun_skips_finished_runs_and_unknown_names_are_refused(smoke: Path,
     assert "claims" in capsys.readouterr().out
     assert main(["reproduce", "--only", "fig99", "--out", str(smoke)]) == 2
     assert "unknown experiment 'fig99'" in capsys.readouterr().err
-    assert set(NAMES) >= {"fig3", "fig9-10", "ablations"} and before
+    assert set(names()) >= {"fig3", "fig9-10", "ablations", "beyond", "beyond-fleet", "beyond-step"} and before
 
 
 def test_a_two_seed_report_says_its_verdicts_are_indicative(smoke: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -19,8 +19,9 @@ from motesim.cli.errors import UsageError
 
 
 def register(subparsers: Any) -> None:
-    from motesim.experiments.reproduce import NAMES
+    from motesim.experiments.reproduce import FAMILIES, family, names
 
+    families = "; ".join(f"{name} = {', '.join(e.name for e in family(name))}" for name in FAMILIES)
     parser = subparsers.add_parser(
         "reproduce", help="run the paper's experiments over many seeds; a report with a verdict per claim",
         description="Run every experiment of the paper's Sections IV-VI (Fig. 3 with and without Pull, node "
@@ -28,7 +29,7 @@ def register(subparsers: Any) -> None:
                     "ablations, each condition over seeds 1..N, as one sweep (finished runs are skipped on a rerun). "
                     "Writes DIR/report.md and DIR/report.html (figures inline), DIR/results.sqlite and "
                     "DIR/results.csv. Every verdict is computed from the data by the rule printed beside it. "
-                    "Experiments: " + ", ".join(NAMES))
+                    f"Experiments: {', '.join(names())} (a family's name runs all of it: {families})")
     parser.add_argument("--seeds", type=positive_int, default=20, metavar="N", help="seeds per condition (default 20)")
     parser.add_argument("--seed-start", type=seed, default=1, metavar="S",
                         help="first seed; the seeds are S, S+1, ..., S+N-1 (default 1; the held-out judgement is "
@@ -41,7 +42,7 @@ def register(subparsers: Any) -> None:
                        help="local worker processes (default: one per core)")
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="a Dask distributed scheduler, e.g. tcp://host:8786 (pip install 'motesim[cluster]')")
-    parser.add_argument("--only", nargs="+", default=[], metavar="NAME", help="run only these experiments")
+    parser.add_argument("--only", nargs="+", default=[], metavar="NAME", help="run only these experiments (or families)")
     parser.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
                         help="folder for the report and results (default: ./out)")
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="SECONDS",
@@ -56,13 +57,14 @@ def register(subparsers: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from motesim.experiments.reproduce import NAMES, by_table, counts_line, reproduce, summary_counts
+    from motesim.experiments.reproduce import by_table, counts_line, names, reproduce, summary_counts
     from motesim.experiments.spec import SweepError
     from motesim.scenarios import ScenarioError
 
-    unknown = [name for name in args.only if name not in NAMES]
+    known = names()
+    unknown = [name for name in args.only if name not in known]
     if unknown:
-        raise UsageError(f"motesim reproduce: unknown experiment {unknown[0]!r} (known: {', '.join(NAMES)})")
+        raise UsageError(f"motesim reproduce: unknown experiment {unknown[0]!r} (known: {', '.join(known)})")
     check_out_dir(args.out, "motesim reproduce")
     options = {"seeds": args.seeds, "seed_start": args.seed_start, "only": args.only, "overrides": args.overrides}
     try:

@@ -387,9 +387,8 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                             "final_distance", "arrived"), ablation=True),
 )
 FAMILIES = {"beyond": "motesim.experiments.beyond"}
-"""Experiment families kept apart from the paper's: each module's ``EXPERIMENTS`` run only when the family is
-named (``--only beyond``)."""
-NAMES = tuple(e.name for e in EXPERIMENTS) + tuple(FAMILIES)
+"""Experiment families kept apart from the paper's: each module's ``EXPERIMENTS`` run only when named, the whole
+family by its name (``--only beyond``) or one of its experiments by its own (``--only beyond-step``)."""
 
 
 def family(name: str) -> tuple[Experiment, ...]:
@@ -398,6 +397,12 @@ def family(name: str) -> tuple[Experiment, ...]:
 
     experiments: tuple[Experiment, ...] = importlib.import_module(FAMILIES[name]).EXPERIMENTS
     return experiments
+
+
+def names() -> tuple[str, ...]:
+    """Every name ``--only`` takes: the paper's experiments, each family, then each family's experiments."""
+    return (tuple(e.name for e in EXPERIMENTS) + tuple(FAMILIES)
+            + tuple(e.name for name in FAMILIES for e in family(name)))
 
 
 SMALL_N = 10
@@ -467,7 +472,7 @@ def _labelled(seeds: int, seed_start: int, only: Sequence[str],
     """The chosen experiments and every (experiment, condition, run) of them; ``overrides`` come before each
     condition's own."""
     named = [e for e in EXPERIMENTS if not only or e.name in only]
-    named += [e for name in FAMILIES if name in only for e in family(name)]
+    named += [e for name in FAMILIES for e in family(name) if name in only or e.name in only]
     chosen = [with_base(e, overrides) for e in named]
     seed_list = list(range(seed_start, seed_start + seeds))
     return chosen, [(e, label, spec) for e in chosen for label, spec in e.specs(seed_list)]
@@ -488,7 +493,7 @@ def plan(out: Path, seeds: int = 20, seed_start: int = 1, only: Sequence[str] = 
 def reproduce(out: Path, seeds: int = 20, jobs: int | None = None, scheduler: str | None = None,
               only: Sequence[str] = (), progress: bool = True, figures: bool = True, seed_start: int = 1,
               overrides: Sequence[str] = (), timeout: float | None = None) -> Report:
-    """Run the experiments (``only``: a subset of :data:`NAMES`) over seeds ``seed_start`` ..
+    """Run the experiments (``only``: a subset of :func:`names`) over seeds ``seed_start`` ..
     ``seed_start + seeds - 1``, every condition with the ``overrides`` first (``radio.profile=cc2420``: the whole
     reproduction on another radio; a condition's own overrides win); write the report."""
     chosen, labelled = _labelled(seeds, seed_start, only, overrides)
