@@ -221,6 +221,28 @@ def test_moving_a_mote_redraws_its_links_both_ways() -> None:
     assert np.count_nonzero(dst == 100) == len(expected) and np.count_nonzero(src == 100) == len(expected)
 
 
+def test_a_second_mobile_mote_follows_its_links_after_the_first_moved_near_it() -> None:
+    """Two motes that move (two robots): when one moves while the other has not yet, the other's link to it is kept
+    apart; once the other moves too, what it sends reaches the motes around its new spot and no longer those around
+    where it started (a stale view of its links froze a robot's queries where it had been)."""
+    sim = Simulation(seed=2, channel=EmpiricalChannel(k=1.0))
+    for node_id, x, y in grid(10, 10):
+        sim.add_mote(node_id, x, y)
+    sim.add_mote(100, 5.0, 5.0)
+    sim.add_mote(101, 15.0, 5.0)
+    sim.start()
+    channel = sim.channel
+    sim.move(101, 16.0, 6.0)            # the first robot moves: the second, still static, holds a link to it apart
+    channel.audible(100)                # the second sends from its start (the medium asks for its links)
+    for x, y in ((90.0, 90.0), (50.0, 50.0)):
+        sim.move(100, x, y)
+        receivers, ber = channel.audible(100)
+        expected = {i for i in range(102) if i != 100 and math.dist(channel.positions[i], (x, y))
+                    <= channel.interference_range}
+        assert sorted(receivers.tolist()) == sorted(expected) and len(receivers) == len(set(receivers.tolist()))
+        assert all(ber[j] == channel.link_ber(100, int(r)) for j, r in enumerate(receivers.tolist()))
+
+
 def test_carrier_sense_sees_the_medium_after_attach_and_polls_reuse_one_heap_entry() -> None:
     """Radios made before Medium.attach read the very lists the medium fills (attach refills them in place), and
     a radio in congestion backoff re-polls with the heap entry that just ran: one Event object per send."""

@@ -384,9 +384,12 @@ class EmpiricalChannel:
         near = np.array(sorted(candidates), dtype=np.int64)
         if len(near):
             near = near[np.hypot(self.positions[near, 0] - x, self.positions[near, 1] - y) <= radius]
-        # outgoing links of the moved radio: its own arrays, complete
+        # outgoing links of the moved radio: its own arrays, complete (to the other mobile radios too), so what it
+        # held for them while it was static, and the merged view made of that, no longer describe it
         prr, ber, keep = self._draw_with_effects(np.full(len(near), index), near)
         self._receivers[index], self._ber[index], self._prr[index] = near[keep], ber[keep], prr[keep]
+        self._to_mobile.pop(index, None)
+        self._merged.pop(index, None)
         # incoming links: forget the old ones, draw the new ones
         for other in self._heard_by.pop(index, set()):
             if other in self._mobile:
