@@ -11,20 +11,23 @@ from motesim.mission import Mission
 
 @pytest.mark.parametrize("firmware", ["rules", "reference"])
 def test_the_step_shrinks_on_a_sharp_turn_and_grows_while_estimates_agree(firmware: str) -> None:
-    """Each gradient step after the first is the previous one times 0.5 when the new estimate turns by more than
-    30 degrees (its bearing in the robot frame, which faces the previous step) and times 1.5 otherwise, within
-    5..20 ft; both firmwares follow the rule and both change the step at least once each way."""
-    m = Mission.from_scenario("fire-building", 1, ["robot.step_rule=dynamic", f"robot.firmware={firmware}"])
+    """Each force after the first (an Escape's too: it turns the robot) multiplies the step by 0.5 when it turns by
+    more than 30 degrees (its bearing in the robot frame, which faces the previous force) and by 1.5 otherwise,
+    within 5..20 ft; a gradient step is that long, an Escape keeps its own escape_step; both firmwares follow the
+    rule and both change the step at least once each way."""
+    m = Mission.from_scenario("fire-building", 1, ["robot.step_rule=dynamic", f"robot.firmware={firmware}",
+                                                   "robot.escape_step=7"])
     forces: list[tuple[str, float, float]] = []
     m.sim.bus.subscribe("robot.force", lambda r: forces.append(
         (r.kind, math.hypot(r.dx, r.dy), abs(math.degrees(math.atan2(r.dy, r.dx))))))
     assert m.run().arrived
-    steps = [(length, turn) for kind, length, turn in forces if kind == "gradient"]
-    assert steps[0][0] == pytest.approx(10.0)
-    for (before, _), (length, turn) in zip(steps, steps[1:]):
-        expected = max(5.0, before * 0.5) if turn > 30.0 else min(20.0, before * 1.5)
-        assert length == pytest.approx(expected)
-    lengths = [length for length, _ in steps]
+    step, lengths = 10.0, []
+    for i, (kind, length, turn) in enumerate(forces):
+        if i:
+            step = max(5.0, step * 0.5) if turn > 30.0 else min(20.0, step * 1.5)
+        assert length == pytest.approx(step if kind == "gradient" else 7.0), (i, kind)
+        if kind == "gradient":
+            lengths.append(length)
     assert any(b < a for a, b in zip(lengths, lengths[1:])) and any(b > a for a, b in zip(lengths, lengths[1:]))
 
 
