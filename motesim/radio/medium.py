@@ -155,8 +155,6 @@ class Medium:
         self._active: dict[int, Transmission] = {}
         self._paused: dict[int, list[int]] = {}
         """mica: per frame on the air, the radios whose send countdown stopped when they began receiving it."""
-        self._late: dict[int, int] = {}
-        """mica: the late finishers of the frame being settled (position -> coded bytes read past its end)."""
         self._seq = 0
         self._counts = [0] * len(OUTCOMES)
         self._links: list[_SenderLinks | None] = []
@@ -369,7 +367,7 @@ class Medium:
         if self._rx_topic.active:
             self._publish_receptions(tx, [])
 
-    def _zero_acks(self, tx: Transmission) -> list[tuple[int, bytes, int]]:
+    def _zero_acks(self, tx: Transmission, late: dict[int, int]) -> list[tuple[int, bytes, int]]:
         """TOSSIM 1.x's quirk (MicaHighSpeedRadioM's ACK_SEND_STATE): every receiver that acquired the frame but
         did not get it intact (a CRC failure, or a collision while it was locked onto the frame, acquired with
         :func:`~motesim.radio.mica_acquisition.acquisition_probability`) still switches to transmit for the 5-byte
@@ -377,10 +375,9 @@ class Medium:
         (BER 0.5), half of them arrive as 1s, which corrupts what those hear and keeps their carrier sense busy; over
         a link with few errors a stray 1 or two is left out. A receiver spoiled while locked passes the CRC on what
         it read with :data:`~motesim.radio.mica_rx.FALSE_PASS` and delivers that instead (returned as
-        deliveries)."""
+        deliveries). ``late``: the late finishers (position -> coded bytes read past the CRC), whose slot is later."""
         codes = tx.codes
         now = self.kernel.now
-        late, self._late = self._late, {}
         coded_byte = 8 * self.profile.bit_time
         # a late finisher's ack slot starts after the coded bytes it read past the CRC (the strength pulse's 2 first)
         lockers = [(i, now + max(0, late.get(i, 0) - 2) * coded_byte) for i, code in enumerate(codes) if code == CRC]
@@ -471,11 +468,12 @@ class Medium:
             meter.quiet(quieted, now)
         publish = self._rx_topic.active
         deliveries: list[tuple[int, bytes, int]] = []
+        late: dict[int, int] = {}
         if pending:
             profile = self.profile
             received = profile.corrupt(tx.frame, None, self.rng, links.error_rates(profile, pending))
             if self.zero_acks:
-                self._late = early_finishers(self, tx, pending, received)
+                late = early_finishers(self, tx, pending, received)
             radios = self.radios
             ber = tx.ber_list
             for i, (data, errors) in zip(pending, received):
@@ -486,7 +484,7 @@ class Medium:
                 if publish:
                     deliveries.append((i, data, errors))
         if self.zero_acks:
-            deliveries += self._zero_acks(tx)
+            deliveries += self._zero_acks(tx, late)
             paused = self._paused.pop(seq, None)
             if paused:  # ChannelMonC restarts after the reception and its ack slot (a late finisher's later)
                 deaf, radios = self.deaf_until, self.radios
