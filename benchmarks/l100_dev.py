@@ -1,0 +1,55 @@
+"""L100 and C100 on the development seeds only (motesim seeds 1-3 against the recorded real dev runs), per distance:
+the check of a candidate change for the loaded 40-ft shortfall (NOTES-l100.md).
+
+    python benchmarks/l100_dev.py L100 [--seeds 1 2 3] [--out DIR]   # real dev seeds 1-3 (cnt-grid10x10-seedN.csv)
+    python benchmarks/l100_dev.py C100 [--seeds 1 2 3] [--out DIR]   # real dev seed 1 (linkprobe-grid10x10-seed1.csv)
+"""
+import argparse
+import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compare_tossim1 as compare  # noqa: E402
+import tossim1_heldout as heldout  # noqa: E402
+
+DEV = {"L100": ("CntToLedsAndRfm", "cnt-grid10x10", 60.0, (1, 2, 3)),
+       "C100": ("LinkProbe", "linkprobe-grid10x10", 300.0, (1,))}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("config", choices=sorted(DEV))
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--out", type=Path, help="keep motesim's per-link CSVs here (motesim-STEM-seedN.csv)")
+    args = parser.parse_args()
+    app, stem, seconds, real_seeds = DEV[args.config]
+    config = heldout.HeldOut(args.config, app, "grid10x10-10ft-seed1.nss", stem, seconds, tuple(args.seeds))
+    top = heldout.topology(config)
+    real = [heldout.read_links(heldout.DATA / f"{stem}-seed{s}.csv") for s in real_seeds]
+    mine = []
+    for seed in args.seeds:
+        result = compare.run_motesim(top, app, seconds, seed)
+        if args.out is not None:
+            args.out.mkdir(parents=True, exist_ok=True)
+            compare.write_csv(result, args.out / f"motesim-{stem}-seed{seed}.csv")
+        mine.append(result.links)
+        print(f"motesim seed {seed}: {result.cpu_s:.1f} CPU-s, {result.receptions / result.sends:.3f} receptions/send",
+              file=sys.stderr)
+    dist = compare.distances(heldout.square_grid_positions(100, 10.0), list(top.ber))
+    m = compare.by_distance(compare.pooled(mine), dist)
+    r = compare.by_distance(compare.pooled(real), dist)
+    print(f"{args.config}: motesim seeds {args.seeds} vs real dev seeds {list(real_seeds)}")
+    print(f"{'dist':>6s} {'links':>5s} {'PRR_m':>8s} {'PRR_r':>8s} {'rel':>7s} {'z':>6s}")
+    for d in sorted(r):
+        lm, sm, gm = m[d]
+        lr, sr, gr = r[d]
+        pm, pr = gm / max(1, sm), gr / max(1, sr)
+        z = compare.two_proportion_z(gm, sm, gr, sr) if 0 < gm + gr < sm + sr else 0.0
+        print(f"{d:6.1f} {lr:5d} {pm:8.4f} {pr:8.4f} {(pm / pr - 1) * 100 if pr else 0:+6.1f}% {z:+6.2f}")
+    sm_, rm_ = compare.sends_and_receptions(compare.pooled(mine)), compare.sends_and_receptions(compare.pooled(real))
+    print(f"receptions per send: motesim {sm_[1] / sm_[0]:.4f}, real {rm_[1] / rm_[0]:.4f} "
+          f"({(sm_[1] / sm_[0]) / (rm_[1] / rm_[0]) * 100 - 100:+.1f}%)")
+
+if __name__ == "__main__":
+    main()
