@@ -3,6 +3,7 @@ the check of a candidate change for the loaded 40-ft shortfall (NOTES-l100.md).
 
     python benchmarks/l100_dev.py L100 [--seeds 1 2 3] [--out DIR]   # real dev seeds 1-3 (cnt-grid10x10-seedN.csv)
     python benchmarks/l100_dev.py C100 [--seeds 1 2 3] [--out DIR]   # real dev seed 1 (linkprobe-grid10x10-seed1.csv)
+    python benchmarks/l100_dev.py L25 [--seeds 1 2 3] [--out DIR]    # real dev seeds 1-5 (cnt-grid5x5-seedN.csv)
 """
 import argparse
 import os
@@ -14,7 +15,8 @@ import compare_tossim1 as compare  # noqa: E402
 import tossim1_heldout as heldout  # noqa: E402
 
 DEV = {"L100": ("CntToLedsAndRfm", "cnt-grid10x10", 60.0, (1, 2, 3)),
-       "C100": ("LinkProbe", "linkprobe-grid10x10", 300.0, (1,))}
+       "C100": ("LinkProbe", "linkprobe-grid10x10", 300.0, (1,)),
+       "L25": ("CntToLedsAndRfm", "cnt-grid5x5", 60.0, (1, 2, 3, 4, 5))}
 
 
 def main() -> None:
@@ -24,7 +26,8 @@ def main() -> None:
     parser.add_argument("--out", type=Path, help="keep motesim's per-link CSVs here (motesim-STEM-seedN.csv)")
     args = parser.parse_args()
     app, stem, seconds, real_seeds = DEV[args.config]
-    config = heldout.HeldOut(args.config, app, "grid10x10-10ft-seed1.nss", stem, seconds, tuple(args.seeds))
+    side = 5 if args.config == "L25" else 10
+    config = heldout.HeldOut(args.config, app, f"grid{side}x{side}-10ft-seed1.nss", stem, seconds, tuple(args.seeds))
     top = heldout.topology(config)
     real = [heldout.read_links(heldout.DATA / f"{stem}-seed{s}.csv") for s in real_seeds]
     mine = []
@@ -36,7 +39,7 @@ def main() -> None:
         mine.append(result.links)
         print(f"motesim seed {seed}: {result.cpu_s:.1f} CPU-s, {result.receptions / result.sends:.3f} receptions/send",
               file=sys.stderr)
-    dist = compare.distances(heldout.square_grid_positions(100, 10.0), list(top.ber))
+    dist = compare.distances(heldout.square_grid_positions(side * side, 10.0), list(top.ber))
     m = compare.by_distance(compare.pooled(mine), dist)
     r = compare.by_distance(compare.pooled(real), dist)
     print(f"{args.config}: motesim seeds {args.seeds} vs real dev seeds {list(real_seeds)}")

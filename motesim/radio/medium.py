@@ -14,6 +14,7 @@ and a CCA poll one, sizes at which numpy's per-call overhead costs more than a P
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
@@ -46,6 +47,18 @@ ACK_AIR_TIME = 5 * 8 * TICKS_PER_SECOND // 40_000
 """An ack's 40 bits at 40 kbit/s, in kernel ticks (1 ms)."""
 LONG_READ = 227 / 256
 """The chance a garbled length byte reads 29 or more: MicaHighSpeedRadioM then reads all 36 bytes."""
+HEAD_GRACE_BITS = 32
+"""mica: a signal that ends within a frame's first 32 bits (its start bytes f0 f0 f0 ff) does not stop a receiver
+from acquiring it: ChannelMonC's preamble test first reads the 0s of the fifth start byte, and ORed 1s on the first
+four are lost on 1s or never read (measured in the real TOSSIM 1.x under load: NOTES-l100.md)."""
+TAIL_GRACE_BITS = 16
+"""mica: a signal that starts in a frame's last 16 bits (the strength pulse ff ff) does not spoil it: the receiver
+has read the CRC by then (NOTES-l100.md)."""
+SIMULTANEOUS_BITS = (2, 4)
+"""mica prototype (NOTES-l100.md): a frame arriving less than 2 bits after the frame a receiver hears alone began
+makes the OR of two nearly aligned start-byte patterns, which ChannelMonC reads as one start: the receiver locks
+onto the garbage (acquired with the first frame's ``acquisition_probability``) and reads it as a collided frame;
+2-4 bits after, half as often (the real TOSSIM 1.x under load: 63 % and 32 % of such pairs over lossy links)."""
 ACK_AM_TYPE = -1
 """The ``am_type`` of an ack on the air in ``radio.tx`` records (a frame shorter than a header: energy only)."""
 
@@ -170,6 +183,11 @@ class Medium:
         byte = 8 * profile.bit_time
         self._length_byte_at = self._locked_after + 15 * byte  # addr, type, group, length: 5 coded bytes of 3
         self._long_read = self._locked_after + 36 * 3 * byte  # MicaHighSpeedRadioM reads the full TOS_Msg
+        graces = self.zero_acks and os.environ.get("MOTESIM_MICA_GRACE", "1") != "0"  # prototype switch (A/B)
+        self._head_grace = HEAD_GRACE_BITS * profile.bit_time if graces else -1
+        self._tail_grace = TAIL_GRACE_BITS * profile.bit_time if graces else -1
+        simultaneous = self.zero_acks and os.environ.get("MOTESIM_MICA_SIMUL", "1") != "0"  # prototype switch
+        self._simultaneous = tuple(b * profile.bit_time for b in SIMULTANEOUS_BITS) if simultaneous else (-1, -1)
         """TOSSIM 1.x's mica: a receiver that locked onto a frame and lost it sends 40 zero bits in its ack slot."""
         self.n_active: list[int] = []
         self.sole_tx: list[int] = []
@@ -177,6 +195,8 @@ class Medium:
         self.transmitting: list[bool] = []
         self.radio_on: list[bool] = []
         self.quiet_since: list[int] = []
+        self.busy_until: list[int] = []
+        """mica: the latest end among the signals arriving at each receiver (for the head grace)."""
         self.deaf_until: list[int] = []
         """mica: when a receiver locked onto a garbled frame stops reading it (new frames are ignored until then)."""
         self.meter: RadioMeter | None = None
@@ -204,6 +224,7 @@ class Medium:
         self.radio_on[:] = [False] * count
         self.quiet_since[:] = [0] * count
         self.deaf_until[:] = [0] * count
+        self.busy_until[:] = [0] * count
         self._links = [None] * count
 
     def attach(self, radios: list["CsmaRadio"], positions: np.ndarray) -> None:
@@ -257,21 +278,30 @@ class Medium:
         noise = NOISE_BER
         deaf = self.deaf_until  # mica: a receiver still reading a garbled frame ignores newcomers (0 elsewhere)
         woke: list[int] = []
+        busy_until, head_by, end = self.busy_until, now + self._head_grace, tx.end
         for pos, receiver, ber in zip(range(len(codes)), tx.receiver_list, tx.ber_list):
             busy = n_active[receiver]
+            # mica: what this receiver hears now ends within the frame's first start bytes (the head grace)
+            graced = busy and busy_until[receiver] <= head_by
             if ber >= noise:
                 codes[pos] = NOISE
             elif transmitting[receiver]:
                 codes[pos] = TRANSMITTING
-            elif busy or deaf[receiver] > now:
+            elif (busy and not graced) or deaf[receiver] > now:
                 codes[pos] = COLLISION
             if not busy:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
                 woke.append(receiver)
-            elif sole_tx[receiver] >= 0:
-                self._spoil(receiver, COLLISION)
+            else:
+                if sole_tx[receiver] >= 0:
+                    self._spoil(receiver, COLLISION)
+                if graced:
+                    sole_tx[receiver] = seq
+                    sole_pos[receiver] = pos
             n_active[receiver] = busy + 1
+            if busy_until[receiver] < end:
+                busy_until[receiver] = end
         if meter is not None and woke:
             meter.busy(woke, now)
         if self.zero_acks:  # mica: ChannelMonC stops sampling, and its send countdown with it, while a mote receives
@@ -300,7 +330,10 @@ class Medium:
         n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
         codes = tx.codes = [ACK] * len(tx.codes)
         woke: list[int] = []
+        busy_until, end = self.busy_until, tx.end
         for pos, receiver in enumerate(tx.receiver_list):
+            if busy_until[receiver] < end:
+                busy_until[receiver] = end
             busy = n_active[receiver]
             if receiver == listener:
                 if tx.ber_list[pos] >= NOISE_BER:
@@ -424,10 +457,15 @@ class Medium:
         other = self._active.get(seq)
         if other is not None:
             pos = self.sole_pos[receiver]
-            if other.codes[pos] == PENDING:
+            if other.codes[pos] == PENDING and not (self._tail_grace >= 0
+                                                    and self.kernel.now >= other.end - self._tail_grace):
                 other.codes[pos] = outcome
-                if self.zero_acks and outcome == COLLISION and self.kernel.now - other.start >= self._locked_after:
+                into = self.kernel.now - other.start
+                if self.zero_acks and outcome == COLLISION and into >= self._locked_after:
                     other.spoiled.append((pos, self.kernel.now))
+                elif (outcome == COLLISION and into < self._simultaneous[1] and other.am_type != ACK_AM_TYPE
+                      and (into < self._simultaneous[0] or self.rng.random() < 0.5)):
+                    other.spoiled.append((pos, self.kernel.now))  # locked onto two aligned start patterns
         self.sole_tx[receiver] = -1
 
     def _end(self, tx: Transmission) -> None:
