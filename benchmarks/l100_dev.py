@@ -23,12 +23,14 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("config", choices=sorted(DEV))
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--real-seeds", type=int, nargs="+", help="the recorded real runs to compare with")
     parser.add_argument("--out", type=Path, help="keep motesim's per-link CSVs here (motesim-STEM-seedN.csv)")
     args = parser.parse_args()
     app, stem, seconds, real_seeds = DEV[args.config]
     side = 5 if args.config == "L25" else 10
     config = heldout.HeldOut(args.config, app, f"grid{side}x{side}-10ft-seed1.nss", stem, seconds, tuple(args.seeds))
     top = heldout.topology(config)
+    real_seeds = tuple(args.real_seeds or real_seeds)
     real = [heldout.read_links(heldout.DATA / f"{stem}-seed{s}.csv") for s in real_seeds]
     mine = []
     for seed in args.seeds:

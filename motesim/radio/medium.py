@@ -14,7 +14,6 @@ and a CCA poll one, sizes at which numpy's per-call overhead costs more than a P
 
 from __future__ import annotations
 
-import os
 from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
@@ -50,15 +49,19 @@ LONG_READ = 227 / 256
 HEAD_GRACE_BITS = 32
 """mica: a signal that ends within a frame's first 32 bits (its start bytes f0 f0 f0 ff) does not stop a receiver
 from acquiring it: ChannelMonC's preamble test first reads the 0s of the fifth start byte, and ORed 1s on the first
-four are lost on 1s or never read (measured in the real TOSSIM 1.x under load: NOTES-l100.md)."""
+four are lost on 1s or never read (measured in the real TOSSIM 1.x under load: docs/radio.md)."""
 TAIL_GRACE_BITS = 16
 """mica: a signal that starts in a frame's last 16 bits (the strength pulse ff ff) does not spoil it: the receiver
-has read the CRC by then (NOTES-l100.md)."""
-SIMULTANEOUS_BITS = (2, 4)
-"""mica prototype (NOTES-l100.md): a frame arriving less than 2 bits after the frame a receiver hears alone began
-makes the OR of two nearly aligned start-byte patterns, which ChannelMonC reads as one start: the receiver locks
-onto the garbage (acquired with the first frame's ``acquisition_probability``) and reads it as a collided frame;
-2-4 bits after, half as often (the real TOSSIM 1.x under load: 63 % and 32 % of such pairs over lossy links)."""
+has read the CRC by then (docs/radio.md)."""
+ALIGNED_BITS = 2
+"""mica: a data frame arriving over a lossy link less than this many bits after the frame a receiver hears alone
+began makes the OR of two aligned start-byte patterns, which ChannelMonC reads as one start: the receiver locks onto
+the garbage (acquired with the first frame's ``acquisition_probability``) and reads it as a collided frame."""
+NEARLY_ALIGNED_BITS = 4
+"""mica: from :data:`ALIGNED_BITS` to this many bits after, it locks with chance :data:`NEARLY_ALIGNED_LOCK`."""
+NEARLY_ALIGNED_LOCK = 0.5
+"""The lock chance of a nearly aligned pair relative to an aligned one: the real TOSSIM 1.x under load locked 0.319
+of the pairs 2-3 bits apart and 0.628 of those 0-1 bit apart (development seeds, docs/radio.md)."""
 ACK_AM_TYPE = -1
 """The ``am_type`` of an ack on the air in ``radio.tx`` records (a frame shorter than a header: energy only)."""
 
@@ -177,18 +180,19 @@ class Medium:
         self._tx_topic = kernel.bus.topic("radio.tx", PacketSent)
         self._rx_topic = kernel.bus.topic("radio.rx", PacketReception)
         self.zero_acks = profile.mac == "tossim1"
+        """TOSSIM 1.x's mica: a receiver that locked onto a frame and lost it sends 40 zero bits in its ack slot."""
         self._locked_after = profile.preamble_bits * profile.bit_time
         """A receiver has locked onto a frame once its start bytes are through (then a newcomer spoils, not prevents,
         the reception)."""
         byte = 8 * profile.bit_time
         self._length_byte_at = self._locked_after + 15 * byte  # addr, type, group, length: 5 coded bytes of 3
         self._long_read = self._locked_after + 36 * 3 * byte  # MicaHighSpeedRadioM reads the full TOS_Msg
-        graces = self.zero_acks and os.environ.get("MOTESIM_MICA_GRACE", "1") != "0"  # prototype switch (A/B)
-        self._head_grace = HEAD_GRACE_BITS * profile.bit_time if graces else -1
-        self._tail_grace = TAIL_GRACE_BITS * profile.bit_time if graces else -1
-        simultaneous = self.zero_acks and os.environ.get("MOTESIM_MICA_SIMUL", "1") != "0"  # prototype switch
-        self._simultaneous = tuple(b * profile.bit_time for b in SIMULTANEOUS_BITS) if simultaneous else (-1, -1)
-        """TOSSIM 1.x's mica: a receiver that locked onto a frame and lost it sends 40 zero bits in its ack slot."""
+        bit = profile.bit_time
+        mica = self.zero_acks
+        self._head_grace = HEAD_GRACE_BITS * bit if mica else -1
+        self._tail_grace = TAIL_GRACE_BITS * bit if mica else -1
+        self._aligned = ALIGNED_BITS * bit if mica else -1
+        self._nearly_aligned = NEARLY_ALIGNED_BITS * bit if mica else -1
         self.n_active: list[int] = []
         self.sole_tx: list[int] = []
         self.sole_pos: list[int] = []
@@ -214,6 +218,8 @@ class Medium:
         self._locked_after += shift
         self._length_byte_at += shift
         self._long_read += shift
+        if self._head_grace >= 0:
+            self._head_grace += shift
 
     def _allocate(self, count: int) -> None:
         # Refilled in place, never replaced: radios keep references to the lists their carrier sense reads.
@@ -295,7 +301,7 @@ class Medium:
                 woke.append(receiver)
             else:
                 if sole_tx[receiver] >= 0:
-                    self._spoil(receiver, COLLISION)
+                    self._spoil(receiver, COLLISION, ber < noise)
                 if graced:
                     sole_tx[receiver] = seq
                     sole_pos[receiver] = pos
@@ -449,23 +455,26 @@ class Medium:
         if self.radio_on[receiver] and not self.transmitting[receiver]:
             self.put_ack_on_air(receiver, ZERO_ACK_FRAME, ACK_AIR_TIME, -1, noise_only=True)
 
-    def _spoil(self, receiver: int, outcome: int) -> None:
-        """The frame this receiver was hearing alone (if any) is spoiled there (collision or half duplex)."""
+    def _spoil(self, receiver: int, outcome: int, data: bool = False) -> None:
+        """The frame this receiver was hearing alone (if any) is spoiled there (collision or half duplex). ``data``:
+        the newcomer is a data frame heard over a lossy link (on mica it can make the receiver lock onto the pair).
+        On mica a spoiling signal in the frame's strength pulse is harmless, and a frame spoiled after its start
+        bytes, or by a data frame starting with it, leaves the receiver locked onto garbage (:meth:`_zero_acks`)."""
         seq = self.sole_tx[receiver]
         if seq < 0:
             return
         other = self._active.get(seq)
         if other is not None:
             pos = self.sole_pos[receiver]
-            if other.codes[pos] == PENDING and not (self._tail_grace >= 0
-                                                    and self.kernel.now >= other.end - self._tail_grace):
+            now = self.kernel.now
+            if other.codes[pos] == PENDING and now < other.end - self._tail_grace:
                 other.codes[pos] = outcome
-                into = self.kernel.now - other.start
-                if self.zero_acks and outcome == COLLISION and into >= self._locked_after:
-                    other.spoiled.append((pos, self.kernel.now))
-                elif (outcome == COLLISION and into < self._simultaneous[1] and other.am_type != ACK_AM_TYPE
-                      and (into < self._simultaneous[0] or self.rng.random() < 0.5)):
-                    other.spoiled.append((pos, self.kernel.now))  # locked onto two aligned start patterns
+                if self.zero_acks and outcome == COLLISION:
+                    into = now - other.start
+                    if into >= self._locked_after or (
+                            data and into < self._nearly_aligned and other.am_type != ACK_AM_TYPE
+                            and (into < self._aligned or self.rng.random() < NEARLY_ALIGNED_LOCK)):
+                        other.spoiled.append((pos, now))
         self.sole_tx[receiver] = -1
 
     def _end(self, tx: Transmission) -> None:
