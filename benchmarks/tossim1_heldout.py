@@ -1,7 +1,7 @@
 """The held-out judgement of the per-link and loaded TOSSIM 1.x targets (docs/radio.md, "The held-out judgement").
 
     python benchmarks/tossim1_heldout.py power              # interval widths from the earlier recorded seeds only
-    python benchmarks/tossim1_heldout.py judge [C25 C100 L100 L25 C100F] [--cache DIR]  # motesim vs the real runs
+    python benchmarks/tossim1_heldout.py judge [C25 C100 L100 L25 C100F L100F] [--cache DIR]  # motesim vs the real runs
 
 ``judge`` runs motesim on each configuration's seeds and compares them with the real TOSSIM 1.x's runs on the
 same seeds, recorded in tests/data/tossim1/ (``tossim1_reference.py``; SOURCES.md), with the pre-registered
@@ -63,6 +63,7 @@ CONFIGS = (
     HeldOut("L25", "CntToLedsAndRfm", "grid5x5-10ft-seed1.nss", "cnt-grid5x5", 60.0, SEEDS),
     HeldOut("C100F", "LinkProbe", "grid10x10-10ft-seed1.nss", "linkprobe-grid10x10", 300.0, (16, 17, 18),
             by_distance_judged=True),
+    HeldOut("L100F", "CntToLedsAndRfm", "grid10x10-10ft-seed1.nss", "cnt-grid10x10", 60.0, (21, 22, 23, 24, 25)),
 )
 
 
