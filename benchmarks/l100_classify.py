@@ -1,5 +1,5 @@
 """Classify every loaded (CntToLedsAndRfm, 10 x 10 grid) frame-receiver pair at one distance, in the real TOSSIM 1.x
-and in motesim, by what happened around the frame at that receiver (NOTES-l100.md).
+and in motesim, by what happened around the frame at that receiver (docs/radio.md, "Overlaps under load").
 
     python benchmarks/l100_classify.py real OUT.txt [--dist 40]        # an instrumented real run's output
     python benchmarks/l100_classify.py motesim SEED [--dist 40]         # a motesim run (60 s, the L100 setup)

@@ -1,7 +1,7 @@
 """L100 and C100 on the development seeds only (motesim seeds 1-3 against the recorded real dev runs), per distance:
-the check of a candidate change for the loaded 40-ft shortfall (NOTES-l100.md).
+the check of a candidate change for the loaded 40-ft shortfall (docs/radio.md, "Overlaps under load").
 
-    python benchmarks/l100_dev.py L100 [--seeds 1 2 3] [--out DIR]   # real dev seeds 1-3 (cnt-grid10x10-seedN.csv)
+    python benchmarks/l100_dev.py L100 [--seeds 1 2 3] [--real-seeds 1 2 3 11 12 13 14 15] [--out DIR]  # default real 1-3
     python benchmarks/l100_dev.py C100 [--seeds 1 2 3] [--out DIR]   # real dev seed 1 (linkprobe-grid10x10-seed1.csv)
     python benchmarks/l100_dev.py L25 [--seeds 1 2 3] [--out DIR]    # real dev seeds 1-5 (cnt-grid5x5-seedN.csv)
 """

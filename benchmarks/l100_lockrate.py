@@ -1,5 +1,5 @@
 """Real TOSSIM 1.x: how often a receiver locks onto (detects at the right time the start symbol of) a frame that
-begins while another audible signal is on the air there, by what that signal is and when it ends (NOTES-l100.md).
+begins while another audible signal is on the air there, by what that signal is and when it ends (docs/radio.md, "Overlaps under load").
 
     python benchmarks/l100_lockrate.py /tmp/l100/real1/out.txt
 """

@@ -1,5 +1,5 @@
 """Every start-symbol detection (lock) of an instrumented real TOSSIM 1.x run, by the frame it belongs to
-(NOTES-l100.md): the audible frame that began 8000-9000 ticks before it ("right": its start symbol at samples
+(docs/radio.md, "Overlaps under load"): the audible frame that began 8000-9000 ticks before it ("right": its start symbol at samples
 42-43), its link's BER, whether another audible signal was on the air at the receiver when that frame began;
 else "wrong" (no frame starts there: a lock at a wrong sample, on noise or on the OR of overlapping signals).
 

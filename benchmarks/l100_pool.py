@@ -1,4 +1,4 @@
-"""Pool l100_classify.py outputs over seeds and print real vs motesim side by side (NOTES-l100.md).
+"""Pool l100_classify.py outputs over seeds and print real vs motesim side by side (docs/radio.md, "Overlaps under load").
 
     python benchmarks/l100_pool.py PREFIX_REAL PREFIX_MOTESIM [FILTER]    # e.g. /tmp/l100/cls-real /tmp/l100/cls-ms lossy:
 """

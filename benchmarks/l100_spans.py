@@ -1,4 +1,4 @@
-"""Survival of overlapped 40-ft frames by what overlaps them, from l100_classify.py --spans files (NOTES-l100.md).
+"""Survival of overlapped 40-ft frames by what overlaps them, from l100_classify.py --spans files (docs/radio.md, "Overlaps under load").
 
     python benchmarks/l100_spans.py /tmp/l100/spans-real /tmp/l100/spans-ms
 """

@@ -1,5 +1,5 @@
 """Zero acks per run by their delay after the start of the frame the acker was last hearing: the real TOSSIM 1.x
-(an instrumented run's output) against motesim (NOTES-l100.md).
+(an instrumented run's output) against motesim (docs/radio.md, "Overlaps under load").
 
     python benchmarks/l100_zeroacks.py real /tmp/l100/real1/out.txt
     python benchmarks/l100_zeroacks.py motesim 1

@@ -43,7 +43,7 @@ def test_two_robots_nearer_one_owner_go_to_different_owners() -> None:
 def test_a_released_claim_lets_the_robot_pick_again() -> None:
     """The second owner ceases before the robot that claimed it arrives: its claim is released, it picks the only
     owner left (shared) and arrives there."""
-    m = _mission([CORNERS[0], {**CORNERS[1], "end": 20.0}], NEAR_FIRST)
+    m = _mission([CORNERS[0], {**CORNERS[1], "end": 16.0}], NEAR_FIRST)  # before the robot can reach it
     m.sim.run(until=15.0)
     a, b = m.owners
     second = m.robots[1].mote

@@ -66,19 +66,16 @@ def _first_seed(name: str) -> heldout.HeldOut:
     return dataclasses.replace(config, seeds=config.seeds[:1])
 
 
-def test_loaded_cnt_to_leds_and_rfm_matches_the_real_but_at_40_ft() -> None:
-    """A pin of the loaded target with its own margins on the first held-out seed only (one 60-s motesim run, for
-    speed; docs/radio.md judges all five): CntToLedsAndRfm on the 100-mote grid, boot spread 10 s, motesim seed 11
-    against the real seeds 11-15 pooled: receptions per send within 5 % and the PRR within 10 % at each distance with
-    at least 100 links but 40 ft, where the target is not met (docs/radio.md) and motesim's PRR is pinned between
-    25 % below and 10 % above the real one."""
-    config = _first_seed("L100")
-    verdicts = heldout.judge(config, heldout.motesim_runs(config), heldout.real_runs(heldout.config_named("L100")))
+def test_loaded_cnt_to_leds_and_rfm_matches_the_real_at_every_distance() -> None:
+    """A pin of the loaded target with its margins on the first seed of the L100F judgement only (one 60-s motesim
+    run, for speed; docs/radio.md judges all five): CntToLedsAndRfm on the 100-mote grid, boot spread 10 s, motesim
+    seed 21 against the real seeds 21-25 pooled: receptions per send within 5 % and the PRR within 10 % at each of
+    the 13 distances with at least 100 links, 40 ft included (the overlaps a receiver does not read, and its locks
+    onto aligned starts, decide that one)."""
+    config = _first_seed("L100F")
+    verdicts = heldout.judge(config, heldout.motesim_runs(config), heldout.real_runs(heldout.config_named("L100F")))
     assert len(verdicts.loaded_rows) == 13, verdicts.loaded_rows
-    assert verdicts.per_send is not None and abs(verdicts.per_send[0] / verdicts.per_send[1] - 1) <= 0.05
-    assert all(good for distance, *_, good in verdicts.loaded_rows if distance != 40.0), verdicts.loaded_rows
-    (mine, real), = [(pm, pr) for distance, pm, pr, _ in verdicts.loaded_rows if distance == 40.0]
-    assert -0.25 <= mine / real - 1 <= 0.10, (mine, real)
+    assert verdicts.met, verdicts
 
 
 def test_loaded_clique_receptions_per_send_match_the_real() -> None:

@@ -70,7 +70,7 @@ def test_collided_frames_pass_the_crc_at_a_rate_consistent_with_the_real(monkeyp
     runs = [_real(f"cnt-grid10x10-seed{s}.csv") for s in range(1, 4)]
     real_receptions = sum(r for run in runs for _, r in run.values())
     real_passes = sum(run["unmatched"] for seed, run in json.loads((DATA / "reference.json").read_text())["cnt"]
-                      ["runs"].items() if int(seed) < 21)  # seeds 21-25: a held-out set, unseen (NOTES-l100.md)
+                      ["runs"].items() if int(seed) < 21)  # seeds 21-25: the L100F judgement, kept out as before it
     monkeypatch.setattr(medium, "FALSE_PASS", 1.0)
     result = compare.run_motesim(_topology("grid10x10-10ft-seed1.nss"), "CntToLedsAndRfm", 20.0, seed=2)
     assert result.false_passes > 1000

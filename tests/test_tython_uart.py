@@ -214,7 +214,7 @@ def test_the_robots_own_sensors_report_adc_events():
     """On the fire-escape mission the robot's thermometer readings (port 2, °C, the world's temperature at the robot)
     and its heat-source detector reading (an (ex, ey) unit vector) are ADCDataReadyEvents of the robot's mote."""
     t = Tython()
-    t.sim.exec("fire-escape", None, "-seed=2")  # a seed whose robot passes close to the fire within 110 s
+    t.sim.exec("fire-escape", None, "-seed=4")  # a seed whose robot passes close to the fire within 110 s
     robot = t.mission.robot
     events: list[ADCDataReadyEvent] = []
     t.interp.addEventHandler(events.append, ADCDataReadyEvent)
