@@ -334,30 +334,35 @@ class Medium:
         self.acks_sent += 1
         now, seq, meter = tx.start, tx.seq, self.meter
         n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
-        codes = tx.codes = [ACK] * len(tx.codes)
-        woke: list[int] = []
+        receivers = tx.receiver_list
+        codes = tx.codes = [ACK] * len(receivers)
+        if listener >= 0 and listener in receivers:  # its outcome is decided by what it hears before this ack
+            pos = receivers.index(listener)
+            if tx.ber_list[pos] >= NOISE_BER:
+                codes[pos] = NOISE
+            elif transmitting[listener]:
+                codes[pos] = TRANSMITTING
+            elif n_active[listener]:
+                codes[pos] = COLLISION
+            else:
+                codes[pos] = PENDING
+        woke: list[int] | None = [] if meter is not None else None
         busy_until, end = self.busy_until, tx.end
-        for pos, receiver in enumerate(tx.receiver_list):
+        for pos, receiver in enumerate(receivers):
             if busy_until[receiver] < end:
                 busy_until[receiver] = end
             busy = n_active[receiver]
-            if receiver == listener:
-                if tx.ber_list[pos] >= NOISE_BER:
-                    codes[pos] = NOISE
-                elif transmitting[receiver]:
-                    codes[pos] = TRANSMITTING
-                elif busy:
-                    codes[pos] = COLLISION
-                else:
-                    codes[pos] = PENDING
-            if not busy:
+            if busy:
+                if sole_tx[receiver] >= 0:
+                    self._spoil(receiver, COLLISION)
+            else:
                 sole_tx[receiver] = seq
                 sole_pos[receiver] = pos
-                woke.append(receiver)
-            elif sole_tx[receiver] >= 0:
-                self._spoil(receiver, COLLISION)
+                if woke is not None:
+                    woke.append(receiver)
             n_active[receiver] = busy + 1
-        if meter is not None and woke:
+        if woke:
+            assert meter is not None
             meter.busy(woke, now)
         self._active[seq] = tx
         if self._tx_topic.active:
