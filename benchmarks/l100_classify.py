@@ -228,6 +228,43 @@ def pairs_of(s: int, receivers_at: set[int]) -> list[int]:
 receivers_at_sender: dict[int, list[int]] = {}
 
 
+def real_signals(path: Path) -> tuple[dict[tuple[int, int], float], Run, dict[int, list[tuple[float, str, dict[str, str]]]],
+                                     dict[int, list[int]], dict[int, list[tuple[float, float, str]]]]:
+    """An instrumented real run's output, read for the lock scripts: the links, the run and its events, the senders
+    each receiver hears, and every signal's interval by sender (data "D", ack "A", zero ack "Z"), sorted."""
+    links = links_of()
+    for s in range(100):
+        receivers_at_sender.setdefault(s, [])
+    run, events = parse_real(path)
+    heard_by: dict[int, list[int]] = defaultdict(list)
+    for (a, b) in links:
+        heard_by[b].append(a)
+    spans: dict[int, list[tuple[float, float, str]]] = defaultdict(list)
+    for s, t0, t1 in run.frames:
+        spans[s].append((t0, t1, "D"))
+    for s, t0, t1, zero in run.acks:
+        spans[s].append((t0, t1, "Z" if zero else "A"))
+    for s in spans:
+        spans[s].sort()
+    return links, run, events, heard_by, spans
+
+
+def ongoing_at(r: int, t0: float, sender: int, links: dict[tuple[int, int], float], heard_by: dict[int, list[int]],
+               spans: dict[int, list[tuple[float, float, str]]]) -> list[tuple[float, str, int]]:
+    """The signals on the air at receiver ``r`` at time ``t0`` from senders other than ``sender`` (end, kind,
+    sender); zero acks count over noise links only (a few 1s elsewhere), as in motesim's medium."""
+    found = []
+    for v in heard_by[r]:
+        if v == sender:
+            continue
+        lst = spans[v]
+        k = bisect.bisect_right(lst, (t0, 1e9, "~")) - 1
+        for (u0, u1, what) in lst[max(0, k - 3):k + 1]:
+            if u0 <= t0 < u1 and (what != "Z" or links[(v, r)] >= 0.5):
+                found.append((u1, what, v))
+    return found
+
+
 def run_motesim(seed: int, dist: float, patch: str | None = None) -> Run:
     import numpy as np  # noqa: F401
 

@@ -13,44 +13,20 @@ import l100_classify as c  # noqa: E402
 
 
 def main() -> None:
-    links = c.links_of()
-    for s in range(100):
-        c.receivers_at_sender.setdefault(s, [])
-    run, events = c.parse_real(Path(sys.argv[1]))
+    links, run, events, heard_by, spans = c.real_signals(Path(sys.argv[1]))
     ssd = {r: sorted(t for t, k, _ in ev if k == "RXSTART") for r, ev in events.items()}
-    heard_by = defaultdict(list)
-    for (a, b) in links:
-        heard_by[b].append(a)
-    spans = defaultdict(list)
-    for s, t0, t1 in run.frames:
-        spans[s].append((t0, t1, "D"))
-    for s, t0, t1, zero in run.acks:
-        spans[s].append((t0, t1, "Z" if zero else "A"))
-    for s in spans:
-        spans[s].sort()
     n = Counter()
     locked = Counter()
     for s, t0, t1 in run.frames:
         if not 10.5 <= t0 < 59.5:
             continue
-        for (a, r), ber in ():
-            pass
-        for r in [b for (a, b) in links if a == s] if False else receivers_of[s]:
+        for r in receivers_of[s]:
             if links[(s, r)] >= 0.5:
                 continue
-            ongoing = []
-            for v in heard_by[r]:
-                if v == s:
-                    continue
-                lst = spans[v]
-                k = bisect.bisect_right(lst, (t0, 1e9, "~")) - 1
-                for (u0, u1, what) in lst[max(0, k - 3):k + 1]:
-                    if u0 <= t0 < u1 and (what != "Z" or links[(v, r)] >= 0.5):
-                        ongoing.append((u1, what, "n" if links[(v, r)] >= 0.5 else "L"))
+            ongoing = [(u1, what, "n" if links[(v, r)] >= 0.5 else "L")
+                       for u1, what, v in c.ongoing_at(r, t0, s, links, heard_by, spans)]
             if not ongoing or r == s:
                 continue
-            if any(r == v and u0 <= t0 < u1 for v in (r,) for (u0, u1, _) in spans[r][-0:]):
-                pass
             end = max(u1 for u1, _, _ in ongoing)
             bits = (end - t0) / c.BIT
             b = "<32" if bits < 32 else "32-48" if bits < 48 else "48-96" if bits < 96 else ">=96"

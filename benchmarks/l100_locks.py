@@ -15,23 +15,10 @@ import l100_classify as c  # noqa: E402
 
 
 def main() -> None:
-    links = c.links_of()
-    for s in range(100):
-        c.receivers_at_sender.setdefault(s, [])
-    run, events = c.parse_real(Path(sys.argv[1]))
-    heard_by = defaultdict(list)
-    for (a, b) in links:
-        heard_by[b].append(a)
+    links, run, events, heard_by, spans = c.real_signals(Path(sys.argv[1]))
     starts = defaultdict(list)
     for i, (s, t0, _) in enumerate(run.frames):
         starts[s].append((t0, i))
-    spans = defaultdict(list)  # receiver-independent: every signal interval by sender
-    for s, t0, t1 in run.frames:
-        spans[s].append((t0, t1, "D"))
-    for s, t0, t1, zero in run.acks:
-        spans[s].append((t0, t1, "Z" if zero else "A"))
-    for s in spans:
-        spans[s].sort()
     out = Counter()
     for r, ev in events.items():
         for t, kind, fields in ev:
@@ -47,18 +34,7 @@ def main() -> None:
                 out[("wrong", "-", "-")] += 1
                 continue
             u, t0, i = found
-            busy = False
-            for v in heard_by[r]:
-                if v == u:
-                    continue
-                lst = spans[v]
-                k = bisect.bisect_right(lst, (t0, 1e9, "~")) - 1
-                for (a, b, what) in lst[max(0, k - 3):k + 1]:
-                    if a <= t0 < b and (what != "Z" or links[(v, r)] >= 0.5):
-                        busy = True
-                        break
-                if busy:
-                    break
+            busy = bool(c.ongoing_at(r, t0, u, links, heard_by, spans))
             out[("right", "noise" if links[(u, r)] >= 0.5 else "lossy", "overlapped at its start" if busy
                  else "quiet start")] += 1
     total = sum(out.values())
