@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from motesim.cli.main import main
+from pty_env import terminal_env
 
 
 def test_flood_prints_the_metrics(capsys: pytest.CaptureFixture[str]) -> None:
@@ -86,7 +87,6 @@ def test_bad_param_is_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
 def test_flood_shows_a_progress_bar_on_a_terminal_only() -> None:
     """On a pseudo-terminal motesim flood draws a progress bar of the motes reached out of all (with the quiet time
     and events/s) that ends full when the flood covered the field; piped, or with --no-progress, it prints none."""
-    import os
     import subprocess
     import sys
 
@@ -94,16 +94,16 @@ def test_flood_shows_a_progress_bar_on_a_terminal_only() -> None:
 
     pexpect = pytest.importorskip("pexpect")
     argv = ["-m", "motesim.cli.main", "flood", "--motes", "100", "--topology", "disturbed-grid", "--limit", "20"]
-    child = pexpect.spawn(sys.executable, argv, encoding="utf-8", timeout=120, env=dict(os.environ, TERM="xterm"),
-                          dimensions=(40, 200))
+    env = terminal_env(TERM="xterm")
+    child = pexpect.spawn(sys.executable, argv, encoding="utf-8", timeout=120, env=env, dimensions=(40, 200))
     child.expect(r"motes reached")
     child.expect(r"100/100")
     child.expect(r"t = [\d.]+ s, quiet for [\d.]+ s, [\d,]+ events/s")
     child.expect(pexpect.EOF)
     piped = subprocess.run([sys.executable, *argv], capture_output=True, text=True, timeout=120)
     assert piped.returncode == 0 and "events/s" not in piped.stderr + piped.stdout
-    quiet = pexpect.spawn(sys.executable, [*argv, "--no-progress"], encoding="utf-8", timeout=120,
-                          env=dict(os.environ, TERM="xterm"), dimensions=(40, 200))
+    quiet = pexpect.spawn(sys.executable, [*argv, "--no-progress"], encoding="utf-8", timeout=120, env=env,
+                          dimensions=(40, 200))
     quiet.expect(pexpect.EOF)
     assert "events/s" not in quiet.before and "coverage" in quiet.before
 

@@ -3,6 +3,7 @@
 import json
 
 from motesim.cli.main import main
+from pty_env import terminal_env
 
 
 def test_run_writes_table_figure_and_trace(tmp_path, capsys):
@@ -53,14 +54,13 @@ def test_shell_binds_names(capsys):
 def test_run_progress_follows_the_flood_then_the_robot(tmp_path) -> None:  # type: ignore[no-untyped-def]
     """On a terminal `motesim run` shows the flood against the sensors it reached, then the robot's hop count on
     its way down to 1 (not simulated time against run.max_time); --no-progress shows none."""
-    import os
     import sys
 
     import pytest
 
     pexpect = pytest.importorskip("pexpect")
     argv = ["-m", "motesim.cli.main", "run", "rect-grid", "--no-plot", "--no-trace", "--out", str(tmp_path)]
-    child = pexpect.spawn(sys.executable, argv, encoding="utf-8", timeout=120, env=dict(os.environ, TERM="xterm"),
+    child = pexpect.spawn(sys.executable, argv, encoding="utf-8", timeout=120, env=terminal_env(TERM="xterm"),
                           dimensions=(40, 200))
     child.expect(r"flood")
     child.expect(r"sensors reached")
@@ -68,7 +68,7 @@ def test_run_progress_follows_the_flood_then_the_robot(tmp_path) -> None:  # typ
     child.expect(r"hop count \d+ -> 1, \d+ steps")
     child.expect(pexpect.EOF)
     quiet = pexpect.spawn(sys.executable, [*argv, "--no-progress"], encoding="utf-8", timeout=120,
-                          env=dict(os.environ, TERM="xterm"), dimensions=(40, 200))
+                          env=terminal_env(TERM="xterm"), dimensions=(40, 200))
     quiet.expect(pexpect.EOF)
     assert "sensors reached" not in quiet.before and "trajectory length" in quiet.before
 

@@ -11,6 +11,7 @@ import pytest
 from motesim.cli.main import main
 from motesim.experiments import claims as C
 from motesim.experiments.reproduce import EXPERIMENTS, names
+from pty_env import terminal_env
 
 
 @pytest.fixture(scope="module")
@@ -124,13 +125,12 @@ def test_reproduce_takes_sweeps_flags(smoke: Path, capsys: pytest.CaptureFixture
 def test_reproduce_says_it_is_drawing_figures(tmp_path: Path) -> None:
     """On a terminal, after the runs, `motesim reproduce` shows a "drawing figures" step counting the experiments
     instead of sitting silent at the full run bar."""
-    import os
     import sys
 
     pexpect = pytest.importorskip("pexpect")
     argv = ["-m", "motesim.cli.main", "reproduce", "--seeds", "1", "--only", "fig6a", "--jobs", "1",
             "--out", str(tmp_path)]
-    child = pexpect.spawn(sys.executable, argv, encoding="utf-8", timeout=300, env=dict(os.environ, TERM="xterm"),
+    child = pexpect.spawn(sys.executable, argv, encoding="utf-8", timeout=300, env=terminal_env(TERM="xterm"),
                           dimensions=(40, 200))
     child.expect(r"drawing figures")
     child.expect(r"0/1")

@@ -7,6 +7,7 @@ import os
 import sys
 
 import pytest
+from pty_env import terminal_env
 
 pexpect = pytest.importorskip("pexpect")
 
@@ -14,7 +15,7 @@ PROMPT = ">>> "
 
 
 def spawn(*args: str):  # type: ignore[no-untyped-def]
-    env = dict(os.environ, PAGER="cat", TERM="dumb", PYTHONUNBUFFERED="1")
+    env = terminal_env(PAGER="cat", TERM="dumb", PYTHONUNBUFFERED="1")
     child = pexpect.spawn(sys.executable, ["-m", "motesim.cli.main", "shell", *args, "--no-ipython"],
                           encoding="utf-8", timeout=60, env=env, dimensions=(50, 200))
     child.expect(PROMPT)
@@ -97,7 +98,7 @@ def test_ipython_shell_session(tmp_path):
     """Under IPython (the `shell` extra): the banner, Tython's names bound, IPython's tab completion, a bad call as
     one line (no traceback through motesim) while the user's own error keeps its traceback, and a clean exit."""
     pytest.importorskip("IPython")
-    env = dict(os.environ, PAGER="cat", TERM="dumb", PYTHONUNBUFFERED="1", NO_COLOR="1", PROMPT_TOOLKIT_NO_CPR="1",
+    env = terminal_env(PAGER="cat", TERM="dumb", PYTHONUNBUFFERED="1", NO_COLOR="1", PROMPT_TOOLKIT_NO_CPR="1",
                IPYTHONDIR=str(tmp_path / "ipython"))
     child = pexpect.spawn(sys.executable, ["-m", "motesim.cli.main", "shell", "rect-grid", "--tython"],
                           encoding="utf-8", timeout=60, env=env, dimensions=(50, 200))
