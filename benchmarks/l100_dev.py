@@ -41,20 +41,27 @@ def main() -> None:
         mine.append(result.links)
         print(f"motesim seed {seed}: {result.cpu_s:.1f} CPU-s, {result.receptions / result.sends:.3f} receptions/send",
               file=sys.stderr)
-    dist = compare.distances(heldout.square_grid_positions(side * side, 10.0), list(top.ber))
+    print(f"{args.config}: motesim seeds {args.seeds} vs real dev seeds {list(real_seeds)}")
+    print_pooled(top, mine, real)
+
+
+def print_pooled(top: "heldout.LossyTopology", mine: list[heldout.Links], real: list[heldout.Links]) -> None:
+    """Per distance, the PRR pooled over each side's runs, their relative difference and two-proportion z; then the
+    receptions per send of each side."""
+    dist = compare.distances(top.positions, list(top.ber))
     m = compare.by_distance(compare.pooled(mine), dist)
     r = compare.by_distance(compare.pooled(real), dist)
-    print(f"{args.config}: motesim seeds {args.seeds} vs real dev seeds {list(real_seeds)}")
     print(f"{'dist':>6s} {'links':>5s} {'PRR_m':>8s} {'PRR_r':>8s} {'rel':>7s} {'z':>6s}")
     for d in sorted(r):
-        lm, sm, gm = m[d]
+        _, sm, gm = m[d]
         lr, sr, gr = r[d]
         pm, pr = gm / max(1, sm), gr / max(1, sr)
         z = compare.two_proportion_z(gm, sm, gr, sr) if 0 < gm + gr < sm + sr else 0.0
-        print(f"{d:6.1f} {lr:5d} {pm:8.4f} {pr:8.4f} {(pm / pr - 1) * 100 if pr else 0:+6.1f}% {z:+6.2f}")
-    sm_, rm_ = compare.sends_and_receptions(compare.pooled(mine)), compare.sends_and_receptions(compare.pooled(real))
-    print(f"receptions per send: motesim {sm_[1] / sm_[0]:.4f}, real {rm_[1] / rm_[0]:.4f} "
-          f"({(sm_[1] / sm_[0]) / (rm_[1] / rm_[0]) * 100 - 100:+.1f}%)")
+        rel = f"{(pm / pr - 1) * 100:+6.1f}%" if pr else "      -"
+        print(f"{d:6.1f} {lr:5d} {pm:8.4f} {pr:8.4f} {rel} {z:+6.2f}")
+    pm, pr = heldout.per_send(mine), heldout.per_send(real)
+    print(f"receptions per send: motesim {pm:.4f}, real {pr:.4f} ({(pm / pr - 1) * 100:+.1f}%)")
+
 
 if __name__ == "__main__":
     main()

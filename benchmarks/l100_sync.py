@@ -12,6 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import compare_tossim1 as compare  # noqa: E402
+import l100_dev  # noqa: E402
 import tossim1_heldout as heldout  # noqa: E402
 import tossim1_real as real_side  # noqa: E402
 
@@ -34,19 +35,8 @@ def main() -> None:
               file=sys.stderr)
         mine.append(m.links)
         real.append(r.links)
-    dist = compare.distances(top.positions, list(top.ber))
-    md, rd = compare.by_distance(compare.pooled(mine), dist), compare.by_distance(compare.pooled(real), dist)
     print(f"CntToLedsAndRfm, -b=0, {args.seconds:g} s, seeds {args.seeds} on each side")
-    print(f"{'dist':>6s} {'links':>5s} {'PRR_m':>8s} {'PRR_r':>8s} {'rel':>7s} {'z':>6s}")
-    for d in sorted(rd):
-        _, sm, gm = md[d]
-        lr, sr, gr = rd[d]
-        pm, pr = gm / max(1, sm), gr / max(1, sr)
-        z = compare.two_proportion_z(gm, sm, gr, sr) if 0 < gm + gr < sm + sr else 0.0
-        rel = f"{(pm / pr - 1) * 100:+6.1f}%" if pr else "      -"
-        print(f"{d:6.1f} {lr:5d} {pm:8.4f} {pr:8.4f} {rel} {z:+6.2f}")
-    pm, pr = heldout.per_send(mine), heldout.per_send(real)
-    print(f"receptions per send: motesim {pm:.4f}, real {pr:.4f} ({(pm / pr - 1) * 100:+.1f}%)")
+    l100_dev.print_pooled(top, mine, real)
 
 
 if __name__ == "__main__":
