@@ -1,7 +1,9 @@
 """The shared air: transmissions in flight, collisions without capture, bit errors, and delivery.
 
 As in TOSSIM 1.x, signals add up with no capture: any overlap at a receiver between two audible transmissions
-(links at bit-error rate 0.5 included) corrupts both, so hidden terminals collide. A transmitting radio hears
+(links at bit-error rate 0.5 included) corrupts both, so hidden terminals collide; under ``mica`` but where the
+receiver does not read the overlapped bits (a frame's start bytes, its strength pulse), and with two data frames
+starting within a few bits read as one garbled frame (:meth:`Medium._spoil`). A transmitting radio hears
 nothing (half duplex); a radio that is off hears nothing. A frame that survives is put through the profile's bit
 errors and handed to the receiving radio, whose CRC check has the last word.
 
