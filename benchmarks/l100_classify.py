@@ -4,7 +4,7 @@ and in motesim, by what happened around the frame at that receiver (docs/radio.m
     python benchmarks/l100_classify.py real OUT.txt [--dist 40]        # an instrumented real run's output
     python benchmarks/l100_classify.py motesim SEED [--dist 40]         # a motesim run (60 s, the L100 setup)
 
-The real side is ``/work/tossim1-build/apps-l100/CntInstr`` (CntToLedsAndRfmTx with local copies of SpiByteFifoC,
+The real side is ``$WORK/apps-l100/CntInstr`` (``benchmarks/tossim1/instr/build_instr.sh``) (CntToLedsAndRfmTx with local copies of SpiByteFifoC,
 MicaHighSpeedRadioM and ChannelMonC printing, on DBG_USR2, every on-air interval ``I X1``/``I X0``, every preamble
 match ``I PRE`` and search timeout ``I PREX``, every channel-monitor restart ``I CMS``, every CRC decision ``I CRC``
 and every end of an ack slot ``I RXD``), run with ``DBG=usr1,usr2 ... -t=60 -seed=N -rf=grid10x10-10ft-seed1.nss
@@ -28,7 +28,7 @@ import argparse
 import bisect
 import re
 import sys
-from collections import Counter, defaultdict
+from collections import defaultdict
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -84,7 +84,6 @@ def parse_real(path: Path) -> tuple[Run, dict[int, list[tuple[float, str, dict[s
     boots: dict[int, float] = {}
     open_tx: dict[int, float] = {}
     last_crc: dict[int, bool] = {}
-    txstart: dict[int, float] = {}
     events: dict[int, list[tuple[float, str, dict[str, str]]]] = defaultdict(list)
     last_frame: dict[int, int] = {}
     last_ssd: dict[int, float] = {}
@@ -265,9 +264,9 @@ def ongoing_at(r: int, t0: float, sender: int, links: dict[tuple[int, int], floa
     return found
 
 
-def run_motesim(seed: int, dist: float, patch: str | None = None) -> Run:
-    import numpy as np  # noqa: F401
-
+def run_motesim(seed: int, dist: float) -> Run:
+    """motesim's run of the L100 configuration for ``seed``, with every signal on the air, the receivers' state at
+    each frame's start and each frame's fate recorded by wrapping the medium's methods (restored afterwards)."""
     import compare_tossim1 as compare
     from motesim.radio import medium as medium_module
     from motesim.radio.nss import read_nss
@@ -275,16 +274,11 @@ def run_motesim(seed: int, dist: float, patch: str | None = None) -> Run:
 
     run = Run()
     frames_by_seq: dict[int, int] = {}
-    med_holder: list = []
-    boots: list[float] = []
     original_put = medium_module.Medium.put_on_air
     original_ack = medium_module.Medium.put_ack_on_air
     original_settle = medium_module.Medium._settle
-    ticks = 1.0
 
     def put_on_air(self, sender, frame, air_time):  # type: ignore[no-untyped-def]
-        if not med_holder:
-            med_holder.append(self)
         now = self.kernel.now
         deaf = list(self.deaf_until)
         n_active = list(self.n_active)
@@ -331,17 +325,12 @@ def run_motesim(seed: int, dist: float, patch: str | None = None) -> Run:
     medium_module.Medium._settle = settle  # type: ignore[method-assign]
     try:
         topology = read_nss(NSS)
-        result = compare.run_motesim(topology, "CntToLedsAndRfm", SECONDS, seed)
+        compare.run_motesim(topology, "CntToLedsAndRfm", SECONDS, seed)
     finally:
         medium_module.Medium.put_on_air = original_put  # type: ignore[method-assign]
         medium_module.Medium.put_ack_on_air = original_ack  # type: ignore[method-assign]
         medium_module.Medium._settle = original_settle  # type: ignore[method-assign]
-    # boot window: motesim's harness boots in [0, 10 s) + i ticks; use the last frame-free boot as the real does
-    first = {}
-    for s, t0, _ in run.frames:
-        first.setdefault(s, t0)
-    run.window = (10.0 + MARGIN, SECONDS - MARGIN)
-    del result, ticks
+    run.window = (10.0 + MARGIN, SECONDS - MARGIN)  # motesim's harness boots every mote within the first 10 s
     return run
 
 

@@ -3,7 +3,6 @@ errors that leave the shell alive, Ctrl-C pausing a run, help(sim), and sim.run(
 
 from __future__ import annotations
 
-import os
 import sys
 
 import pytest
