@@ -191,6 +191,7 @@ class Medium:
         self._long_read = self._locked_after + 36 * 3 * byte  # MicaHighSpeedRadioM reads the full TOS_Msg
         bit = profile.bit_time
         mica = self.zero_acks
+        # -1 elsewhere: no grace (a signal ending before the frame began, or starting after it ended, is no overlap)
         self._head_grace = HEAD_GRACE_BITS * bit if mica else -1
         self._tail_grace = TAIL_GRACE_BITS * bit if mica else -1
         self._aligned = ALIGNED_BITS * bit if mica else -1
@@ -338,16 +339,16 @@ class Medium:
         n_active, sole_tx, sole_pos, transmitting = self.n_active, self.sole_tx, self.sole_pos, self.transmitting
         receivers = tx.receiver_list
         codes = tx.codes = [ACK] * len(receivers)
-        if listener >= 0 and listener in receivers:  # its outcome is decided by what it hears before this ack
-            pos = receivers.index(listener)
-            if tx.ber_list[pos] >= NOISE_BER:
-                codes[pos] = NOISE
+        heard_at = receivers.index(listener) if listener >= 0 and listener in receivers else -1
+        if heard_at >= 0:  # the listener's outcome is decided by what it hears before this ack
+            if tx.ber_list[heard_at] >= NOISE_BER:
+                codes[heard_at] = NOISE
             elif transmitting[listener]:
-                codes[pos] = TRANSMITTING
+                codes[heard_at] = TRANSMITTING
             elif n_active[listener]:
-                codes[pos] = COLLISION
+                codes[heard_at] = COLLISION
             else:
-                codes[pos] = PENDING
+                codes[heard_at] = PENDING
         woke: list[int] | None = [] if meter is not None else None
         busy_until, end = self.busy_until, tx.end
         for pos, receiver in enumerate(receivers):
@@ -370,12 +371,13 @@ class Medium:
         if self._tx_topic.active:
             self._tx_topic.publish(PacketSent(now, self.radios[sender].mote.id, tx.dest, ACK_AM_TYPE, b"",
                                               len(frame), air_time, seq))
-        self.kernel.push(tx.end, _RADIO, self._end_ack, (tx, listener))
+        self.kernel.push(tx.end, _RADIO, self._end_ack, (tx, heard_at))
         return tx
 
-    def _end_ack(self, tx: Transmission, listener: int) -> None:
-        """An ack leaves the air: release its receivers; the listener, if nothing spoiled the ack there, reads it
-        (every other receiver's outcome is ``ack`` from the start: :meth:`_spoil` changes pending codes only)."""
+    def _end_ack(self, tx: Transmission, pos: int) -> None:
+        """An ack leaves the air: release its receivers; the listener (at position ``pos`` among them, -1: none), if
+        nothing spoiled the ack there, reads it (every other receiver's outcome is ``ack`` from the start:
+        :meth:`_spoil` changes pending codes only)."""
         del self._active[tx.seq]
         self.transmitting[tx.sender] = False
         meter = self.meter
@@ -398,17 +400,16 @@ class Medium:
         codes = tx.codes
         counts = self._counts
         others = len(codes)
-        if listener >= 0:
-            pos = tx.receiver_list.index(listener) if listener in tx.receiver_list else -1
-            if pos >= 0:
-                others -= 1
-                if codes[pos] == PENDING:
-                    if self.radio_on[listener]:
-                        codes[pos] = ACK
-                        self.radios[listener].ack_heard(tx.ber_list[pos])  # type: ignore[attr-defined]
-                    else:
-                        codes[pos] = OFF
-                counts[codes[pos]] += 1
+        if pos >= 0:
+            listener = tx.receiver_list[pos]
+            others -= 1
+            if codes[pos] == PENDING:
+                if self.radio_on[listener]:
+                    codes[pos] = ACK
+                    self.radios[listener].ack_heard(tx.ber_list[pos])  # type: ignore[attr-defined]
+                else:
+                    codes[pos] = OFF
+            counts[codes[pos]] += 1
         counts[ACK] += others
         if self._rx_topic.active:
             self._publish_receptions(tx, [])
